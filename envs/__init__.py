@@ -1,0 +1,1 @@
+"""The batched loco-manipulation environment (SPEC 3-4)."""

@@ -1,0 +1,32 @@
+"""Whole-body end-effector twist tracking with multi-critic PPO (rsl-rl + MuJoCo)."""
+
+from setuptools import setup
+
+setup(
+    name="multicritic-twist-tracking",
+    version="0.1.0",
+    description="Multi-critic PPO for whole-body EE twist tracking of a quadruped with an arm (rsl-rl, MuJoCo)",
+    long_description=open("README.md").read(),
+    long_description_content_type="text/markdown",
+    python_requires=">=3.10",
+    packages=["robots", "envs", "envs.physics", "cfg"],
+    package_data={"robots": ["*.xml"], "cfg": ["*.yaml"]},
+    install_requires=[
+        "torch>=2.6",
+        "rsl-rl-lib>=5.5.1,<5.6",
+        "mujoco>=4.0.1",
+        "gymnasium>=1.0",
+        "pin>=3.4",
+        "numpy>=1.26",
+        "pyyaml>=6.0",
+        "tensorboard>=2.15",
+        "onnx>=1.16",
+        "onnxruntime>=1.18",
+        "matplotlib>=3.8",
+        "imageio>=2.34",
+    ],
+    extras_require={
+        "test": ["pytest>=7.4", "scipy>=1.11"],
+        "warp": ["mujoco-warp>=3.3", "warp-lang>=1.15"],
+    },
+)
