@@ -1,6 +1,6 @@
 """Whole-body end-effector twist tracking with multi-critic PPO (rsl-rl + MuJoCo)."""
 
-from setuptools import setup
+from setuptools import find_packages, setup
 
 setup(
     name="multicritic-twist-tracking",
@@ -9,7 +9,7 @@ setup(
     long_description=open("README.md").read(),
     long_description_content_type="text/markdown",
     python_requires=">=3.10",
-    packages=["robots", "envs", "envs.physics", "cfg"],
+    packages=find_packages(include=["robots", "envs", "envs.*", "cfg", "multicritic_ppo", "multicritic_ppo.*"]),
     package_data={"robots": ["*.xml"], "cfg": ["*.yaml"]},
     install_requires=[
         "torch>=2.6",

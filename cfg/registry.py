@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from .loader import ConfigError, apply_overrides, closest, from_dict, load_yaml
+from .loader import ConfigError, apply_overrides, closest, from_dict, load_yaml, to_dict
 
 CFG_DIR = os.path.dirname(os.path.abspath(__file__))
 
@@ -28,6 +28,23 @@ class TaskSpec:
     @property
     def path(self) -> str:
         return os.path.join(CFG_DIR, self.yaml_file)
+
+
+def qualify(full: dict, override: str) -> str:
+    """Prefix a shorthand override with its top-level section: ``rewards.loco.scale=5`` means
+    ``env.rewards.loco.scale=5`` when ``rewards`` is a key of exactly one section."""
+    key = override.split("=", 1)[0].split(".")[0]
+    if key in full:
+        return override
+    owners = [section for section, value in full.items() if isinstance(value, dict) and key in value]
+    if len(owners) == 1:
+        return f"{owners[0]}.{override}"
+    if len(owners) > 1:
+        raise ConfigError(f"override '{override}' is ambiguous: '{key}' is in {owners}; write the full path")
+    paths = list(full) + [f"{sec}.{k}" for sec, v in full.items() if isinstance(v, dict) for k in v]
+    hint = closest(key, [p.split(".")[-1] for p in paths])
+    near = [p for p in paths if p.split(".")[-1] in hint]
+    raise ConfigError(f"override '{override}': unknown key '{key}'; closest: {near} (top level: {list(full)})")
 
 
 class TaskRegistry:
@@ -51,10 +68,15 @@ class TaskRegistry:
             raise ConfigError(f"unknown task '{name}'{hint_txt} (registered: {', '.join(self.names())})")
         return self._tasks[name]
 
-    def raw(self, name: str, overrides: Sequence[str] = ()) -> dict:
-        """The task's merged YAML with the overrides applied (plain data)."""
-        return apply_overrides(load_yaml(self.get(name).path), overrides)
-
     def load(self, name: str, schema: type, overrides: Sequence[str] = ()) -> Any:
-        """The task's frozen typed config."""
-        return from_dict(schema, self.raw(name, overrides))
+        """The task's frozen typed config, with dotted overrides applied.
+
+        The YAML is first completed with the schema's defaults, so an override may set any field of the
+        schema, also one the YAML does not write out.
+        """
+        spec = self.get(name)
+        try:
+            full = to_dict(from_dict(schema, load_yaml(spec.path)))
+        except ConfigError as err:
+            raise ConfigError(f"{spec.path}: {err}") from None
+        return from_dict(schema, apply_overrides(full, [qualify(full, o) for o in overrides]))

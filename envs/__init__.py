@@ -1,1 +1,28 @@
-"""The batched loco-manipulation environment (SPEC 3-4)."""
+"""The batched loco-manipulation environment (SPEC 3-4) and its adapters.
+
+    import envs
+    env = envs.make("anymal_d_arm_stand", num_envs=64)           # rsl-rl VecEnv
+    venv = gymnasium.make_vec("AnymalDArmStand-v0", num_envs=64)  # gymnasium VectorEnv
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from cfg import TASKS, load_task
+
+from .env import LocoManipEnv
+from .gym_env import LocoManipVectorEnv, register_tasks
+from .vec_env import RslRlVecEnv
+
+
+def make(task: str, num_envs: int | None = None, device: str = "cpu", overrides: Sequence[str] = ()) -> RslRlVecEnv:
+    """The rsl-rl ``VecEnv`` of a registered task, with dotted overrides of its ``env`` section."""
+    extra = [] if num_envs is None else [f"env.sim.num_envs={int(num_envs)}"]
+    cfg = load_task(task, [*overrides, *extra])
+    return RslRlVecEnv(LocoManipEnv(cfg.env, device=device))
+
+
+register_tasks(TASKS)
+
+__all__ = ["LocoManipEnv", "LocoManipVectorEnv", "RslRlVecEnv", "make"]

@@ -64,8 +64,8 @@ class PhysicsBackend(ABC):
         joint positions, clear warm starts, and recompute their derived state. Other envs are untouched."""
 
     @abstractmethod
-    def set_qvel(self, env_ids: torch.Tensor, qvel: torch.Tensor) -> None:
-        """Overwrite the velocities of ``env_ids`` (used by velocity pushes); takes effect at the next step."""
+    def add_qvel(self, env_ids: torch.Tensor, delta: torch.Tensor) -> None:
+        """Add ``delta`` (n, nv) to the velocities of ``env_ids`` (velocity pushes), at the next step."""
 
     @abstractmethod
     def set_external_wrench(self, body_ids: torch.Tensor, wrench: torch.Tensor) -> None:

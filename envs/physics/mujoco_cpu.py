@@ -117,9 +117,9 @@ class MujocoCpuBackend(PhysicsBackend):
         self._batch.forward(ids)  # derived quantities and sensors of the new state
         self._refresh()
 
-    def set_qvel(self, env_ids: torch.Tensor, qvel: torch.Tensor) -> None:
+    def add_qvel(self, env_ids: torch.Tensor, delta: torch.Tensor) -> None:
         ids = _ids(env_ids)
-        self._qvel[ids] = _np(qvel)
+        self._qvel[ids] += _np(delta)
 
     def set_external_wrench(self, body_ids: torch.Tensor, wrench: torch.Tensor) -> None:
         self._xfrc[:, _np(body_ids).astype(np.int64)] = _np(wrench)

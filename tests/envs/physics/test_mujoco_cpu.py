@@ -128,20 +128,20 @@ def test_external_wrench_on_one_env(model):
     assert b[-1, 5, 2] > a[-1, 5, 2] + 0.005  # lifted
 
 
-def test_set_qvel_changes_velocity(model):
+def test_add_qvel_changes_velocity(model):
     backend = make(model)
-    qvel = torch.zeros(1, model.nv, dtype=torch.float64)
-    qvel[0, 0] = 1.0
-    backend.set_qvel(torch.tensor([2]), qvel)
+    delta = torch.zeros(1, model.nv, dtype=torch.float64)
+    delta[0, 0] = 1.0
+    backend.add_qvel(torch.tensor([2]), delta)
     backend.step(DEFAULT.repeat(N, 1), 1)
     assert backend.state.qvel[2, 0] > 0.9 and abs(backend.state.qvel[0, 0]) < 0.05
 
 
 def test_divergence_is_reported_per_env(model):
     backend = make(model)
-    qpos, qvel = standing_state(model, 1)
-    qvel[0, 10] = float("nan")
-    backend.set_qvel(torch.tensor([4]), qvel)
+    delta = torch.zeros(1, model.nv, dtype=torch.float64)
+    delta[0, 10] = float("nan")
+    backend.add_qvel(torch.tensor([4]), delta)
     diverged = backend.step(DEFAULT.repeat(N, 1), 8)
     assert diverged.tolist() == [False, False, False, False, True, False]
 

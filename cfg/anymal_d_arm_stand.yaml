@@ -1,0 +1,14 @@
+# CPU-scale variant: the robot stands (zero base command, stand gait) on flat ground and tracks EE
+# twist commands; same rewards, critics and randomization as the teacher task.
+base: base.yaml
+env:
+  terrain:
+    type: plane
+  commands:
+    base_velocity:
+      lin_vel_x: [0.0, 0.0]
+      lin_vel_y: [0.0, 0.0]
+      ang_vel_z: [0.0, 0.0]
+      zero_probability: 1.0
+    gait:
+      gait: stand

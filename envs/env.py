@@ -1,0 +1,214 @@
+"""The batched loco-manipulation environment (SPEC 1 and 4): a scene, a physics backend and MDP managers.
+
+``LocoManipEnv.step`` runs one 50 Hz control step for all envs, in this order, each stage in one place:
+  1. actions -> joint position targets; interval disturbances and pushes     (mdp.actions, mdp.randomization)
+  2. physics: ``decimation`` substeps at 400 Hz with the targets held         (physics backend)
+  3. read the state into named torch tensors                                  (scene.Scene.read)
+  4. update what terms read: contact timers, air times, histories             (mdp.buffers)
+  5. terminations and time-outs                                               (mdp.terminations)
+  6. rewards per group                                                        (mdp.reward_manager)
+  7. reset the envs that are done (terminated, timed out or diverged)
+  8. commands advance / resample (the twist toward the next waypoint)         (mdp.commands)
+  9. observations                                                             (mdp.observations)
+The adapters (``envs.vec_env``, ``envs.gym_env``) give it the rsl-rl and gymnasium interfaces.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from tensordict import TensorDict
+
+import robots as robot_models
+
+from . import lie
+from .env_cfg import EnvCfg
+from .mdp import terminations
+from .mdp.actions import JointOffsetAction
+from .mdp.buffers import MdpBuffers
+from .mdp.commands import CommandManager
+from .mdp.curriculum import CurriculumManager
+from .mdp.observations import ObservationManager
+from .mdp.randomization import Randomizer, uniform
+from .mdp.reward_manager import RewardManager
+from .mdp.terrain import make_terrain
+from .physics import make_backend
+from .physics.backend import PhysicsState
+from .scene import RobotData, Scene
+
+SPAWN_CLEARANCE = 0.03  # [m] extra drop height on rough terrain
+SPAWN_XY_JITTER = 1.0  # [m] U(+-) around the tile centre
+
+
+class LocoManipEnv:
+    """N envs of one task. Outputs of ``step``: observations, reward (N,), group rewards (N, G),
+    terminated (N,), time-outs (N,), info (``log``: scalars for the logger; ``diverged``: (N,) envs reset
+    after a simulation divergence, neither terminated nor timed out). Done envs are already reset."""
+
+    def __init__(self, cfg: EnvCfg, device: str = "cpu"):
+        self.cfg, self.device = cfg, torch.device(device)
+        self.num_envs = cfg.sim.num_envs
+        if cfg.robot.name not in robot_models.ROBOTS:
+            raise ValueError(f"unknown robot '{cfg.robot.name}'; valid: {sorted(robot_models.ROBOTS)}")
+        self.robot_desc = robot_models.ROBOTS[cfg.robot.name]
+        self.gen = torch.Generator(device=self.device).manual_seed(cfg.sim.seed)
+        self.terrain = make_terrain(cfg.terrain, cfg.sim.seed)
+        self.scene = Scene(cfg, self.robot_desc, self.terrain, self.device)
+        nthread = cfg.sim.nthread or None
+        self.backend = make_backend(cfg.sim.backend, self.scene.model, self.num_envs, str(self.device), nthread)
+        self.decimation = cfg.sim.decimation
+        self.step_dt = self.decimation * float(self.scene.model.opt.timestep)  # [s] control period
+        self.max_episode_length = math.ceil(cfg.sim.episode_length_s / self.step_dt)
+        self._build_managers()
+        self.episode_length = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
+        self.terminated = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
+        self.time_out = torch.zeros_like(self.terminated)
+        self.num_diverged = 0  # envs reset after a simulation divergence, since construction
+        self._vel_error_sum = torch.zeros(self.num_envs, device=self.device)
+        self._ee_error_sum = torch.zeros(self.num_envs, device=self.device)
+        self.robot: RobotData = self.scene.read(self.backend.state)
+        self.obs: TensorDict | None = None
+
+    def _build_managers(self) -> None:
+        cfg, scene, n, dev, gen = self.cfg, self.scene, self.num_envs, self.device, self.gen
+        desc = self.robot_desc
+        self.action = JointOffsetAction(cfg.actions, desc.num_arm_joints, desc.num_joints, scene.joint_lower,
+                                        scene.joint_upper)
+        self.buffers = MdpBuffers(n, desc.num_joints, cfg.observations.history_length,
+                                  cfg.terminations.contact_force, dev)
+        self.commands = CommandManager(cfg.commands, n, scene.shoulder_b, scene.task_frame_height, self.step_dt, gen)
+        self.observations = ObservationManager(cfg.observations, 4, gen)
+        self.rewards = RewardManager(dict(cfg.rewards), self.step_dt, n, dev)
+        self.randomizer = Randomizer(cfg.randomization, self.backend, scene.foot_geoms, scene.base_body,
+                                     scene.ee_payload_body, scene.floating_base, self.step_dt, gen)
+        levels, tiles = self.terrain.tile_centers.shape[:2]
+        self.curriculum = CurriculumManager(cfg.curriculum, cfg.terrain, levels, tiles, n, gen, dev)
+        self.commands.use_control_frame = self.curriculum.use_control_frame  # one tensor, owned by the curriculum
+
+    # ------------------------------------------------------------------------------------------ API
+    @property
+    def num_actions(self) -> int:
+        return self.robot_desc.num_joints
+
+    @property
+    def reward_group_names(self) -> list[str]:
+        return self.rewards.group_names
+
+    def set_iteration(self, iteration: int) -> None:
+        """The learning iteration, for the curricula (called by the runner once per iteration)."""
+        self.curriculum.set_iteration(iteration)
+
+    def reset(self) -> TensorDict:
+        """Reset every env; returns the observations."""
+        self._reset_envs(torch.arange(self.num_envs, device=self.device), episode_ended=False)
+        self.commands.step(self.robot, torch.zeros(self.num_envs, dtype=torch.bool, device=self.device))
+        self.buffers.record_ee_pose(self.robot)
+        self.obs = self.observations.compute(self)
+        return self.obs
+
+    def step(self, actions: torch.Tensor):
+        actions = actions.to(self.device)
+        # 1. actions -> targets; disturbances
+        self.buffers.record_actions(actions)
+        targets = self.action.targets(actions, self.robot.joint_pos)
+        self.randomizer.step(self.robot.base_quat_w)
+        # 2. physics
+        diverged = self.backend.step(targets, self.decimation)
+        # 3. state
+        self.robot = self.scene.read(_finite(self.backend.state, diverged))
+        # 4. buffers
+        self.buffers.update(self.robot, self.step_dt)
+        self.episode_length += 1
+        # 5. terminations
+        self.terminated = terminations.terminated(self.cfg.terminations, self.robot, self.scene.floating_base)
+        self.terminated &= ~diverged
+        self.time_out = terminations.time_out(self.episode_length, self.max_episode_length) & ~diverged
+        # 6. rewards
+        reward, groups = self.rewards.compute(self, valid=~diverged)
+        self._accumulate_metrics()
+        # 7. resets
+        done = self.terminated | self.time_out | diverged
+        ids = done.nonzero().squeeze(-1)
+        log = self._reset_envs(ids, episode_ended=True)
+        self.num_diverged += int(diverged.sum())
+        log["sim/diverged_envs"] = float(diverged.sum())
+        # 8. commands
+        self.commands.step(self.robot, ~done)
+        self.buffers.record_ee_pose(self.robot)
+        # 9. observations
+        self.obs = self.observations.compute(self)
+        info = {"log": log, "diverged": diverged}
+        return self.obs, reward, groups, self.terminated.clone(), self.time_out.clone(), info
+
+    # ----------------------------------------------------------------------------------- internals
+    def _accumulate_metrics(self) -> None:
+        """Per-step tracking errors summed over the episode (logged at reset)."""
+        cmd = self.commands.base_velocity.command
+        self._vel_error_sum += (cmd[:, :2] - self.robot.base_lin_vel_b[:, :2]).norm(dim=-1)
+        predicted = self.buffers.prev_ee_pos_t + self.commands.ee.lin_vel * self.step_dt
+        self._ee_error_sum += (self.robot.ee_pos_t - predicted).norm(dim=-1)
+
+    def _episode_log(self, ids: torch.Tensor) -> dict:
+        steps = self.episode_length[ids].clamp_min(1).float()
+        vel_error = self._vel_error_sum[ids] / steps
+        log = {
+            "metrics/base_vel_error": vel_error.mean(),
+            "metrics/ee_pos_error": (self._ee_error_sum[ids] / steps).mean(),
+            "metrics/episode_length_s": (steps * self.step_dt).mean(),
+            "metrics/terminated": self.terminated[ids].float().mean(),
+        }
+        self.curriculum.update_terrain(ids, vel_error, self.terminated[ids])
+        return log
+
+    def _reset_envs(self, ids: torch.Tensor, episode_ended: bool) -> dict:
+        """Stage 7: new episodes for ``ids`` (sorted); returns the finished episodes' log entries."""
+        log = self.curriculum.log()
+        if len(ids) == 0:
+            return log
+        if episode_ended:
+            log.update(self._episode_log(ids))
+            log.update(self.rewards.reset(ids))
+        else:
+            self.rewards.reset(ids)
+        self.randomizer.reset(ids)
+        qpos, qvel = self._initial_state(ids)
+        self.backend.reset(ids, qpos, qvel)
+        self.robot = self.scene.read(self.backend.state)
+        self.buffers.reset(ids, self.robot)
+        self.curriculum.reset_frames(ids)
+        self.commands.reset(ids, self.robot)
+        self.episode_length[ids] = 0
+        self._vel_error_sum[ids] = 0.0
+        self._ee_error_sum[ids] = 0.0
+        return log
+
+    def _initial_state(self, ids: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Default pose with U(+-init_joint_noise) joint offsets; base on its terrain tile, random yaw."""
+        n, cfg, gen, dev, m = len(ids), self.cfg.robot, self.gen, self.device, self.scene.model
+        qpos = torch.zeros(n, m.nq, device=dev)
+        joints = self.scene.default_joint_pos + uniform((n, self.num_actions), -cfg.init_joint_noise,
+                                                        cfg.init_joint_noise, gen, dev)
+        qpos[:, self.scene.qpos_idx] = torch.clamp(joints, self.scene.joint_lower, self.scene.joint_upper)
+        if self.scene.floating_base:
+            level, tile = self.curriculum.level[ids], self.curriculum.tile[ids]
+            center = self.terrain.tile_centers.to(dev)[level, tile]
+            xy = center[:, :2] + uniform((n, 2), -SPAWN_XY_JITTER, SPAWN_XY_JITTER, gen, dev)
+            if self.terrain.heights is None:
+                xy = xy * 0.0  # a plane: every env at the origin of its own world
+            clearance = 0.0 if self.terrain.heights is None else SPAWN_CLEARANCE
+            ground = self.scene.terrain.height_at(xy)
+            yaw = uniform((n,), -cfg.init_yaw_range, cfg.init_yaw_range, gen, dev)
+            qpos[:, :2] = xy
+            qpos[:, 2] = ground + self.robot_desc.spawn_base_height + clearance
+            qpos[:, 3:7] = lie.quat_from_euler_xyz(torch.zeros_like(yaw), torch.zeros_like(yaw), yaw)
+        return qpos, torch.zeros(n, m.nv, device=dev)
+
+
+def _finite(state: PhysicsState, diverged: torch.Tensor) -> PhysicsState:
+    """The state with diverged envs' rows zeroed, so that no NaN/inf reaches the MDP terms."""
+    if not bool(diverged.any()):
+        return state
+    keep = ~diverged
+    return PhysicsState(**{k: torch.where(keep.view(-1, *([1] * (v.dim() - 1))), v, 0.0)
+                           for k, v in vars(state).items()})

@@ -1,0 +1,182 @@
+"""Typed configuration of the loco-manipulation environment (SPEC 4). One frozen dataclass per section.
+
+Every field has its unit and meaning beside it; defaults are those of the paper's teacher task
+(``cfg/base.yaml`` writes them out). YAML loads into these classes through ``cfg.loader``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+Range = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class SimCfg:
+    num_envs: int = 4096
+    backend: Literal["mujoco", "warp"] = "mujoco"
+    nthread: int = 0  # MuJoCo threads for the CPU backend; 0 = every CPU of this process
+    decimation: int = 8  # physics steps per control step: 400 Hz / 50 Hz
+    episode_length_s: float = 20.0  # [s] time-out (a truncation)
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.num_envs < 1 or self.decimation < 1 or self.episode_length_s <= 0:
+            raise ValueError("num_envs and decimation must be >= 1 and episode_length_s > 0")
+
+
+@dataclass(frozen=True)
+class RobotCfg:
+    name: str = "anymal_d_arm"  # a key of robots.ROBOTS
+    fixed_base: bool = False  # weld the torso in the air (arm-only sanity task)
+    fixed_base_height: float = 1.0  # [m] torso height above the ground when fixed
+    init_joint_noise: float = 0.1  # [rad] U(+-) added to every default joint position at reset
+    init_yaw_range: float = math.pi  # [rad] initial heading U(+-)
+
+
+@dataclass(frozen=True)
+class ActionsCfg:
+    # q_target = q_t + scale * clamp(a / sigma, -1, 1), clipped to the joint limits (SPEC 4.2)
+    sigma: float = 1.0  # sigma_a, fixed normalisation of the Gaussian actions
+    arm_scale: float = 0.5  # [rad] largest arm offset per step (50 N m static torque at kp 100)
+    leg_scale: float = 0.75  # [rad] largest leg offset per step (60 N m static torque at kp 80)
+
+
+@dataclass(frozen=True)
+class EeCommandCfg:
+    """EE trajectories in the task frame T (SPEC 4.4)."""
+
+    sphere_radius: float = 1.0  # [m] goals uniform in this ball around the shoulder
+    reject_box_min: tuple[float, float, float] = (-0.6, -0.45, -0.45)  # [m] torso+hips cuboid in T
+    reject_box_max: tuple[float, float, float] = (0.6, 0.45, 0.2)  # [m]
+    min_goal_height: float = 0.1  # [m] goals at least this high above the ground
+    orientation_perturbation: float = math.pi / 4  # [rad] U(+-) about each reference axis
+    duration_range: Range = (1.0, 5.0)  # [s] trajectory duration, before the speed limits
+    max_lin_speed: float = 0.5  # [m/s] durations stretch so that the mean speed stays below this
+    max_ang_speed: float = 1.5  # [rad/s] likewise for the rotation
+    hold_range: Range = (0.5, 2.0)  # [s] hold the goal this long, then sample the next
+    local_fraction: float = 0.3  # fraction of trajectories re-planned from the current EE pose each step
+    task_frame_height: float | None = None  # [m] T origin above the ground; None: robot's nominal height
+
+
+@dataclass(frozen=True)
+class BaseVelocityCfg:
+    lin_vel_x: Range = (-0.25, 0.25)  # [m/s] U, base frame
+    lin_vel_y: Range = (-0.25, 0.25)  # [m/s]
+    ang_vel_z: Range = (-0.25, 0.25)  # [rad/s]
+    resample_range: Range = (4.0, 8.0)  # [s] between resamples
+    zero_probability: float = 0.2  # probability that a resample is the zero command (stand still)
+
+
+@dataclass(frozen=True)
+class GaitCfg:
+    gait: Literal["static_walk", "trot", "stand"] = "static_walk"  # envs.mdp.commands.gait.GAITS
+    frequency: float = 0.8  # [Hz] gait cycles per second
+    swing_height: float = 0.08  # [m] h_max
+    stand_when_zero_command: bool = True  # a zero base command switches that env to the stand gait
+
+
+@dataclass(frozen=True)
+class CommandsCfg:
+    ee: EeCommandCfg = EeCommandCfg()
+    base_velocity: BaseVelocityCfg = BaseVelocityCfg()
+    gait: GaitCfg = GaitCfg()
+
+
+@dataclass(frozen=True)
+class ObservationsCfg:
+    history_length: int = 4  # previous joint-position steps in `policy`
+    noise: bool = False  # add the student noise U(+-range) to `policy` (distillation)
+    clean_copy: bool = False  # also expose `policy_clean` (noise-free `policy`, for the teacher)
+    noise_ranges: dict[str, float] = field(
+        default_factory=lambda: {
+            "joint_pos_history": 0.01,
+            "projected_gravity": 0.01,
+            "base_lin_vel": 0.01,
+            "base_ang_vel": 0.1,
+            "joint_pos": 0.01,
+            "joint_vel": 0.2,
+        }
+    )
+    push_report_s: float = 0.5  # [s] the privileged push velocity is reported this long after a push
+
+
+@dataclass(frozen=True)
+class RewardTermCfg:
+    weight: float
+    func: str | None = None  # function in envs.mdp.rewards; None: the term's name
+    params: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class RewardGroupCfg:
+    """One reward group = one critic. ``scale`` multiplies every term of the group (sweeps)."""
+
+    terms: dict[str, RewardTermCfg]
+    scale: float = 1.0
+
+
+@dataclass(frozen=True)
+class TerminationsCfg:
+    torso_contact: bool = True  # torso touching the ground terminates
+    max_roll_pitch: float = 1.0  # [rad] |roll| or |pitch| beyond terminates
+    min_base_height: float = 0.25  # [m] torso below this height above the ground terminates
+    contact_force: float = 1.0  # [N] a contact counts when its force norm exceeds this
+
+
+@dataclass(frozen=True)
+class RandomizationCfg:
+    """Domain randomization (SPEC 4.8); ranges are U(low, high), symmetric ones U(-x, x) per axis."""
+
+    enabled: bool = True
+    foot_friction: Range = (0.5, 1.2)  # static friction, per foot, at reset (MuJoCo's one sliding friction)
+    foot_dynamic_friction: Range = (0.3, 1.2)  # recorded only: MuJoCo has no separate dynamic friction
+    torso_mass_delta: Range = (-10.0, 10.0)  # [kg] added to the torso at reset
+    ee_mass: Range = (0.0, 1.8)  # [kg] payload at the EE at reset
+    torso_force: float = 50.0  # [N] per axis, world frame, during "on" intervals
+    torso_torque: float = 20.0  # [N m] per axis
+    ee_force: float = 3.0  # [N] per axis
+    wrench_on_range: Range = (1.0, 3.0)  # [s] a disturbance lasts this long
+    wrench_off_range: Range = (1.0, 5.0)  # [s] then pauses this long
+    push_lin_vel: float = 0.2  # [m/s] per axis, a velocity change of the torso
+    push_ang_vel: float = 0.2  # [rad/s] per axis
+    push_interval_range: Range = (4.0, 8.0)  # [s] between pushes
+
+
+@dataclass(frozen=True)
+class TerrainCfg:
+    type: Literal["plane", "rough"] = "rough"
+    num_levels: int = 5  # difficulty rows; level 0 is flat
+    num_tiles: int = 6  # tiles per level (columns)
+    tile_size: float = 8.0  # [m]
+    resolution: float = 0.1  # [m] heightfield cell size
+    max_bump_height: float = 0.05  # [m] random bumps (peak to peak) at the hardest level
+    max_slope: float = 0.12  # [rad] gentle slope at the hardest level
+    curriculum: bool = True  # move envs between levels by their base-velocity tracking
+    init_max_level: int = 0  # envs start on levels U{0..init_max_level}
+    promote_error: float = 0.1  # [m/s] mean base velocity error below this moves an env up
+    demote_error: float = 0.2  # [m/s] above this (or a fall) moves it down
+
+
+@dataclass(frozen=True)
+class CurriculumCfg:
+    command_frame: Literal["base", "control", "mixture", "curriculum"] = "curriculum"
+    switch_iteration: int = 3000  # `curriculum`: base frame until this learning iteration, then control
+    mixture_fraction: float = 0.5  # `mixture`: fraction of envs commanded in the control frame
+
+
+@dataclass(frozen=True)
+class EnvCfg:
+    rewards: dict[str, RewardGroupCfg]
+    sim: SimCfg = SimCfg()
+    robot: RobotCfg = RobotCfg()
+    actions: ActionsCfg = ActionsCfg()
+    commands: CommandsCfg = CommandsCfg()
+    observations: ObservationsCfg = ObservationsCfg()
+    terminations: TerminationsCfg = TerminationsCfg()
+    randomization: RandomizationCfg = RandomizationCfg()
+    terrain: TerrainCfg = TerrainCfg()
+    curriculum: CurriculumCfg = CurriculumCfg()
+

@@ -1,0 +1,68 @@
+"""The curriculum manager (SPEC 4.10): owns every schedule that depends on training progress.
+
+Command frame of the EE commands, per env:
+    base        always B
+    control     always C
+    mixture     C for a fraction of the envs, drawn per episode at reset
+    curriculum  B until learning iteration ``switch_iteration``, then C for every env
+Terrain levels (rough terrain with ``terrain.curriculum``), at each reset: an env whose mean base-velocity
+tracking error over the episode was below ``promote_error`` moves one level up, one above
+``demote_error`` or that fell moves one down; an env above the top level goes to a random level.
+The runner reports the learning iteration with ``set_iteration`` once per iteration.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from ..env_cfg import CurriculumCfg, TerrainCfg
+
+
+class CurriculumManager:
+    def __init__(self, cfg: CurriculumCfg, terrain_cfg: TerrainCfg, num_levels: int, num_tiles: int,
+                 num_envs: int, gen: torch.Generator, device: torch.device):
+        self.cfg, self.terrain_cfg, self.gen, self.device = cfg, terrain_cfg, gen, device
+        self.iteration = 0
+        self.num_levels, self.num_tiles = num_levels, num_tiles
+        self.use_control_frame = torch.zeros(num_envs, dtype=torch.bool, device=device)
+        max_init = min(terrain_cfg.init_max_level, num_levels - 1)
+        self.level = torch.randint(0, max_init + 1, (num_envs,), generator=gen, device=device)
+        self.tile = torch.randint(0, num_tiles, (num_envs,), generator=gen, device=device)
+
+    @property
+    def terrain_active(self) -> bool:
+        return self.terrain_cfg.curriculum and self.num_levels > 1
+
+    def set_iteration(self, iteration: int) -> None:
+        self.iteration = int(iteration)
+        if self.cfg.command_frame == "curriculum":
+            self.use_control_frame[:] = self.iteration >= self.cfg.switch_iteration
+
+    def reset_frames(self, ids: torch.Tensor) -> None:
+        """Command frame of the envs starting a new episode."""
+        mode = self.cfg.command_frame
+        if mode == "mixture":
+            u = torch.rand(len(ids), generator=self.gen, device=self.device)
+            self.use_control_frame[ids] = u < self.cfg.mixture_fraction
+        else:
+            self.use_control_frame[ids] = mode == "control" or (
+                mode == "curriculum" and self.iteration >= self.cfg.switch_iteration)
+
+    def update_terrain(self, ids: torch.Tensor, mean_vel_error: torch.Tensor, fell: torch.Tensor) -> None:
+        """Move the envs ``ids`` between levels from their episode's tracking (n,) and falls (n,)."""
+        if not self.terrain_active or len(ids) == 0:
+            return
+        up = (mean_vel_error < self.terrain_cfg.promote_error) & ~fell
+        down = (mean_vel_error > self.terrain_cfg.demote_error) | fell
+        level = self.level[ids] + up.long() - down.long()
+        top = level >= self.num_levels
+        random_level = torch.randint(0, self.num_levels, (len(ids),), generator=self.gen, device=self.device)
+        self.level[ids] = torch.where(top, random_level, level.clamp_min(0))
+        self.tile[ids] = torch.randint(0, self.num_tiles, (len(ids),), generator=self.gen, device=self.device)
+
+    def log(self) -> dict[str, float]:
+        return {
+            "curriculum/control_frame_fraction": self.use_control_frame.float().mean().item(),
+            "curriculum/terrain_level": self.level.float().mean().item(),
+            "curriculum/iteration": float(self.iteration),
+        }

@@ -1,0 +1,87 @@
+"""The reward manager: resolves the configured terms, weights them, sums them per group (one per critic).
+
+Step reward of a term (the ONE place where weights, group scales and dt are applied):
+    r_k = weight_k * scale_group(k) * value_k * dt
+Group reward R_g = sum of its terms; the env's reward is sum_g R_g. Per-episode sums of every r_k are
+logged at reset as ``reward/<group>/<term>`` (mean over the envs that reset).
+"""
+
+from __future__ import annotations
+
+import inspect
+from typing import TYPE_CHECKING
+
+import torch
+
+from cfg.loader import closest
+
+from ..env_cfg import RewardGroupCfg
+from . import rewards as reward_terms
+
+if TYPE_CHECKING:
+    from ..env import LocoManipEnv
+
+
+def resolve_term(name: str, func_name: str | None, params: dict, where: str):
+    """The reward function and checked parameters of one configured term; loud errors on mismatch."""
+    func_name = func_name or name
+    func = getattr(reward_terms, func_name, None)
+    public = [n for n, f in vars(reward_terms).items() if inspect.isfunction(f) and f.__module__ == reward_terms.__name__
+              and n not in ("phi", "phi_scalar")]
+    if func is None or func_name not in public:
+        raise ValueError(f"{where}: no reward function '{func_name}' in envs.mdp.rewards; closest: "
+                         f"{closest(func_name, public)}")
+    sig = inspect.signature(func)
+    accepted = [p for p in sig.parameters if p != "env"]
+    for key in params:
+        if key not in accepted:
+            raise ValueError(f"{where}: '{func_name}' has no parameter '{key}'; valid: {accepted}")
+    missing = [p for p in accepted if sig.parameters[p].default is inspect.Parameter.empty and p not in params]
+    if missing:
+        raise ValueError(f"{where}: '{func_name}' needs parameters {missing}")
+    return func, dict(params)
+
+
+class RewardManager:
+    def __init__(self, groups: dict[str, RewardGroupCfg], dt: float, num_envs: int, device: torch.device):
+        if not groups:
+            raise ValueError("rewards: at least one group is needed")
+        self.group_names = list(groups)
+        self.term_names: list[str] = []  # "<group>/<term>"
+        self._terms, weights, group_index = [], [], []
+        for g, (group_name, group) in enumerate(groups.items()):
+            for term_name, term in group.terms.items():
+                where = f"rewards.{group_name}.terms.{term_name}"
+                func, params = resolve_term(term_name, term.func, term.params, where)
+                self._terms.append((func, params))
+                self.term_names.append(f"{group_name}/{term_name}")
+                weights.append(term.weight * group.scale * dt)
+                group_index.append(g)
+        self.weights = torch.tensor(weights, device=device)
+        self.group_index = torch.tensor(group_index, device=device)
+        self.episode_sums = torch.zeros(num_envs, len(self._terms), device=device)
+        self.last_terms = torch.zeros(num_envs, len(self._terms), device=device)  # r_k of the last step
+
+    @property
+    def num_groups(self) -> int:
+        return len(self.group_names)
+
+    def compute(self, env: "LocoManipEnv", valid: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        """Total reward (N,) and group rewards (N, G) of this step; envs not ``valid`` get 0."""
+        values = torch.stack([func(env, **params) for func, params in self._terms], dim=1)
+        weighted = values * self.weights
+        if valid is not None:
+            weighted = torch.where(valid.unsqueeze(-1), weighted, 0.0)
+        self.last_terms = weighted
+        self.episode_sums += weighted
+        groups = torch.zeros(weighted.shape[0], self.num_groups, device=weighted.device)
+        groups.index_add_(1, self.group_index, weighted)
+        return groups.sum(dim=1), groups
+
+    def reset(self, ids: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Episode sums of the envs ``ids`` for logging; zeroes them."""
+        if len(ids) == 0:
+            return {}
+        means = self.episode_sums[ids].mean(dim=0)
+        self.episode_sums[ids] = 0.0
+        return {f"reward/{name}": means[k] for k, name in enumerate(self.term_names)}

@@ -1,0 +1,156 @@
+"""Reward terms (SPEC 4.6, paper table 5): small pure functions ``f(env, **params) -> (N,)``.
+
+Kernel: Phi(v, s) = exp(-v.v / s) (the table's second argument is s = sigma^2). A term returns its raw
+value; the reward manager multiplies it by weight * group scale * dt in one place. Terms read the state
+after the physics step (``env.robot``, ``env.buffers``) and the commands of the previous step; none of
+them changes any state. Names say quantity and kernel. Joint groups: arm = joints 0..5, legs = 6..17.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import torch
+
+from .. import lie
+
+if TYPE_CHECKING:
+    from ..env import LocoManipEnv
+
+NUM_ARM = 6
+
+
+def phi(v: torch.Tensor, s: float) -> torch.Tensor:
+    """exp(-|v|^2 / s), |v| over the last axis."""
+    return torch.exp(-(v * v).sum(dim=-1) / s)
+
+
+def phi_scalar(x: torch.Tensor, s: float) -> torch.Tensor:
+    """exp(-x^2 / s) elementwise (Phi of a scalar quantity)."""
+    return torch.exp(-(x * x) / s)
+
+
+# -------------------------------------------------------------------------------------- locomotion
+def base_lin_vel_xy_exp(env: "LocoManipEnv", s: float = 0.1) -> torch.Tensor:
+    """Phi(v_hat_xy - v_xy): base linear velocity tracking, base frame [m/s]."""
+    return phi(env.commands.base_velocity.command[:, :2] - env.robot.base_lin_vel_b[:, :2], s)
+
+
+def base_ang_vel_z_exp(env: "LocoManipEnv", s: float = 0.05) -> torch.Tensor:
+    """Phi(w_hat_z - w_z): base yaw rate tracking [rad/s]."""
+    return phi_scalar(env.commands.base_velocity.command[:, 2] - env.robot.base_ang_vel_b[:, 2], s)
+
+
+def base_height_exp(env: "LocoManipEnv", s: float = 0.1, target: float | None = None) -> torch.Tensor:
+    """Phi(h_hat - h): torso height above the ground [m]; target None = the robot's nominal height."""
+    h_hat = env.scene.robot.nominal_base_height if target is None else target
+    return phi_scalar(h_hat - env.robot.base_height, s)
+
+
+def base_roll_pitch_exp(env: "LocoManipEnv", s: float = 0.1) -> torch.Tensor:
+    """Phi(theta_xy): torso roll and pitch angles [rad]."""
+    return phi(lie.roll_pitch(env.robot.base_quat_w), s)
+
+
+def base_lin_vel_z_exp(env: "LocoManipEnv", s: float = 0.2) -> torch.Tensor:
+    """Phi(v_z): torso vertical velocity, base frame [m/s]."""
+    return phi_scalar(env.robot.base_lin_vel_b[:, 2], s)
+
+
+def base_ang_vel_xy_exp(env: "LocoManipEnv", s: float = 0.2) -> torch.Tensor:
+    """Phi(w_xy): torso roll and pitch rates [rad/s]."""
+    return phi(env.robot.base_ang_vel_b[:, :2], s)
+
+
+def is_alive(env: "LocoManipEnv") -> torch.Tensor:
+    """1 while not terminated."""
+    return (~env.terminated).float()
+
+
+def is_terminated(env: "LocoManipEnv") -> torch.Tensor:
+    """1 on a termination (time-outs are not terminations)."""
+    return env.terminated.float()
+
+
+def undesired_robot_contacts(env: "LocoManipEnv", threshold: float = 1.0) -> torch.Tensor:
+    """Number of torso, thigh and shank contacts with the ground above ``threshold`` [N]."""
+    return (env.robot.robot_contact_force > threshold).sum(dim=-1).float()
+
+
+def leg_action_rate_exp(env: "LocoManipEnv", s: float = 0.1) -> torch.Tensor:
+    """Phi(a_legs,t - a_legs,t-1)."""
+    return phi(env.buffers.actions[:, NUM_ARM:] - env.buffers.prev_actions[:, NUM_ARM:], s)
+
+
+def leg_torque_exp(env: "LocoManipEnv", s: float = 40.0) -> torch.Tensor:
+    """Phi(tau_legs) [N m]."""
+    return phi(env.robot.joint_torque[:, NUM_ARM:], s)
+
+
+def leg_joint_vel_exp(env: "LocoManipEnv", s: float = 4.0) -> torch.Tensor:
+    """Phi(qdot_legs) [rad/s]."""
+    return phi(env.robot.joint_vel[:, NUM_ARM:], s)
+
+
+# ------------------------------------------------------------------------------------ manipulation
+def ee_pos_exp(env: "LocoManipEnv", s: float = 0.005) -> torch.Tensor:
+    """Phi(r_EE,t - (r_EE,t-1 + v_hat dt)): EE position vs the commanded step, task frame [m]."""
+    predicted = env.buffers.prev_ee_pos_t + env.commands.ee.lin_vel * env.step_dt
+    return phi(env.robot.ee_pos_t - predicted, s)
+
+
+def ee_orient_exp(env: "LocoManipEnv", s: float = 0.01) -> torch.Tensor:
+    """Phi(R_EE,t boxminus (R_EE,t-1 boxplus w_hat dt)): EE orientation vs the commanded step [rad]."""
+    predicted = lie.boxplus(env.buffers.prev_ee_quat_t, env.commands.ee.ang_vel * env.step_dt)
+    return phi(lie.boxminus(env.robot.ee_quat_t, predicted), s)
+
+
+def undesired_arm_contacts(env: "LocoManipEnv", threshold: float = 1.0) -> torch.Tensor:
+    """Number of arm links in contact (ground, torso or legs) above ``threshold`` [N]."""
+    return (env.robot.arm_contact_force > threshold).sum(dim=-1).float()
+
+
+def arm_action_rate_exp(env: "LocoManipEnv", s: float = 0.5) -> torch.Tensor:
+    """Phi(a_arm,t - a_arm,t-1)."""
+    return phi(env.buffers.actions[:, :NUM_ARM] - env.buffers.prev_actions[:, :NUM_ARM], s)
+
+
+def arm_torque_exp(env: "LocoManipEnv", s: float = 40.0) -> torch.Tensor:
+    """Phi(tau_arm) [N m]."""
+    return phi(env.robot.joint_torque[:, :NUM_ARM], s)
+
+
+def arm_joint_vel_exp(env: "LocoManipEnv", s: float = 4.0) -> torch.Tensor:
+    """Phi(qdot_arm) [rad/s]."""
+    return phi(env.robot.joint_vel[:, :NUM_ARM], s)
+
+
+# -------------------------------------------------------------------------------- contact schedule
+def feet_contact_schedule(env: "LocoManipEnv", s_force: float = 1.0, s_height: float = 0.05,
+                          s_slip: float = 0.01, threshold: float = 1.0) -> torch.Tensor:
+    """sum_f (1 - C_f) Phi(F_f, s_force) Phi(h_hat_f - h_f, s_height) + sum_f C_f [F_f,z > threshold] Phi(v_f,xy, s_slip).
+
+    Swing feet are rewarded for no force and the commanded height; stance feet for being loaded without
+    slipping. F [N], h [m], v [m/s].
+    """
+    desired = env.commands.gait.desired_contact  # C_f (N, 4)
+    force = env.robot.foot_force_w
+    height_error = env.commands.gait.swing_height - env.robot.foot_height
+    swing = (1 - desired) * phi(force, s_force) * phi_scalar(height_error, s_height)
+    loaded = (force[..., 2] > threshold).float()
+    stance = desired * loaded * phi(env.robot.foot_vel_w[..., :2], s_slip)
+    return (swing + stance).sum(dim=-1)
+
+
+def feet_air_time_variance(env: "LocoManipEnv", max_time: float = 0.5) -> torch.Tensor:
+    """Var_f(last air time) + Var_f(last contact time), times clipped at ``max_time`` [s^2]."""
+    air = env.buffers.last_air_time.clamp(max=max_time)
+    contact = env.buffers.last_contact_time.clamp(max=max_time)
+    return air.var(dim=-1) + contact.var(dim=-1)
+
+
+def feet_air_time(env: "LocoManipEnv") -> torch.Tensor:
+    """sum_f first_contact_f * t_air,f [s]: rewards the air time of each step at touch-down, only while
+    the env's gait has swing phases (not for the stand gait)."""
+    landed = env.buffers.first_contact.float() * env.buffers.last_air_time
+    return landed.sum(dim=-1) * env.commands.gait.stepping.float()

@@ -1,0 +1,185 @@
+"""Commands: goal sampling geometry, reference orientation, waypoints, twist, frames, gaits, base velocity."""
+
+import math
+from types import SimpleNamespace as NS
+
+import pytest
+import torch
+
+from envs import lie
+from envs.env_cfg import BaseVelocityCfg, CommandsCfg, EeCommandCfg, GaitCfg
+from envs.mdp.commands import CommandManager, GaitCommand
+from envs.mdp.commands.base_velocity import BaseVelocityCommand
+from envs.mdp.commands.ee_trajectory import (
+    EeTrajectoryCommand, perturb_orientation, reference_orientation, sample_goal_positions, twist_command, waypoint)
+
+CFG = EeCommandCfg()
+SHOULDER = torch.tensor([0.1425, 0.0, 0.3015])
+GROUND = -0.538
+DT = 0.02
+
+
+def gen(seed=0):
+    return torch.Generator().manual_seed(seed)
+
+
+def test_goals_in_sphere_outside_cuboid_above_ground():
+    goals = sample_goal_positions(20000, CFG, SHOULDER, GROUND, gen())
+    assert ((goals - SHOULDER).norm(dim=-1) <= CFG.sphere_radius + 1e-6).all()
+    lo, hi = torch.tensor(CFG.reject_box_min), torch.tensor(CFG.reject_box_max)
+    assert not ((goals > lo) & (goals < hi)).all(dim=-1).any()
+    assert (goals[:, 2] > GROUND + CFG.min_goal_height).all()
+    # the ball is covered: goals reach close to its surface in every direction
+    assert (goals - SHOULDER).norm(dim=-1).max() > 0.98
+    assert goals[:, 0].min() < -0.7 and goals[:, 0].max() > 1.0 and goals[:, 2].max() > 1.2
+
+
+def test_reference_orientation_axes():
+    goals = sample_goal_positions(500, CFG, SHOULDER, GROUND, gen(1))
+    rot = lie.matrix_from_quat(reference_orientation(goals))
+    x, y, z = rot[..., 0], rot[..., 1], rot[..., 2]
+    torch.testing.assert_close(z, lie.normalize(goals))  # z along torso -> goal
+    down = torch.tensor([0.0, 0.0, -1.0]).expand_as(z)
+    x_expected = lie.normalize(down - (down * z).sum(-1, keepdim=True) * z)  # gravity made orthogonal to z
+    torch.testing.assert_close(x, x_expected, atol=1e-5, rtol=0)
+    torch.testing.assert_close(torch.cross(z, x, dim=-1), y, atol=1e-5, rtol=0)
+    # a goal straight above the torso falls back to the forward axis
+    up = reference_orientation(torch.tensor([[0.0, 0.0, 1.0]]))
+    torch.testing.assert_close(lie.matrix_from_quat(up)[0, :, 0], torch.tensor([1.0, 0.0, 0.0]), atol=1e-6, rtol=0)
+
+
+def test_perturbation_bounded_about_each_axis():
+    q = reference_orientation(torch.tensor([[0.5, 0.2, 0.3]])).repeat(2000, 1)
+    p = perturb_orientation(q, math.pi / 4, gen(2))
+    # the relative rotation in the frame's own axes is Rx(a) Ry(b) Rz(c) with |a|, |b|, |c| <= pi/4
+    rel = lie.quat_mul(lie.quat_conj(q), p)
+    w, x, y, z = rel.unbind(-1)  # extract the XYZ (intrinsic) angles: R = Rx Ry Rz
+    b = torch.asin((2 * (w * y + x * z)).clamp(-1, 1))
+    a = torch.atan2(2 * (w * x - y * z), 1 - 2 * (x * x + y * y))
+    c = torch.atan2(2 * (w * z - x * y), 1 - 2 * (y * y + z * z))
+    for angle in (a, b, c):
+        assert angle.abs().max() <= math.pi / 4 + 1e-5 and angle.abs().max() > 0.7
+    torch.testing.assert_close(perturb_orientation(q[:3], 0.0, gen()), q[:3])
+
+
+def test_waypoints_start_and_goal():
+    start_pos, goal_pos = torch.tensor([[0.1, 0.2, 0.3]]), torch.tensor([[0.6, -0.2, 0.1]])
+    start_q = lie.so3_exp(torch.tensor([[0.1, 0.2, 0.3]]))
+    goal_q = lie.so3_exp(torch.tensor([[-0.4, 0.5, 1.0]]))
+    p0, q0 = waypoint(start_pos, start_q, goal_pos, goal_q, torch.tensor([0.0]))
+    p1, q1 = waypoint(start_pos, start_q, goal_pos, goal_q, torch.tensor([1.0]))
+    torch.testing.assert_close(p0, start_pos)
+    torch.testing.assert_close(p1, goal_pos)
+    assert lie.quat_angle(q0, start_q).item() < 1e-5 and lie.quat_angle(q1, goal_q).item() < 1e-5
+    ph, _ = waypoint(start_pos, start_q, goal_pos, goal_q, torch.tensor([0.5]))
+    torch.testing.assert_close(ph, 0.5 * (start_pos + goal_pos))
+
+
+def test_twist_for_one_step_reaches_the_waypoint():
+    ee_pos, wp_pos = torch.tensor([[0.5, 0.1, 0.2]]), torch.tensor([[0.505, 0.098, 0.201]])
+    ee_q = lie.so3_exp(torch.tensor([[0.3, -0.2, 0.1]]))
+    wp_q = lie.boxplus(ee_q, torch.tensor([[0.01, 0.02, -0.005]]))
+    v, w = twist_command(wp_pos, wp_q, ee_pos, ee_q, DT)
+    torch.testing.assert_close(ee_pos + v * DT, wp_pos)
+    assert lie.quat_angle(lie.boxplus(ee_q, w * DT), wp_q).item() < 1e-5
+    torch.testing.assert_close(v, (wp_pos - ee_pos) / DT)
+
+
+def _robot(n, base_quat, base_z=0.6, task_z=0.538):
+    yaw = lie.yaw_quat(base_quat)
+    return NS(base_quat_w=base_quat, roll_pitch_quat=lie.quat_mul(lie.quat_conj(yaw), base_quat),
+              base_pos_w=torch.tensor([[0.0, 0.0, base_z]]).repeat(n, 1),
+              task_origin_w=torch.tensor([[0.0, 0.0, task_z]]).repeat(n, 1),
+              ee_pos_t=torch.tensor([[0.5, 0.0, 0.4]]).repeat(n, 1), ee_quat_t=torch.tensor([[1.0, 0, 0, 0]]).repeat(n, 1))
+
+
+def test_same_command_in_base_and_control_frame_differs_by_roll_and_pitch():
+    n = 2
+    roll, pitch, yaw = torch.tensor([0.2, 0.2]), torch.tensor([-0.3, -0.3]), torch.tensor([1.1, 1.1])
+    base_quat = lie.quat_from_euler_xyz(roll, pitch, yaw)
+    robot = _robot(n, base_quat)
+    manager = CommandManager(CommandsCfg(), n, SHOULDER, 0.538, DT, gen())
+    manager.reset(torch.arange(n), robot)
+    manager.step(robot, torch.ones(n, dtype=torch.bool))
+    for name in ("lin_vel", "ang_vel", "goal_pos", "goal_quat"):  # the same command in both envs
+        getattr(manager.ee, name)[1] = getattr(manager.ee, name)[0]
+    manager.use_control_frame[:] = torch.tensor([False, True])  # env 0 in B, env 1 in C
+    lin, ang, pos, quat = manager.ee_command_in_frame(robot)
+    q_rp = lie.quat_from_euler_xyz(roll[:1], pitch[:1], torch.zeros(1))
+    torch.testing.assert_close(lin[1], manager.ee.lin_vel[1])  # C shares T's axes
+    torch.testing.assert_close(lin[0], lie.quat_apply_inv(q_rp, lin[1:])[0], atol=1e-5, rtol=1e-5)
+    torch.testing.assert_close(ang[0], lie.quat_apply_inv(q_rp, ang[1:])[0], atol=1e-5, rtol=1e-5)
+    torch.testing.assert_close(pos[0], lie.quat_apply_inv(q_rp, pos[1:])[0], atol=1e-5, rtol=1e-5)
+    assert lie.quat_angle(quat[0:1], lie.quat_mul(lie.quat_conj(q_rp), quat[1:])).item() < 1e-4
+    # the goal position in C is measured from the torso, which is 0.062 m above the task frame origin
+    torch.testing.assert_close(pos[1], manager.ee.goal_pos[1] - torch.tensor([0.0, 0.0, 0.062]))
+    assert manager.vector(robot).shape == (n, 20)
+
+
+def test_trajectory_timing_hold_and_resample():
+    n = 3
+    cfg = EeCommandCfg(duration_range=(1.0, 1.0), hold_range=(0.5, 0.5), local_fraction=0.0, max_lin_speed=100.0,
+                       max_ang_speed=100.0)
+    cmd = EeTrajectoryCommand(cfg, n, SHOULDER, GROUND, DT, gen())
+    ee_pos, ee_q = torch.tensor([[0.5, 0.0, 0.4]]).repeat(n, 1), torch.tensor([[1.0, 0, 0, 0]]).repeat(n, 1)
+    cmd.reset(torch.arange(n), ee_pos, ee_q)
+    goal = cmd.goal_pos.clone()
+    advance = torch.ones(n, dtype=torch.bool)
+    for _ in range(49):  # 0.98 s: the next waypoint is at 1.0 s, i.e. the goal
+        cmd.step(advance, ee_pos, ee_q)
+    torch.testing.assert_close(cmd.waypoint_pos, goal)
+    for _ in range(25):  # holding for 0.5 s
+        cmd.step(advance, ee_pos, ee_q)
+        torch.testing.assert_close(cmd.goal_pos, goal)
+    for _ in range(2):
+        cmd.step(advance, ee_pos, ee_q)
+    assert (cmd.goal_pos != goal).any(dim=-1).all()  # next goals sampled
+    torch.testing.assert_close(cmd.start_pos, ee_pos)  # from the current EE pose
+
+
+def test_local_trajectories_replan_from_the_current_pose():
+    cfg = EeCommandCfg(local_fraction=1.0, duration_range=(2.0, 2.0), max_lin_speed=100.0, max_ang_speed=100.0)
+    cmd = EeTrajectoryCommand(cfg, 1, SHOULDER, GROUND, DT, gen())
+    ee_pos, ee_q = torch.tensor([[0.5, 0.0, 0.4]]), torch.tensor([[1.0, 0, 0, 0]])
+    cmd.reset(torch.arange(1), ee_pos, ee_q)
+    moved = ee_pos + 0.1
+    cmd.step(torch.ones(1, dtype=torch.bool), moved, ee_q)
+    # remaining time 2.0 - 0.02 s: the waypoint is dt / 1.98 of the way from the CURRENT pose to the goal
+    torch.testing.assert_close(cmd.waypoint_pos, moved + (DT / 1.98) * (cmd.goal_pos - moved))
+
+
+def test_gaits_swing_patterns():
+    def swings(gait, standing=False, steps=50):
+        g = GaitCommand(GaitCfg(gait=gait, frequency=1.0), 1, DT, gen(), torch.device("cpu"))
+        out, heights = [], []
+        for _ in range(steps):  # one cycle at 1 Hz
+            g.step(torch.ones(1, dtype=torch.bool), torch.tensor([standing]))
+            out.append((g.desired_contact[0] == 0).tolist())
+            heights.append(g.swing_height[0].clone())
+        return out, torch.stack(heights)
+
+    walk, heights = swings("static_walk")
+    assert all(sum(s) == 1 for s in walk)  # exactly one foot swings at a time
+    order = []
+    for s in walk:
+        foot = ["LF", "LH", "RF", "RH"][s.index(True)]
+        if not order or order[-1] != foot:
+            order.append(foot)
+    assert " ".join(order * 2).find(" ".join(["LF", "RH", "RF", "LH"])) >= 0  # this cyclic sequence
+    assert heights.max().item() == pytest.approx(0.08, abs=1e-3) and heights.min() == 0
+    trot, _ = swings("trot")
+    for s in trot:
+        assert s in ([True, False, False, True], [False, True, True, False])  # LF+RH, then LH+RF
+    stand, heights = swings("stand")
+    assert not any(any(s) for s in stand) and heights.abs().max() == 0
+    walk_standing, _ = swings("static_walk", standing=True)
+    assert not any(any(s) for s in walk_standing)
+
+
+def test_base_velocity_ranges_and_zero_probability():
+    cfg = BaseVelocityCfg(zero_probability=0.25)
+    cmd = BaseVelocityCommand(cfg, 4000, DT, gen(), torch.device("cpu"))
+    cmd.reset(torch.arange(4000))
+    assert cmd.command.abs().max() <= 0.25
+    assert cmd.is_zero.float().mean().item() == pytest.approx(0.25, abs=0.03)
+    assert ((cmd.time_left >= 4.0) & (cmd.time_left <= 8.0)).all()

@@ -1,0 +1,158 @@
+"""Reward terms against hand-computed values on constructed states; the manager's sums and scales."""
+
+import math
+from types import SimpleNamespace as NS
+
+import pytest
+import torch
+
+from envs import lie
+from envs.env_cfg import RewardGroupCfg, RewardTermCfg
+from envs.mdp import rewards as R
+from envs.mdp.reward_manager import RewardManager
+
+DT = 0.02
+
+
+def make_env(**over):
+    """A constructed state for 2 envs: every quantity a term reads, with simple known values."""
+    n = 2
+    z3 = lambda: torch.zeros(n, 3)  # noqa: E731
+    unit = torch.tensor([[1.0, 0, 0, 0]] * n)
+    robot = NS(
+        base_lin_vel_b=torch.tensor([[0.1, 0.1, 0.3], [0.0, 0.0, 0.0]]),
+        base_ang_vel_b=torch.tensor([[0.2, -0.1, 0.5], [0.0, 0.0, 0.0]]),
+        base_quat_w=torch.cat([lie.quat_from_euler_xyz(torch.tensor([0.1]), torch.tensor([-0.2]), torch.tensor([1.0])),
+                               unit[:1]]),
+        base_height=torch.tensor([0.438, 0.538]),
+        robot_contact_force=torch.tensor([[0.0, 5.0, 0.5, 2.0, 0, 0, 0, 0, 0], [0.0] * 9]),
+        arm_contact_force=torch.tensor([[3.0, 0.0, 0.0, 1.5], [0.0] * 4]),
+        joint_torque=torch.cat([torch.full((n, 6), 2.0), torch.full((n, 12), 1.0)], dim=1),
+        joint_vel=torch.cat([torch.full((n, 6), 0.5), torch.full((n, 12), 0.25)], dim=1),
+        ee_pos_t=torch.tensor([[0.51, 0.0, 0.3], [0.5, 0.0, 0.3]]),
+        ee_quat_t=unit.clone(),
+        foot_force_w=torch.zeros(n, 4, 3),
+        foot_height=torch.zeros(n, 4),
+        foot_vel_w=z3().unsqueeze(1).repeat(1, 4, 1),
+    )
+    buffers = NS(
+        actions=torch.cat([torch.full((n, 6), 0.3), torch.full((n, 12), 0.1)], dim=1),
+        prev_actions=torch.zeros(n, 18),
+        prev_ee_pos_t=torch.tensor([[0.5, 0.0, 0.3], [0.5, 0.0, 0.3]]),
+        prev_ee_quat_t=unit.clone(),
+        last_air_time=torch.tensor([[0.2, 0.4, 0.6, 0.4], [0.0] * 4]),
+        last_contact_time=torch.tensor([[1.0, 1.0, 1.0, 1.0], [0.1, 0.2, 0.3, 0.4]]),
+        first_contact=torch.tensor([[True, False, True, False], [False] * 4]),
+    )
+    commands = NS(
+        base_velocity=NS(command=torch.tensor([[0.2, -0.1, 0.3], [0.0, 0.0, 0.0]])),
+        ee=NS(lin_vel=torch.tensor([[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]),
+              ang_vel=torch.tensor([[0.0, 0.0, 5.0], [0.0, 0.0, 0.0]])),
+        gait=NS(desired_contact=torch.ones(n, 4), swing_height=torch.zeros(n, 4),
+                stepping=torch.tensor([True, False])),
+    )
+    env = NS(robot=robot, buffers=buffers, commands=commands, terminated=torch.tensor([False, True]),
+             step_dt=DT, scene=NS(robot=NS(nominal_base_height=0.538)))
+    for k, v in over.items():
+        setattr(env, k, v)
+    return env
+
+
+E = math.exp
+
+
+@pytest.mark.parametrize("term, params, expected", [
+    # (0.2-0.1)^2 + (-0.1-0.1)^2 = 0.05
+    ("base_lin_vel_xy_exp", {"s": 0.1}, [E(-0.05 / 0.1), 1.0]),
+    ("base_ang_vel_z_exp", {"s": 0.05}, [E(-(0.3 - 0.5) ** 2 / 0.05), 1.0]),
+    ("base_height_exp", {"s": 0.1}, [E(-0.01 / 0.1), 1.0]),
+    ("base_roll_pitch_exp", {"s": 0.1}, [E(-(0.01 + 0.04) / 0.1), 1.0]),
+    ("base_lin_vel_z_exp", {"s": 0.2}, [E(-0.09 / 0.2), 1.0]),
+    ("base_ang_vel_xy_exp", {"s": 0.2}, [E(-(0.04 + 0.01) / 0.2), 1.0]),
+    ("is_alive", {}, [1.0, 0.0]),
+    ("is_terminated", {}, [0.0, 1.0]),
+    ("undesired_robot_contacts", {"threshold": 1.0}, [2.0, 0.0]),
+    ("leg_action_rate_exp", {"s": 0.1}, [E(-12 * 0.01 / 0.1)] * 2),
+    ("leg_torque_exp", {"s": 40.0}, [E(-12 / 40)] * 2),
+    ("leg_joint_vel_exp", {"s": 4.0}, [E(-12 * 0.0625 / 4)] * 2),
+    # predicted = 0.5 + 1.0 * 0.02 = 0.52 -> error 0.01
+    ("ee_pos_exp", {"s": 0.005}, [E(-1e-4 / 0.005), 1.0]),
+    # predicted: rotation of 5 rad/s * 0.02 s = 0.1 rad about z; measured: identity -> error 0.1 rad
+    ("ee_orient_exp", {"s": 0.01}, [E(-0.01 / 0.01), 1.0]),
+    ("undesired_arm_contacts", {"threshold": 1.0}, [2.0, 0.0]),
+    ("arm_action_rate_exp", {"s": 0.5}, [E(-6 * 0.09 / 0.5)] * 2),
+    ("arm_torque_exp", {"s": 40.0}, [E(-24 / 40)] * 2),
+    ("arm_joint_vel_exp", {"s": 4.0}, [E(-1.5 / 4)] * 2),
+    # env 0: unbiased Var([0.2, 0.4, 0.5, 0.4]) (0.6 clipped) = 0.0475 / 3, plus 0 for four equal clipped
+    # contact times; env 1: Var([0.1, 0.2, 0.3, 0.4]) = 0.05 / 3
+    ("feet_air_time_variance", {"max_time": 0.5}, [0.0475 / 3, 0.05 / 3]),
+    # env 0 landed LF (0.2 s) and RF (0.6 s); env 1's gait does not step
+    ("feet_air_time", {}, [0.8, 0.0]),
+])
+def test_term_values(term, params, expected):
+    value = getattr(R, term)(make_env(), **params)
+    torch.testing.assert_close(value, torch.tensor(expected, dtype=torch.float32), rtol=1e-5, atol=1e-6)
+
+
+def test_feet_contact_schedule():
+    env = make_env()
+    # env 0: LF swings (C=0) at the desired height 0.05 with no force -> 1 * 1;
+    #        RF stands, loaded (F_z = 50 N) and slipping at 0.1 m/s in x -> exp(-0.01/0.01);
+    #        LH stands unloaded -> 0; RH stands loaded, no slip -> 1
+    env.commands.gait.desired_contact = torch.tensor([[0.0, 1.0, 1.0, 1.0], [1.0] * 4])
+    env.commands.gait.swing_height = torch.tensor([[0.05, 0.0, 0.0, 0.0], [0.0] * 4])
+    env.robot.foot_height = torch.tensor([[0.05, 0.0, 0.0, 0.0], [0.0] * 4])
+    env.robot.foot_force_w = torch.zeros(2, 4, 3)
+    env.robot.foot_force_w[0, 2, 2] = 50.0
+    env.robot.foot_force_w[0, 3, 2] = 50.0
+    env.robot.foot_vel_w = torch.zeros(2, 4, 3)
+    env.robot.foot_vel_w[0, 2, 0] = 0.1
+    value = R.feet_contact_schedule(env, s_force=1.0, s_height=0.05, s_slip=0.01, threshold=1.0)
+    torch.testing.assert_close(value, torch.tensor([1.0 + E(-1.0) + 1.0, 0.0]))
+    # a swinging foot that is loaded earns nothing
+    env.robot.foot_force_w[0, 0, 2] = 3.0
+    value = R.feet_contact_schedule(env, s_force=1.0, s_height=0.05, s_slip=0.01, threshold=1.0)
+    torch.testing.assert_close(value[0], torch.tensor(E(-9.0) + E(-1.0) + 1.0))
+
+
+def groups_cfg(loco_scale=1.0, mani_scale=1.0):
+    return {
+        "loco": RewardGroupCfg(terms={"is_alive": RewardTermCfg(weight=0.5),
+                                      "base_lin_vel_xy_exp": RewardTermCfg(weight=2.0, params={"s": 0.1})},
+                               scale=loco_scale),
+        "mani": RewardGroupCfg(terms={"ee_pos_exp": RewardTermCfg(weight=5.0, params={"s": 0.005})},
+                               scale=mani_scale),
+    }
+
+
+def test_manager_sums_weights_dt_and_scales_only_their_group():
+    env = make_env()
+    base = RewardManager(groups_cfg(), DT, 2, torch.device("cpu"))
+    total, groups = base.compute(env)
+    loco = 0.5 * torch.tensor([1.0, 0.0]) + 2.0 * torch.tensor([E(-0.5), 1.0])
+    mani = 5.0 * torch.tensor([E(-0.02), 1.0])
+    torch.testing.assert_close(groups, torch.stack([loco, mani], dim=1) * DT)
+    torch.testing.assert_close(total, base.last_terms.sum(dim=1))  # reward = sum of the logged terms
+    scaled = RewardManager(groups_cfg(loco_scale=5.0), DT, 2, torch.device("cpu"))
+    _, groups5 = scaled.compute(env)
+    torch.testing.assert_close(groups5[:, 0], 5.0 * groups[:, 0])
+    torch.testing.assert_close(groups5[:, 1], groups[:, 1])
+    log = base.reset(torch.tensor([0, 1]))
+    assert set(log) == {"reward/loco/is_alive", "reward/loco/base_lin_vel_xy_exp", "reward/mani/ee_pos_exp"}
+    assert log["reward/loco/is_alive"].item() == pytest.approx(0.5 * DT * 0.5)
+    assert base.episode_sums.abs().sum() == 0
+
+
+def test_manager_rejects_unknown_terms_and_params():
+    bad = {"loco": RewardGroupCfg(terms={"base_lin_vel_xy": RewardTermCfg(weight=1.0)})}
+    with pytest.raises(ValueError, match="base_lin_vel_xy_exp"):
+        RewardManager(bad, DT, 2, torch.device("cpu"))
+    bad = {"loco": RewardGroupCfg(terms={"is_alive": RewardTermCfg(weight=1.0, params={"s": 1.0})})}
+    with pytest.raises(ValueError, match="has no parameter 's'"):
+        RewardManager(bad, DT, 2, torch.device("cpu"))
+
+
+def test_invalid_envs_get_zero():
+    manager = RewardManager(groups_cfg(), DT, 2, torch.device("cpu"))
+    total, _ = manager.compute(make_env(), valid=torch.tensor([True, False]))
+    assert total[1] == 0 and total[0] != 0

@@ -1,0 +1,60 @@
+"""Terrain heights agree with MuJoCo's heightfield; difficulty grows by level; terrain levels move."""
+
+import math
+
+import mujoco
+import numpy as np
+import torch
+
+from cfg import load_task
+from envs.env_cfg import CurriculumCfg, TerrainCfg
+from envs.mdp.curriculum import CurriculumManager
+from envs.mdp.terrain import rough_terrain
+from envs.scene import Scene
+import robots
+
+CFG = TerrainCfg(num_levels=4, num_tiles=2, tile_size=4.0)
+
+
+def test_height_at_matches_mujoco_ray_casts():
+    terrain = rough_terrain(CFG, seed=3)
+    env_cfg = load_task("anymal_d_arm").env
+    scene = Scene(env_cfg, robots.ANYMAL_D_ARM, terrain, torch.device("cpu"))
+    model = scene.model
+    data = mujoco.MjData(model)
+    data.qpos[2] = 50.0  # the robot out of the way
+    mujoco.mj_forward(model, data)
+    rng = np.random.default_rng(0)
+    xy = rng.uniform([0.3, 0.3], [4 * 4.0 - 0.3, 2 * 4.0 - 0.3], size=(200, 2))
+    expected = terrain.height_at(torch.tensor(xy, dtype=torch.float32)).numpy()
+    geomid = np.zeros(1, dtype=np.int32)
+    for (x, y), h in zip(xy, expected):
+        dist = mujoco.mj_ray(model, data, np.array([x, y, 10.0]), np.array([0.0, 0.0, -1.0]), None, 1, -1, geomid)
+        assert abs((10.0 - dist) - h) < 2e-3  # MuJoCo triangulates the cells; bilinear differs by < 2 mm
+
+
+def test_levels_increase_in_difficulty():
+    terrain = rough_terrain(CFG, seed=0)
+    n = int(CFG.tile_size / CFG.resolution)
+    h = terrain.heights
+    spans, slopes = [], []
+    for lvl in range(CFG.num_levels):
+        tile = h[:n, lvl * n:(lvl + 1) * n]
+        spans.append(float(tile.max() - tile.min()))
+        slopes.append(float((tile[:, 1:] - tile[:, :-1]).abs().max() / CFG.resolution))
+    assert spans[0] == 0.0  # level 0 is flat
+    assert spans == sorted(spans) and spans[-1] > 0.05
+    assert max(slopes) < math.tan(CFG.max_slope) + 2 * CFG.max_bump_height / CFG.resolution
+    # tiles join without steps: heights at tile borders are small
+    border = h[:, n]
+    assert border.abs().max() < CFG.max_bump_height
+
+
+def test_terrain_levels_move_with_tracking():
+    gen = torch.Generator().manual_seed(0)
+    cur = CurriculumManager(CurriculumCfg(), TerrainCfg(num_levels=3), 3, 2, 4, gen, torch.device("cpu"))
+    cur.level[:] = torch.tensor([0, 1, 1, 2])
+    ids = torch.arange(4)
+    cur.update_terrain(ids, torch.tensor([0.05, 0.05, 0.3, 0.05]), torch.tensor([False, True, False, False]))
+    assert cur.level[:3].tolist() == [1, 0, 0]
+    assert 0 <= cur.level[3] < 3  # beyond the top level: a random level

@@ -1,0 +1,157 @@
+"""The environment end to end: observation layout, noise, randomization, time-outs, divergence, tasks."""
+
+import gymnasium
+import numpy as np
+import pytest
+import torch
+
+import envs
+from cfg import TASKS, load_task
+from envs import lie
+from envs.env import LocoManipEnv
+from envs.mdp.observations import POLICY_TERMS, PRIVILEGED_TERMS, layout
+
+POL, PRIV = layout(POLICY_TERMS), layout(PRIVILEGED_TERMS)
+
+
+def make_env(task="anymal_d_arm_stand", n=4, overrides=()):
+    env = LocoManipEnv(load_task(task, [f"env.sim.num_envs={n}", *overrides]).env)
+    env.reset()
+    return env
+
+
+def test_observation_dimensions_and_order():
+    env = make_env()
+    obs = env.obs
+    assert obs["policy"].shape == (4, 155) and obs["privileged"].shape == (4, 32)
+    assert list(POL) == ["joint_pos_history", "projected_gravity", "base_lin_vel", "base_ang_vel", "joint_pos",
+                         "joint_vel", "actions", "commands"]
+    assert [s.stop - s.start for s in POL.values()] == [72, 3, 3, 3, 18, 18, 18, 20]
+    assert list(PRIV) == ["feet_contact", "feet_friction", "feet_air_time", "base_wrench", "base_push", "base_mass",
+                          "ee_wrench", "ee_mass"]
+    p, robot = obs["policy"], env.robot
+    torch.testing.assert_close(p[:, POL["joint_pos"]], robot.joint_pos - env.scene.default_joint_pos)
+    torch.testing.assert_close(p[:, POL["projected_gravity"]], torch.tensor([0.0, 0, -1]).expand(4, 3), atol=1e-5,
+                               rtol=0)
+    torch.testing.assert_close(p[:, POL["commands"]], env.commands.vector(robot))
+    # right after the reset the history holds the reset pose
+    torch.testing.assert_close(p[:, POL["joint_pos_history"]], (robot.joint_pos - env.scene.default_joint_pos).repeat(1, 4))
+    actions = 0.1 * torch.randn(4, 18)
+    env.step(actions)
+    torch.testing.assert_close(env.obs["policy"][:, POL["actions"]], actions)
+    hist = env.obs["policy"][:, POL["joint_pos_history"]].view(4, 4, 18)
+    torch.testing.assert_close(hist[:, 0], p[:, POL["joint_pos"]])  # the previous step comes first
+
+
+def test_noise_only_when_configured():
+    env = make_env()
+    a, b = env.observations.compute(env), env.observations.compute(env)
+    torch.testing.assert_close(a["policy"], b["policy"])
+    noisy = make_env(overrides=["env.observations.noise=true", "env.observations.clean_copy=true"])
+    obs = noisy.observations.compute(noisy)
+    diff = obs["policy"] - obs["policy_clean"]
+    for name, bound in noisy.cfg.observations.noise_ranges.items():
+        d = diff[:, POL[name]].abs()
+        assert d.max() <= bound + 1e-6 and d.max() > 0.3 * bound
+    for name in ("actions", "commands"):
+        assert diff[:, POL[name]].abs().max() == 0
+    torch.testing.assert_close(obs["privileged"], noisy.observations.compute(noisy)["privileged"])
+
+
+def test_randomized_values_in_range_and_in_privileged_obs():
+    no_falls = ["env.terminations.torso_contact=false", "env.terminations.min_base_height=-1.0",
+                "env.terminations.max_roll_pitch=4.0"]  # episodes last while the disturbances switch
+    env = make_env("anymal_d_arm", n=64, overrides=no_falls)
+    r, priv = env.randomizer, env.obs["privileged"]
+    assert ((r.friction >= 0.5) & (r.friction <= 1.2)).all() and r.friction.std() > 0.1
+    assert ((r.dynamic_friction >= 0.3) & (r.dynamic_friction <= 1.2)).all()
+    assert ((r.torso_mass_delta >= -10) & (r.torso_mass_delta <= 10)).all()
+    assert ((r.ee_mass >= 0) & (r.ee_mass <= 1.8)).all()
+    torch.testing.assert_close(priv[:, PRIV["feet_friction"]], r.friction)
+    torch.testing.assert_close(priv[:, PRIV["base_mass"]][:, 0], r.torso_mass_delta)
+    torch.testing.assert_close(priv[:, PRIV["ee_mass"]][:, 0], r.ee_mass)
+    base, ee = env.scene.base_body, env.scene.ee_payload_body
+    for i in (0, 7):
+        model = env.backend.get_model(i)
+        assert model.body_mass[base] == pytest.approx(env.scene.model.body_mass[base] + float(r.torso_mass_delta[i]),
+                                                      rel=1e-5)
+        assert model.body_mass[ee] == pytest.approx(float(r.ee_mass[i]), abs=1e-5)
+        feet = env.scene.foot_geoms.numpy()
+        np.testing.assert_allclose(model.geom_friction[feet, 0], r.friction[i].numpy(), rtol=1e-5)
+    for _ in range(100):  # disturbances switch on within their off-interval (<= 5 s = 250 steps); 2 s here
+        env.step(torch.zeros(64, 18))
+    on = r.torso_wrench.on
+    assert on.any()
+    w = r.torso_wrench.value[on]
+    assert (w[:, :3].abs() <= 50).all() and (w[:, 3:].abs() <= 20).all() and w[:, :3].abs().max() > 10
+    obs_w = env.obs["privileged"][:, PRIV["base_wrench"]][on]
+    q = env.robot.base_quat_w[on]
+    torch.testing.assert_close(obs_w[:, :3], lie.quat_apply_inv(q, w[:, :3]), atol=1e-4, rtol=1e-4)
+    assert (r.ee_force.value.abs() <= 3).all()
+
+
+def test_time_outs_are_truncations():
+    env = make_env("anymal_d_arm_fixed", n=3, overrides=["env.sim.episode_length_s=0.1"])
+    assert env.max_episode_length == 5
+    vec = envs.RslRlVecEnv(env)
+    for step in range(5):
+        _, _, dones, extras = vec.step(torch.zeros(3, 18))
+        expect = step == 4
+        assert dones.tolist() == [expect] * 3 and extras["time_outs"].tolist() == [expect] * 3
+        assert not env.terminated.any()
+    assert (env.episode_length == 0).all()  # reset after the time-out
+    assert extras["reward_groups"].shape == (3, 3) and extras["reward_group_names"] == ["loco", "mani", "cs"]
+
+
+def test_nan_env_is_reset_and_counted_others_continue():
+    ref, env = make_env(), make_env()
+    actions = 0.05 * torch.randn(4, 18, generator=torch.Generator().manual_seed(0))
+    for _ in range(3):
+        ref.step(actions)
+        env.step(actions)
+    env.backend._qvel[2, 8] = float("nan")  # inject a NaN into env 2's state
+    ref.step(actions)
+    obs, reward, _, terminated, time_out, info = env.step(actions)
+    assert info["diverged"].tolist() == [False, False, True, False]
+    assert env.num_diverged == 1 and info["log"]["sim/diverged_envs"] == 1
+    assert env.episode_length.tolist() == [4, 4, 0, 4]
+    assert torch.isfinite(obs["policy"]).all() and torch.isfinite(reward).all() and reward[2] == 0
+    assert not terminated[2] and not time_out[2]
+    keep = [0, 1, 3]
+    np.testing.assert_array_equal(env.backend._qpos[keep], ref.backend._qpos[keep])
+    torch.testing.assert_close(env.robot.ee_pos_w[keep], ref.robot.ee_pos_w[keep])
+    env.step(actions)  # the run goes on
+    assert torch.isfinite(env.obs["policy"]).all()
+
+
+def test_frame_curriculum_switch_and_mixture():
+    env = make_env("anymal_d_arm_fixed", n=200, overrides=["env.curriculum.switch_iteration=10"])
+    assert not env.commands.use_control_frame.any()
+    env.set_iteration(9)
+    assert not env.commands.use_control_frame.any()
+    env.set_iteration(10)
+    assert env.commands.use_control_frame.all()
+    mix = make_env("anymal_d_arm_fixed", n=400, overrides=["env.curriculum.command_frame=mixture"])
+    assert abs(mix.commands.use_control_frame.float().mean().item() - 0.5) < 0.08
+    ctrl = make_env("anymal_d_arm_fixed", n=4, overrides=["env.curriculum.command_frame=control"])
+    assert ctrl.commands.use_control_frame.all()
+
+
+@pytest.mark.parametrize("task", TASKS.names())
+def test_every_task_steps_through_both_adapters(task):
+    vec = envs.make(task, num_envs=4)
+    obs = vec.get_observations()
+    g = torch.Generator().manual_seed(1)
+    for _ in range(200):
+        obs, reward, dones, extras = vec.step(torch.randn(4, 18, generator=g))
+        assert torch.isfinite(obs["policy"]).all() and torch.isfinite(obs["privileged"]).all()
+        assert torch.isfinite(reward).all() and reward.shape == (4,)
+        torch.testing.assert_close(extras["reward_groups"].sum(dim=1), reward)
+    venv = gymnasium.make_vec(TASKS.get(task).gym_id, num_envs=3)
+    obs, _ = venv.reset(seed=0)
+    assert venv.observation_space.contains(obs)
+    for _ in range(200):
+        obs, reward, terminated, truncated, infos = venv.step(venv.action_space.sample())
+        assert venv.observation_space.contains(obs)
+        assert np.isfinite(reward).all() and reward.dtype == np.float32
+        assert terminated.dtype == bool and truncated.shape == (3,)
