@@ -1,7 +1,12 @@
 # Sanity task: the torso is welded 1 m above flat ground, only the arm matters. The legs still take
-# actions (same 18-d interface), and the EE task frame sits at the torso height.
+# actions (same 18-d interface), and the EE task frame sits at the torso height. Only the manipulation
+# group is kept: the locomotion and contact-schedule rewards are constant for a welded torso, and a
+# constant group's normalised advantage would be pure critic noise of unit variance.
 base: base.yaml
 env:
+  rewards:
+    loco: null
+    cs: null
   robot:
     fixed_base: true
     fixed_base_height: 1.0

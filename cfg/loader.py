@@ -16,6 +16,7 @@ import copy
 import dataclasses
 import difflib
 import os
+import re
 import types
 from collections.abc import Mapping, Sequence
 from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
@@ -23,6 +24,26 @@ from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
 import yaml
 
 BASE_KEY = "base"  # a YAML file may start with `base: other.yaml` (relative path): a short diff over it
+
+
+class _Loader(yaml.SafeLoader):
+    """YAML with YAML 1.2 floats: PyYAML's 1.1 rules read ``5e-4`` (no dot) as a string."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                  |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                  |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                  |[-+]?\.(?:inf|Inf|INF)
+                  |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."),
+)
+
+
+def yaml_load(text):
+    """Parse YAML text (or a file object) with the loader above."""
+    return yaml.load(text, Loader=_Loader)
 
 
 class ConfigError(ValueError):
@@ -45,7 +66,7 @@ def _unknown(kind: str, name: str, path: str, choices: Sequence[str]) -> ConfigE
 def load_yaml(path: str) -> dict:
     """Load a YAML mapping, resolving ``base:`` (relative to the file) recursively and deep-merging."""
     with open(path) as f:
-        data = yaml.safe_load(f) or {}
+        data = yaml_load(f) or {}
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: the top level must be a mapping, got {type(data).__name__}")
     base = data.pop(BASE_KEY, None)
@@ -55,10 +76,13 @@ def load_yaml(path: str) -> dict:
 
 
 def deep_merge(base: dict, diff: Mapping) -> dict:
-    """``base`` updated by ``diff``: mappings merge key by key, anything else replaces."""
+    """``base`` updated by ``diff``: mappings merge key by key, ``null`` removes a mapping entry of the
+    base (e.g. a reward group), anything else replaces."""
     out = copy.deepcopy(base)
     for key, value in diff.items():
-        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+        if value is None and isinstance(out.get(key), Mapping):
+            del out[key]
+        elif isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
             out[key] = deep_merge(out[key], value)
         else:
             out[key] = copy.deepcopy(value)
@@ -74,7 +98,7 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     if not key or any(not part for part in key.split(".")):
         raise ConfigError(f"override '{text}' has an empty key")
     try:
-        parsed = yaml.safe_load(value) if value != "" else ""
+        parsed = yaml_load(value) if value != "" else ""
     except yaml.YAMLError as err:
         raise ConfigError(f"override '{text}': the value is not valid YAML ({err})") from None
     return key.split("."), parsed

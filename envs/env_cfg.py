@@ -58,6 +58,13 @@ class EeCommandCfg:
     max_ang_speed: float = 1.5  # [rad/s] likewise for the rotation
     hold_range: Range = (0.5, 2.0)  # [s] hold the goal this long, then sample the next
     local_fraction: float = 0.3  # fraction of trajectories re-planned from the current EE pose each step
+    # The OBSERVED twist command is saturated to these norms [decision]; the rewards use the paper's
+    # command (r_i - r_EE)/dt. Unsaturated, an EE 50 cm off its waypoint early in training is commanded
+    # 25 m/s (a 3 rad orientation error 150 rad/s): such outliers dominate the running observation
+    # statistics. The limits keep every command the tracking rewards can score (errors up to ~10 cm)
+    # exact. null = observe the unsaturated command.
+    max_twist_lin: float | None = 5.0  # [m/s]
+    max_twist_ang: float | None = 10.0  # [rad/s]
     task_frame_height: float | None = None  # [m] T origin above the ground; None: robot's nominal height
 
 

@@ -100,7 +100,8 @@ def test_time_outs_are_truncations():
         assert dones.tolist() == [expect] * 3 and extras["time_outs"].tolist() == [expect] * 3
         assert not env.terminated.any()
     assert (env.episode_length == 0).all()  # reset after the time-out
-    assert extras["reward_groups"].shape == (3, 3) and extras["reward_group_names"] == ["loco", "mani", "cs"]
+    assert extras["reward_groups"].shape == (3, 1) and extras["reward_group_names"] == ["mani"]  # arm only
+    assert envs.make("anymal_d_arm_stand", num_envs=2).reward_group_names == ["loco", "mani", "cs"]
 
 
 def test_nan_env_is_reset_and_counted_others_continue():

@@ -9,8 +9,10 @@ Trajectory from the start pose T_s (the EE pose when it is sampled) over a durat
   alpha = clamp(t / D, 0, 1);  r_i = r_s + alpha (r_g - r_s);  theta_i = theta_s boxplus alpha (theta_g boxminus theta_s)
   local trajectories re-plan from the current EE pose every step: alpha = dt / max(D - t, dt).
 After the goal is reached it is held for a random time, then the next goal is sampled from the EE pose.
-Twist command toward the waypoint of the next control step:
-  v_EE = (r_i - r_EE) / dt,   w_EE = (theta_i boxminus theta_EE) / dt.
+Twist command toward the waypoint of the next control step (the paper's, read by the rewards):
+  v_EE = (r_i - r_EE) / dt,   w_EE = (theta_i boxminus theta_EE) / dt
+and the observed command sat(v_EE, v_max), sat(w_EE, w_max), with sat(x, m) = x min(1, m / |x|)
+(``max_twist_lin`` / ``max_twist_ang``; None observes the command unsaturated).
 """
 
 from __future__ import annotations
@@ -83,9 +85,18 @@ def waypoint(start_pos, start_quat, goal_pos, goal_quat, alpha) -> tuple[torch.T
     return pos, lie.slerp(start_quat, goal_quat, alpha)
 
 
-def twist_command(wp_pos, wp_quat, ee_pos, ee_quat, dt: float) -> tuple[torch.Tensor, torch.Tensor]:
-    """(v, w) that move the EE pose onto the waypoint in one control step dt."""
-    return (wp_pos - ee_pos) / dt, lie.boxminus(wp_quat, ee_quat) / dt
+def saturate(x: torch.Tensor, limit: float | None) -> torch.Tensor:
+    """x scaled down to norm ``limit`` where it is longer (direction kept); unchanged for None."""
+    if limit is None:
+        return x
+    return x * (limit / x.norm(dim=-1, keepdim=True).clamp_min(limit))
+
+
+def twist_command(wp_pos, wp_quat, ee_pos, ee_quat, dt: float, max_lin: float | None = None,
+                  max_ang: float | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+    """(v, w) that move the EE pose onto the waypoint in one control step dt (saturated if limits given)."""
+    return (saturate((wp_pos - ee_pos) / dt, max_lin),
+            saturate(lie.boxminus(wp_quat, ee_quat) / dt, max_ang))
 
 
 class EeTrajectoryCommand:
@@ -145,6 +156,11 @@ class EeTrajectoryCommand:
             wp_pos, wp_quat = self._waypoints(ee_pos_t, ee_quat_t)
         self.waypoint_pos, self.waypoint_quat = wp_pos, wp_quat
         self.lin_vel, self.ang_vel = twist_command(wp_pos, wp_quat, ee_pos_t, ee_quat_t, dt)
+
+    @property
+    def observed_twist(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """The twist command as the policy observes it (saturated norms)."""
+        return saturate(self.lin_vel, self.cfg.max_twist_lin), saturate(self.ang_vel, self.cfg.max_twist_ang)
 
     def _waypoints(self, ee_pos_t: torch.Tensor, ee_quat_t: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Waypoints of the next control step: global from T_s, local from the current EE pose."""

@@ -47,13 +47,14 @@ class CommandManager:
         self.ee.step(advance, robot.ee_pos_t, robot.ee_quat_t)
 
     def ee_command_in_frame(self, robot: RobotData) -> tuple[torch.Tensor, ...]:
-        """EE linear and angular velocity, goal position and orientation in each env's command frame."""
+        """Observed EE linear and angular velocity, goal position and orientation in each env's command frame."""
         ee, q_rp = self.ee, robot.roll_pitch_quat
+        lin_t, ang_t = ee.observed_twist
         goal_pos_c = ee.goal_pos.clone()
         goal_pos_c[:, 2] -= robot.base_pos_w[:, 2] - robot.task_origin_w[:, 2]
         to_b = ~self.use_control_frame.unsqueeze(-1)
-        lin = torch.where(to_b, lie.quat_apply_inv(q_rp, ee.lin_vel), ee.lin_vel)
-        ang = torch.where(to_b, lie.quat_apply_inv(q_rp, ee.ang_vel), ee.ang_vel)
+        lin = torch.where(to_b, lie.quat_apply_inv(q_rp, lin_t), lin_t)
+        ang = torch.where(to_b, lie.quat_apply_inv(q_rp, ang_t), ang_t)
         pos = torch.where(to_b, lie.quat_apply_inv(q_rp, goal_pos_c), goal_pos_c)
         quat = torch.where(to_b, lie.quat_mul(lie.quat_conj(q_rp), ee.goal_quat), ee.goal_quat)
         return lin, ang, pos, lie.quat_canonical(quat)

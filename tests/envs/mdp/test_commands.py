@@ -83,6 +83,11 @@ def test_twist_for_one_step_reaches_the_waypoint():
     torch.testing.assert_close(ee_pos + v * DT, wp_pos)
     assert lie.quat_angle(lie.boxplus(ee_q, w * DT), wp_q).item() < 1e-5
     torch.testing.assert_close(v, (wp_pos - ee_pos) / DT)
+    # saturated: same direction, limited norm; a short step is untouched
+    far = ee_pos + torch.tensor([[0.1, 0.0, 0.0]])
+    v_sat, w_sat = twist_command(far, wp_q, ee_pos, ee_q, DT, max_lin=1.5, max_ang=3.0)
+    torch.testing.assert_close(v_sat, torch.tensor([[1.5, 0.0, 0.0]]))
+    torch.testing.assert_close(w_sat, w)  # |w| = 1.15 rad/s < 3
 
 
 def _robot(n, base_quat, base_z=0.6, task_z=0.538):

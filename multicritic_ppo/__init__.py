@@ -1,0 +1,11 @@
+"""Multi-critic PPO on rsl-rl (SPEC 5): model, storage, algorithm, runner, export, training config."""
+
+from .model import BatchedMLP, MultiCriticModel
+from .ppo import MultiCriticPPO
+from .runner import CheckpointMismatch, Runner
+from .storage import MultiCriticRolloutStorage
+from .train_cfg import AlgorithmCfg, DistillationCfg, ModelCfg, TrainCfg, to_rsl_rl, to_rsl_rl_distillation
+
+__all__ = ["AlgorithmCfg", "BatchedMLP", "CheckpointMismatch", "DistillationCfg", "ModelCfg", "MultiCriticModel",
+           "MultiCriticPPO", "MultiCriticRolloutStorage", "Runner", "TrainCfg", "to_rsl_rl",
+           "to_rsl_rl_distillation"]

@@ -1,0 +1,78 @@
+"""Export of a trained actor (with its observation normaliser) to ONNX and TorchScript (SPEC 5).
+
+Both files take one input ``obs`` (B, obs_dim) with a dynamic batch axis B and return the deterministic
+actions (B, num_actions). Every export is checked against torch on a random batch before it is kept.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import torch
+from rsl_rl.models import MLPModel
+
+EXPORT_TOLERANCE = 1e-5
+
+
+def _atomic_path(path: str) -> str:
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    return path + ".tmp"
+
+
+def export_onnx(policy: MLPModel, path: str, batch_check: int = 64) -> str:
+    """Write ``policy`` as ONNX (opset 18, dynamic batch) and check it with onnxruntime."""
+    module = policy.as_onnx(verbose=False).to("cpu").eval()
+    dummy = torch.zeros(2, module.input_size)
+    tmp = _atomic_path(path)
+    torch.onnx.export(
+        module, (dummy,), tmp, export_params=True, opset_version=18, input_names=["obs"], output_names=["actions"],
+        dynamic_axes={"obs": {0: "batch"}, "actions": {0: "batch"}}, dynamo=False,
+    )
+    check_onnx(module, tmp, batch_check)
+    os.replace(tmp, path)
+    return path
+
+
+def export_jit(policy: MLPModel, path: str, batch_check: int = 64) -> str:
+    """Write ``policy`` as TorchScript and check it against torch."""
+    module = policy.as_jit().to("cpu").eval()
+    scripted = torch.jit.script(module)
+    tmp = _atomic_path(path)
+    scripted.save(tmp)
+    loaded = torch.jit.load(tmp)
+    x = torch.randn(batch_check, module.mlp[0].in_features)
+    with torch.no_grad():
+        err = (loaded(x) - module(x)).abs().max().item()
+    if err > EXPORT_TOLERANCE:
+        raise RuntimeError(f"TorchScript export differs from torch by {err:.2e} > {EXPORT_TOLERANCE}")
+    os.replace(tmp, path)
+    return path
+
+
+def check_onnx(module: torch.nn.Module, path: str, batch: int = 64) -> float:
+    """Max |onnxruntime - torch| on a random batch; raises above the tolerance."""
+    import onnxruntime as ort
+
+    session = ort.InferenceSession(path, providers=["CPUExecutionProvider"])
+    x = torch.randn(batch, module.input_size)
+    with torch.no_grad():
+        expected = module(x).numpy()
+    got = session.run(["actions"], {"obs": x.numpy().astype(np.float32)})[0]
+    err = float(np.abs(got - expected).max())
+    if err > EXPORT_TOLERANCE:
+        raise RuntimeError(f"ONNX export differs from torch by {err:.2e} > {EXPORT_TOLERANCE}")
+    return err
+
+
+def export_policy(policy: MLPModel, out_dir: str, formats=("onnx", "jit")) -> dict[str, str]:
+    """Export to ``out_dir/policy.onnx`` and/or ``out_dir/policy.pt``; returns {format: path}."""
+    unknown = set(formats) - {"onnx", "jit"}
+    if unknown:
+        raise ValueError(f"unknown export formats {sorted(unknown)}; valid: onnx, jit")
+    paths = {}
+    if "onnx" in formats:
+        paths["onnx"] = export_onnx(policy, os.path.join(out_dir, "policy.onnx"))
+    if "jit" in formats:
+        paths["jit"] = export_jit(policy, os.path.join(out_dir, "policy.pt"))
+    return paths

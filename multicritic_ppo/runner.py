@@ -1,0 +1,194 @@
+"""The training runner: rsl-rl's ``OnPolicyRunner`` with what this codebase needs on top (SPEC 5-6).
+
+  * tells the env the learning iteration before each iteration (``set_learning_iteration``: curricula);
+  * logs per-group step rewards, returns and critic value losses (TensorBoard ``Groups/<name>/...``,
+    ``Loss/value_<name>``) beside rsl-rl's usual logs; the env's curriculum state comes through its
+    ``extras["log"]``;
+  * checkpoints are written atomically (temp file + rename) with metadata (task, observation sizes,
+    actions, reward groups, networks); loading a checkpoint that does not fit says what differs;
+    ``iter`` in a checkpoint is the number of completed iterations, so a resumed run continues the count;
+  * exports the policy to ONNX and TorchScript with a dynamic batch axis (``multicritic_ppo.export``);
+  * multi-process training (torchrun) on CPUs with gloo, on GPUs with NCCL as in rsl-rl.
+The same runner drives teacher training (``MultiCriticPPO`` or the stock ``PPO`` ablation) and student
+distillation (rsl-rl ``Distillation``).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+import torch
+from rsl_rl.algorithms import Distillation
+from rsl_rl.runners import OnPolicyRunner
+from rsl_rl.utils import check_nan
+
+from .export import export_policy
+from .ppo import MultiCriticPPO
+
+
+class CheckpointMismatch(ValueError):
+    """A checkpoint that does not fit the task or the networks of this run."""
+
+
+def describe_mismatch(saved: dict, current: dict, prefix: str = "") -> list[str]:
+    """Lines 'key: checkpoint X, this run Y' for every differing metadata entry."""
+    lines = []
+    for key in sorted(set(saved) | set(current)):
+        a, b = saved.get(key, "<absent>"), current.get(key, "<absent>")
+        if isinstance(a, dict) and isinstance(b, dict):
+            lines += describe_mismatch(a, b, f"{prefix}{key}.")
+        elif a != b:
+            lines.append(f"{prefix}{key}: checkpoint {a!r}, this run {b!r}")
+    return lines
+
+
+class Runner(OnPolicyRunner):
+    def __init__(self, env, train_cfg: dict, log_dir: str | None = None, device: str = "cpu",
+                 meta: dict | None = None) -> None:
+        super().__init__(env, train_cfg, log_dir, device)
+        self.meta = dict(meta or {})
+        obs = self.env.get_observations()
+        self.meta.update({
+            "obs": {k: int(v.shape[-1]) for k, v in obs.items()},
+            "num_actions": int(self.env.num_actions),
+            "algorithm": train_cfg["algorithm"]["class_name"],
+            "networks": {k: {kk: vv for kk, vv in train_cfg[k].items() if kk in ("class_name", "hidden_dims",
+                                                                                  "activation", "obs_normalization")}
+                         for k in ("actor", "critic", "student", "teacher") if k in train_cfg},
+            "obs_groups": train_cfg["obs_groups"],
+            "reward_groups": list(getattr(self.env, "reward_group_names", [])),
+        })
+
+    # ------------------------------------------------------------------------------------- learning
+    def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
+        if isinstance(self.alg, Distillation) and not self.alg.teacher_loaded:
+            raise ValueError("no teacher loaded: pass --teacher <run dir or checkpoint> to distil a student")
+        if init_at_random_ep_len:
+            self.env.episode_length_buf = torch.randint_like(
+                self.env.episode_length_buf, high=int(self.env.max_episode_length))
+        obs = self.env.get_observations().to(self.device)
+        self.alg.train_mode()
+        if self.is_distributed:
+            self.alg.broadcast_parameters()
+        self.logger.init_logging_writer()
+        start_it = self.current_learning_iteration
+        total_it = start_it + num_learning_iterations
+        for it in range(start_it, total_it):
+            self._set_env_iteration(it)
+            obs, collect_time, stats = self._rollout(obs)
+            start = time.time()
+            loss_dict = self.alg.update()
+            learn_time = time.time() - start
+            self.current_learning_iteration = it + 1
+            self.logger.log(it=it, start_it=start_it, total_it=total_it, collect_time=collect_time,
+                            learn_time=learn_time, loss_dict=loss_dict, learning_rate=self.alg.learning_rate,
+                            action_std=self.alg.get_policy().output_std, rnd_weight=None)
+            self._log_groups(it, stats)
+            if self.logger.writer is not None and (it % self.cfg["save_interval"] == 0 or it == total_it - 1):
+                self.save(os.path.join(self.logger.log_dir, f"model_{it}.pt"))
+        if self.logger.writer is not None:
+            self.logger.stop_logging_writer()
+
+    def _rollout(self, obs):
+        """Collect ``num_steps_per_env`` steps and compute the returns; (obs, seconds, group stats)."""
+        start = time.time()
+        with torch.inference_mode():
+            for _ in range(self.cfg["num_steps_per_env"]):
+                actions = self.alg.act(obs)
+                obs, rewards, dones, extras = self.env.step(actions.to(self.env.device))
+                if self.cfg.get("check_for_nan", True):
+                    check_nan(obs, rewards, dones)
+                obs, rewards, dones = obs.to(self.device), rewards.to(self.device), dones.to(self.device)
+                self.alg.process_env_step(obs, rewards, dones, extras)
+                self.logger.process_env_step(rewards, dones, extras, None)
+            collect_time = time.time() - start
+            self.alg.compute_returns(obs)
+        return obs, collect_time, self._group_stats()
+
+    def _group_stats(self) -> dict[str, float]:
+        """Mean step reward and return of every reward group over the rollout (multi-critic only)."""
+        if not isinstance(self.alg, MultiCriticPPO):
+            return {}
+        st, stats = self.alg.storage, {}
+        rewards, returns = st.group_rewards.mean(dim=(0, 1)), st.returns.mean(dim=(0, 1))
+        adv_std = st.group_advantages.flatten(0, 1).std(dim=0)
+        for g, name in enumerate(self.alg.group_names):
+            stats[f"Groups/{name}/step_reward"] = rewards[g].item()
+            stats[f"Groups/{name}/return"] = returns[g].item()
+            stats[f"Groups/{name}/advantage_std"] = adv_std[g].item()
+        return stats
+
+    def _log_groups(self, it: int, stats: dict[str, float]) -> None:
+        if self.logger.writer is None:
+            return
+        for key, value in stats.items():
+            self.logger.writer.add_scalar(key, value, it)
+
+    def _set_env_iteration(self, it: int) -> None:
+        setter = getattr(self.env, "set_learning_iteration", None)
+        if setter is not None:
+            setter(it)
+
+    # --------------------------------------------------------------------------------- checkpoints
+    def save(self, path: str, infos: dict | None = None) -> None:
+        """Write the checkpoint atomically: a crash mid-write never leaves a truncated file."""
+        saved = self.alg.save()
+        saved.update({"iter": self.current_learning_iteration, "infos": infos, "meta": self.meta})
+        tmp = f"{path}.tmp"
+        torch.save(saved, tmp)
+        os.replace(tmp, path)
+
+    def check_checkpoint(self, loaded: dict, path: str, allow_other_task: bool = False) -> None:
+        """Raise ``CheckpointMismatch`` naming every difference between the checkpoint and this run."""
+        saved = dict(loaded.get("meta") or {})
+        current = dict(self.meta)
+        if allow_other_task:
+            saved.pop("task", None)
+            current.pop("task", None)
+        if not saved:
+            raise CheckpointMismatch(f"{path} has no metadata: it was not written by this codebase's runner")
+        diff = describe_mismatch(saved, current)
+        if diff:
+            raise CheckpointMismatch(f"{path} does not fit this run:\n  " + "\n  ".join(diff))
+
+    def load(self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location: str | None = None,
+             allow_other_task: bool = False) -> dict:
+        """Load a checkpoint of this task and networks (parameters, optimizer, normalisers, iteration)."""
+        loaded = torch.load(path, weights_only=False, map_location=map_location or self.device)
+        self.check_checkpoint(loaded, path, allow_other_task)
+        if self.alg.load(loaded, load_cfg, strict):
+            self.current_learning_iteration = loaded["iter"]
+        return loaded["infos"]
+
+    def load_teacher(self, path: str) -> None:
+        """Load a trained actor as the distillation teacher; its network must equal the teacher config."""
+        loaded = torch.load(path, weights_only=False, map_location=self.device)
+        saved = (loaded.get("meta") or {}).get("networks", {}).get("actor")
+        teacher = self.meta["networks"]["teacher"]
+        if saved is None:
+            raise CheckpointMismatch(f"{path} holds no trained actor written by this codebase's runner")
+        diff = describe_mismatch({k: v for k, v in saved.items() if k != "class_name"},
+                                 {k: v for k, v in teacher.items() if k != "class_name"})
+        if diff:
+            raise CheckpointMismatch(f"teacher {path} does not fit the teacher network:\n  " + "\n  ".join(diff))
+        self.alg.load(loaded, {"teacher": True}, strict=True)
+
+    def export(self, out_dir: str, formats=("onnx", "jit")) -> dict[str, str]:
+        """Export the policy (actor or student) with its observation normaliser."""
+        return export_policy(self.alg.get_policy(), out_dir, formats)
+
+    # ------------------------------------------------------------------------------ multi-process
+    def _configure_multi_gpu(self) -> None:
+        """rsl-rl's torchrun set-up, extended to CPU processes (gloo): WORLD_SIZE > 1 turns it on."""
+        self.gpu_world_size = int(os.getenv("WORLD_SIZE", "1"))
+        self.is_distributed = self.gpu_world_size > 1
+        if not self.is_distributed or torch.device(self.device).type != "cpu":
+            return super()._configure_multi_gpu()
+        self.gpu_local_rank = int(os.getenv("LOCAL_RANK", "0"))
+        self.gpu_global_rank = int(os.getenv("RANK", "0"))
+        self.cfg["multi_gpu"] = {"global_rank": self.gpu_global_rank, "local_rank": self.gpu_local_rank,
+                                 "world_size": self.gpu_world_size}
+        if not torch.distributed.is_initialized():
+            torch.distributed.init_process_group(backend="gloo", rank=self.gpu_global_rank,
+                                                 world_size=self.gpu_world_size)

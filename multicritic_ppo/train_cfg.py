@@ -1,0 +1,121 @@
+"""Typed configuration of training (SPEC 5-6): the ``train`` section of a task file.
+
+Defaults are the paper's teacher hyperparameters (table 7) and student distillation (table 8).
+``to_rsl_rl`` turns it into the nested ``class_name`` dict rsl-rl's runners expect (a fresh dict each call:
+rsl-rl's constructors pop keys out of the dicts they are given).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+
+@dataclass(frozen=True)
+class ModelCfg:
+    hidden_dims: tuple[int, ...] = (512, 256, 128)
+    activation: str = "elu"  # the paper says ReLU in one place and ELU in another [decision: ELU]
+    obs_normalization: bool = True  # rsl-rl's running normaliser (EmpiricalNormalization)
+
+
+@dataclass(frozen=True)
+class AlgorithmCfg:
+    multi_critic: bool = True  # false: the single-critic ablation, rsl-rl's stock PPO on the summed reward
+    batched_critics: bool = False  # evaluate the G critics with batched matmuls (same function, one kernel)
+    learning_rate: float = 3.0e-4
+    schedule: Literal["adaptive", "fixed"] = "adaptive"
+    desired_kl: float = 0.01
+    entropy_coef: float = 0.002
+    value_loss_coef: float = 1.0
+    clip_param: float = 0.2
+    use_clipped_value_loss: bool = True
+    num_learning_epochs: int = 8
+    num_mini_batches: int = 4
+    gamma: float = 0.99
+    lam: float = 0.95
+    max_grad_norm: float = 1.0
+    init_noise_std: float = 1.0  # initial std of the Gaussian policy
+
+
+@dataclass(frozen=True)
+class DistillationCfg:
+    """Teacher-student distillation (rsl-rl ``Distillation``): the student sees ``policy`` with noise."""
+
+    learning_rate: float = 1.0e-3
+    num_learning_epochs: int = 8
+    gradient_length: int = 15
+    loss_type: Literal["mse", "huber"] = "mse"
+    max_grad_norm: float | None = None
+    student_obs: tuple[str, ...] = ("policy",)
+    teacher_obs: tuple[str, ...] = ("policy_clean", "privileged")
+    init_noise_std: float = 0.1
+
+
+@dataclass(frozen=True)
+class TrainCfg:
+    num_steps_per_env: int = 24
+    max_iterations: int = 50000
+    save_interval: int = 100  # [iterations] between checkpoints (the last one is always saved)
+    seed: int = 0
+    device: str = "cpu"
+    torch_threads: int = 0  # 0: chosen for the machine (envs.threads); else the count for torch
+    actor: ModelCfg = ModelCfg()
+    critic: ModelCfg = ModelCfg()
+    algorithm: AlgorithmCfg = AlgorithmCfg()
+    distillation: DistillationCfg = DistillationCfg()
+    obs_groups: dict[str, tuple[str, ...]] = field(
+        default_factory=lambda: {"actor": ("policy", "privileged"), "critic": ("policy", "privileged")})
+    logger: Literal["tensorboard"] = "tensorboard"
+
+
+def _model(cfg: ModelCfg, class_name: str, **extra: Any) -> dict:
+    return {"class_name": class_name, "hidden_dims": list(cfg.hidden_dims), "activation": cfg.activation,
+            "obs_normalization": cfg.obs_normalization, **extra}
+
+
+def _gaussian(init_std: float) -> dict:
+    return {"class_name": "GaussianDistribution", "init_std": init_std, "std_type": "scalar"}
+
+
+def to_rsl_rl(cfg: TrainCfg, run_name: str = "") -> dict:
+    """The rsl-rl runner config of PPO training (multi-critic or the single-critic ablation)."""
+    a = cfg.algorithm
+    algorithm = {
+        "class_name": "multicritic_ppo.ppo:MultiCriticPPO" if a.multi_critic else "PPO",
+        "learning_rate": a.learning_rate, "schedule": a.schedule, "desired_kl": a.desired_kl,
+        "entropy_coef": a.entropy_coef, "value_loss_coef": a.value_loss_coef, "clip_param": a.clip_param,
+        "use_clipped_value_loss": a.use_clipped_value_loss, "num_learning_epochs": a.num_learning_epochs,
+        "num_mini_batches": a.num_mini_batches, "gamma": a.gamma, "lam": a.lam, "max_grad_norm": a.max_grad_norm,
+    }
+    critic = (_model(cfg.critic, "multicritic_ppo.model:MultiCriticModel", batched=a.batched_critics)
+              if a.multi_critic else _model(cfg.critic, "MLPModel"))
+    return {
+        "num_steps_per_env": cfg.num_steps_per_env,
+        "save_interval": cfg.save_interval,
+        "obs_groups": {k: list(v) for k, v in cfg.obs_groups.items()},
+        "algorithm": algorithm,
+        "actor": _model(cfg.actor, "MLPModel", distribution_cfg=_gaussian(a.init_noise_std)),
+        "critic": critic,
+        "logger": cfg.logger,
+        "run_name": run_name,
+        "check_for_nan": True,
+    }
+
+
+def to_rsl_rl_distillation(cfg: TrainCfg, run_name: str = "") -> dict:
+    """The rsl-rl runner config of student distillation; the teacher's model config is the trained actor's
+    (its state dict must load strictly)."""
+    d = cfg.distillation
+    return {
+        "num_steps_per_env": cfg.num_steps_per_env,
+        "save_interval": cfg.save_interval,
+        "obs_groups": {"student": list(d.student_obs), "teacher": list(d.teacher_obs)},
+        "algorithm": {"class_name": "Distillation", "learning_rate": d.learning_rate,
+                      "num_learning_epochs": d.num_learning_epochs, "gradient_length": d.gradient_length,
+                      "loss_type": d.loss_type, "max_grad_norm": d.max_grad_norm},
+        "student": _model(cfg.actor, "MLPModel", distribution_cfg=_gaussian(d.init_noise_std)),
+        "teacher": _model(cfg.actor, "MLPModel", distribution_cfg=_gaussian(cfg.algorithm.init_noise_std)),
+        "logger": cfg.logger,
+        "run_name": run_name,
+        "check_for_nan": True,
+    }

@@ -1,0 +1,28 @@
+"""One rank of the 2-process CPU training test (launched by test_distributed.py through torchrun)."""
+
+import os
+import sys
+
+import torch
+
+import envs
+from cfg import load_task
+from multicritic_ppo import Runner, to_rsl_rl
+
+
+def main(out_dir: str) -> None:
+    rank = int(os.environ["RANK"])
+    torch.manual_seed(rank)  # different initial weights per rank: the broadcast must align them
+    cfg = load_task("anymal_d_arm_fixed", ["env.sim.num_envs=4", f"env.sim.seed={rank}", "train.num_steps_per_env=8",
+                                           "train.actor.hidden_dims=[32, 32]", "train.critic.hidden_dims=[32, 32]"])
+    env = envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env))
+    runner = Runner(env, to_rsl_rl(cfg.train), log_dir=None, device="cpu", meta={"task": "anymal_d_arm_fixed"})
+    runner.learn(2)
+    alg = runner.alg
+    torch.save({"actor": alg.actor.state_dict(), "critic": alg.critic.state_dict(), "lr": alg.learning_rate},
+               os.path.join(out_dir, f"rank{rank}.pt"))
+    torch.distributed.destroy_process_group()
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])

@@ -1,0 +1,155 @@
+"""Multi-critic PPO: per-group GAE, time-out bootstrap, summed normalised advantages, losses vs stock PPO."""
+
+import copy
+
+import pytest
+import torch
+from rsl_rl.algorithms import PPO
+from rsl_rl.models import MLPModel
+from rsl_rl.storage import RolloutStorage
+
+from ppo_fixtures import ACT, GAUSS, GROUPS, G, N, T, fill, make_mc, obs_batch, synthetic  # noqa: F401
+
+GAMMA, LAM = 0.99, 0.95
+
+
+def test_gae_by_hand_two_steps():
+    """One env, one group, T = 2, no dones: numbers worked out by hand."""
+    alg = make_mc(num_groups=1)
+    st = alg.storage
+    st.group_rewards[:2, 0, 0] = torch.tensor([1.0, 2.0])
+    st.values[:2, 0, 0] = torch.tensor([0.5, 1.5])
+    st.dones.zero_()
+    alg.storage.num_transitions_per_env = 2
+    alg.critic = lambda obs: torch.full((N, 1), 3.0)  # V(s_2) = 3
+    alg.compute_returns(obs_batch())
+    # delta_1 = 2 + 0.99 * 3 - 1.5 = 3.47;  A_1 = 3.47;         R_1 = 4.97
+    # delta_0 = 1 + 0.99 * 1.5 - 0.5 = 1.985; A_0 = 1.985 + 0.9405 * 3.47 = 5.248535; R_0 = 5.748535
+    torch.testing.assert_close(st.returns[:2, 0, 0], torch.tensor([5.748535, 4.97]))
+
+
+def reference_returns(rewards, values, dones, last_values):
+    """Per env and group, plain Python loops over time."""
+    Tn, n, g = rewards.shape
+    out = torch.zeros_like(rewards)
+    for j in range(n):
+        for k in range(g):
+            adv = 0.0
+            for t in reversed(range(Tn)):
+                next_v = last_values[j, k] if t == Tn - 1 else values[t + 1, j, k]
+                not_done = 0.0 if dones[t, j] else 1.0
+                delta = rewards[t, j, k] + GAMMA * not_done * next_v - values[t, j, k]
+                adv = delta + GAMMA * LAM * not_done * adv
+                out[t, j, k] = adv + values[t, j, k]
+    return out
+
+
+def test_per_group_gae_and_summed_normalised_advantage(synthetic):
+    alg = make_mc()
+    last_obs = fill(alg, synthetic)
+    st = alg.storage
+    with torch.no_grad():
+        last_values = alg.critic(last_obs)
+    expected = reference_returns(st.group_rewards, st.values, synthetic[1], last_values)
+    alg.compute_returns(last_obs)
+    torch.testing.assert_close(st.returns, expected)
+    adv = expected - st.values
+    flat = adv.flatten(0, 1)
+    normalised = (adv - flat.mean(0)) / (flat.std(0) + 1e-8)
+    torch.testing.assert_close(st.advantages[..., 0], normalised.sum(-1))
+    # each group's normalised advantage has zero mean and unit std over the batch
+    torch.testing.assert_close(normalised.flatten(0, 1).std(0), torch.ones(G))
+
+
+def test_time_out_bootstrap_only_for_timed_out_envs(synthetic):
+    rewards, dones, time_outs, obs = synthetic
+    alg = make_mc()
+    values = []
+    for t in range(T):
+        alg.act(obs[t])
+        values.append(alg.transition.values.clone())
+        alg.process_env_step(obs[t + 1], rewards[t].sum(1), dones[t],
+                             {"reward_groups": rewards[t], "time_outs": time_outs[t].float()})
+    st = alg.storage
+    expected = rewards.clone()
+    expected[3, 2] += GAMMA * values[3][2]  # r_3,g of env 2 += gamma V_g(s_3) for every group g
+    torch.testing.assert_close(st.group_rewards, expected)
+    torch.testing.assert_close(st.rewards[..., 0], expected.sum(-1))  # the stock buffer holds the total
+
+
+def make_stock():
+    torch.manual_seed(0)
+    obs = obs_batch()
+    actor = MLPModel(obs, GROUPS, "actor", ACT, [16, 16], "elu", True, GAUSS)
+    critic = MLPModel(obs, GROUPS, "critic", 1, [16, 16], "elu", True)
+    storage = RolloutStorage("rl", N, T, obs, [ACT])
+    return PPO(actor, critic, storage, num_learning_epochs=2, num_mini_batches=2)
+
+
+def test_one_group_equals_stock_ppo(synthetic):
+    stock, mc = make_stock(), make_mc(num_groups=1)
+    mc.actor.load_state_dict(stock.actor.state_dict())
+    mc.critic.critics[0].load_state_dict(stock.critic.mlp.state_dict())
+    mc.critic.obs_normalizer.load_state_dict(stock.critic.obs_normalizer.state_dict())
+    mc.optimizer = torch.optim.Adam(list(mc.actor.parameters()) + list(mc.critic.parameters()), lr=stock.learning_rate)
+    rewards, dones, time_outs, obs = synthetic
+    losses = []
+    for alg in (stock, mc):
+        torch.manual_seed(42)
+        for t in range(T):
+            alg.act(obs[t])
+            alg.process_env_step(obs[t + 1], rewards[t, :, 0], dones[t],
+                                 {"reward_groups": rewards[t, :, :1], "time_outs": time_outs[t].float()})
+        alg.compute_returns(obs[T])
+        losses.append(alg.update())
+    for key in ("value", "surrogate", "entropy"):
+        assert losses[1][key] == pytest.approx(losses[0][key], rel=1e-6, abs=1e-7), key
+    for a, b in zip(stock.actor.parameters(), mc.actor.parameters()):
+        torch.testing.assert_close(a, b)
+    torch.testing.assert_close(stock.critic.mlp[0].weight, mc.critic.critics[0][0].weight)
+
+
+def test_value_loss_is_the_sum_of_the_critics_losses(synthetic):
+    alg = make_mc()
+    last = fill(alg, synthetic)
+    alg.compute_returns(last)
+    losses = alg.update()
+    assert losses["value"] == pytest.approx(sum(losses[f"value_g{g}"] for g in range(G)), rel=1e-5)
+    assert all(losses[f"value_g{g}"] > 0 for g in range(G))
+
+
+def test_batched_critics_are_the_same_function():
+    plain, batched = make_mc(), make_mc(batched=True)
+    c_plain, c_batched = plain.critic, batched.critic
+    with torch.no_grad():
+        for g, critic in enumerate(c_plain.critics):
+            linears = [m for m in critic if isinstance(m, torch.nn.Linear)]
+            for layer, lin in enumerate(linears):
+                c_batched.critics.weights[layer][g].copy_(lin.weight.T)
+                c_batched.critics.biases[layer][g, 0].copy_(lin.bias)
+    obs = obs_batch(seed=5)
+    torch.testing.assert_close(c_batched(obs), c_plain(obs))
+    # separate parameters: a gradient of critic 1's output reaches only critic 1's slice
+    c_batched(obs)[:, 1].sum().backward()
+    grad = c_batched.critics.weights[0].grad
+    assert grad[0].abs().sum() == 0 and grad[2].abs().sum() == 0 and grad[1].abs().sum() > 0
+
+
+def test_critics_have_their_own_parameters():
+    alg = make_mc()
+    ids = {id(p) for c in alg.critic.critics for p in c.parameters()}
+    assert len(ids) == G * 6  # 3 linear layers x (weight, bias) per critic
+    c = alg.critic
+    assert not torch.equal(c.critics[0][0].weight, c.critics[1][0].weight)
+
+
+def test_rejects_missing_groups_and_unsupported_options(synthetic):
+    alg = make_mc()
+    alg.act(synthetic[3][0])
+    with pytest.raises(KeyError, match="reward_groups"):
+        alg.process_env_step(synthetic[3][1], torch.zeros(N), torch.zeros(N, dtype=torch.bool), {})
+    with pytest.raises(ValueError, match="normalize_advantage_per_mini_batch"):
+        make_mc(normalize_advantage_per_mini_batch=True)
+    with pytest.raises(ValueError, match="rnd_cfg"):
+        make_mc(rnd_cfg={"weight": 1.0})
+    copy.deepcopy(alg.critic)  # the model is a plain module

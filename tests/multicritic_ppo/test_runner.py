@@ -1,0 +1,94 @@
+"""The runner: save/load/resume round trip, atomic checkpoints, mismatch errors, exports."""
+
+import os
+
+import numpy as np
+import onnxruntime as ort
+import pytest
+import torch
+
+import envs
+from cfg import load_task
+from multicritic_ppo import CheckpointMismatch, Runner, to_rsl_rl
+
+SMALL = ["train.actor.hidden_dims=[32, 32]", "train.critic.hidden_dims=[32, 32]", "train.num_steps_per_env=8",
+         "train.save_interval=1"]
+
+
+def make_runner(tmp_path, task="anymal_d_arm_fixed", extra=(), log=True):
+    cfg = load_task(task, ["env.sim.num_envs=8", *SMALL, *extra])
+    env = envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env))
+    return Runner(env, to_rsl_rl(cfg.train), log_dir=str(tmp_path) if log else None, meta={"task": task})
+
+
+def state(runner):
+    alg = runner.alg
+    return {"actor": {k: v.clone() for k, v in alg.actor.state_dict().items()},
+            "critic": {k: v.clone() for k, v in alg.critic.state_dict().items()},
+            "optim": alg.optimizer.state_dict()["state"]}
+
+
+def test_save_load_resume_round_trip(tmp_path):
+    torch.manual_seed(0)
+    runner = make_runner(tmp_path)
+    runner.learn(2)
+    assert runner.current_learning_iteration == 2
+    files = sorted(os.listdir(tmp_path))
+    assert "model_0.pt" in files and "model_1.pt" in files and not any(f.endswith(".tmp") for f in files)
+    saved = state(runner)
+    other = make_runner(tmp_path / "other")
+    other.load(str(tmp_path / "model_1.pt"))
+    assert other.current_learning_iteration == 2
+    loaded = state(other)
+    for part in ("actor", "critic"):
+        for k, v in saved[part].items():
+            torch.testing.assert_close(loaded[part][k], v)
+    norm = [k for k in saved["actor"] if "obs_normalizer" in k]
+    assert norm and saved["actor"]["obs_normalizer.count"] > 0  # normaliser statistics travel too
+    for k, s in saved["optim"].items():
+        torch.testing.assert_close(loaded["optim"][k]["exp_avg"], s["exp_avg"])
+    assert other.alg.learning_rate == runner.alg.learning_rate
+    other.learn(1)  # resume continues the count: the next checkpoint is model_2.pt
+    assert other.current_learning_iteration == 3 and os.path.exists(tmp_path / "other" / "model_2.pt")
+
+
+def test_checkpoint_of_another_task_or_network_says_what_differs(tmp_path):
+    runner = make_runner(tmp_path)
+    runner.save(str(tmp_path / "a.pt"))
+    stand = make_runner(tmp_path, task="anymal_d_arm_stand", log=False)
+    with pytest.raises(CheckpointMismatch, match=r"reward_groups: checkpoint \['mani'\], this run \['loco', 'mani', 'cs'\]"):
+        stand.load(str(tmp_path / "a.pt"))
+    stand.save(str(tmp_path / "stand.pt"))
+    full = make_runner(tmp_path, task="anymal_d_arm", log=False)
+    with pytest.raises(CheckpointMismatch, match="task: checkpoint 'anymal_d_arm_stand', this run 'anymal_d_arm'"):
+        full.load(str(tmp_path / "stand.pt"))
+    full.load(str(tmp_path / "stand.pt"), allow_other_task=True)  # same networks and groups: allowed on request
+    wider = make_runner(tmp_path, extra=["train.actor.hidden_dims=[64, 32]"], log=False)
+    with pytest.raises(CheckpointMismatch, match=r"networks.actor.hidden_dims: checkpoint \[32, 32\], this run \[64, 32\]"):
+        wider.load(str(tmp_path / "a.pt"))
+    single = make_runner(tmp_path, extra=["train.algorithm.multi_critic=false"], log=False)
+    with pytest.raises(CheckpointMismatch, match="algorithm"):
+        single.load(str(tmp_path / "a.pt"))
+    torch.save({"actor_state_dict": {}}, tmp_path / "foreign.pt")
+    with pytest.raises(CheckpointMismatch, match="no metadata"):
+        runner.load(str(tmp_path / "foreign.pt"))
+
+
+def test_exports_match_torch_for_batch_1_and_64(tmp_path):
+    runner = make_runner(tmp_path, log=False)
+    paths = runner.export(str(tmp_path / "exports"))
+    policy = runner.alg.get_policy().eval()
+    session = ort.InferenceSession(paths["onnx"], providers=["CPUExecutionProvider"])
+    jit = torch.jit.load(paths["jit"])
+    for batch in (1, 64):
+        obs = runner.env.get_observations()
+        x = torch.randn(batch, 187)
+        td = obs[:1].expand(batch).clone()
+        td["policy"], td["privileged"] = x[:, :155], x[:, 155:]
+        with torch.no_grad():
+            expected = policy(td).numpy()
+        onnx_out = session.run(["actions"], {"obs": x.numpy()})[0]
+        jit_out = jit(x).detach().numpy()
+        assert onnx_out.shape == (batch, 18)
+        np.testing.assert_allclose(onnx_out, expected, atol=1e-5)
+        np.testing.assert_allclose(jit_out, expected, atol=1e-5)

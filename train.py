@@ -1,0 +1,151 @@
+"""Train a policy: multi-critic PPO (or the single-critic ablation), or distil a student (SPEC 6).
+
+    python train.py --task anymal_d_arm_stand --num_envs 64 --max_iterations 5
+    python train.py --task anymal_d_arm rewards.loco.scale=5 algorithm.multi_critic=false
+    python train.py --task anymal_d_arm --resume logs/anymal_d_arm/2026-12-13_10-00-00_baseline
+    python train.py --task anymal_d_arm --distill --teacher logs/anymal_d_arm/<run>
+    python train.py --task anymal_d_arm --print-config
+
+Overrides are dotted paths into the task file, with YAML-parsed values; ``env.`` / ``train.`` may be left
+out when the key is unambiguous. Runs go to ``logs/<task>/<timestamp>_<run_name>/`` with the resolved
+``config.yaml``, TensorBoard events, checkpoints ``model_<it>.pt`` and ``exports/policy.{onnx,pt}``.
+``--max_iterations`` is the number of iterations of this invocation; a resumed run continues its
+iteration count, optimizer and normaliser state in its own folder.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import glob
+import os
+import re
+import sys
+
+import numpy as np
+import torch
+
+from cfg import ConfigError, dump_yaml, load_task
+
+LOG_ROOT = "logs"
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--task", required=True, help="registered task (cfg/__init__.py)")
+    p.add_argument("--num_envs", type=int)
+    p.add_argument("--max_iterations", type=int)
+    p.add_argument("--seed", type=int)
+    p.add_argument("--device", help="torch device of the MDP and the networks, e.g. cpu or cuda:0")
+    p.add_argument("--backend", choices=["mujoco", "warp"], help="physics backend (env.sim.backend)")
+    p.add_argument("--resume", metavar="RUN", help="run folder (or checkpoint file) to continue")
+    p.add_argument("--run_name", default="", help="suffix of the run folder")
+    p.add_argument("--log_root", default=LOG_ROOT)
+    p.add_argument("--print-config", dest="print_config", action="store_true", help="print the merged config")
+    p.add_argument("--distill", action="store_true", help="distil a student from --teacher")
+    p.add_argument("--teacher", metavar="RUN", help="teacher run folder or checkpoint (with --distill)")
+    p.add_argument("overrides", nargs="*", help="dotted overrides key.path=value")
+    return p.parse_args(argv)
+
+
+def flag_overrides(args: argparse.Namespace) -> list[str]:
+    out = []
+    if args.num_envs is not None:
+        out.append(f"env.sim.num_envs={args.num_envs}")
+    if args.max_iterations is not None:
+        out.append(f"train.max_iterations={args.max_iterations}")
+    if args.seed is not None:
+        out += [f"train.seed={args.seed}", f"env.sim.seed={args.seed}"]
+    if args.device is not None:
+        out.append(f"train.device={args.device}")
+    if args.backend is not None:
+        out.append(f"env.sim.backend={args.backend}")
+    if args.distill:  # the student sees noisy policy observations, the teacher a clean copy
+        out += ["env.observations.noise=true", "env.observations.clean_copy=true"]
+    return out
+
+
+def latest_checkpoint(path: str) -> str:
+    """``path`` itself if it is a file, else the checkpoint with the highest iteration in the folder."""
+    if os.path.isfile(path):
+        return path
+    found = glob.glob(os.path.join(path, "model_*.pt"))
+    if not found:
+        raise FileNotFoundError(f"no checkpoint model_<it>.pt in '{path}'")
+    return max(found, key=lambda f: int(re.search(r"model_(\d+)\.pt$", f).group(1)))
+
+
+def resolve_run(arg: str, log_root: str, task: str) -> str:
+    """A run given as a path, or as a folder name under ``<log_root>/<task>/``."""
+    for candidate in (arg, os.path.join(log_root, task, arg)):
+        if os.path.exists(candidate):
+            return candidate
+    raise FileNotFoundError(f"no run '{arg}' (looked at '{arg}' and '{os.path.join(log_root, task, arg)}')")
+
+
+def new_run_dir(log_root: str, task: str, run_name: str) -> str:
+    stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
+    path = os.path.join(log_root, task, f"{stamp}_{run_name}" if run_name else stamp)
+    os.makedirs(path, exist_ok=True)
+    return path
+
+
+def write_config(run_dir: str, task_cfg, name: str = "config.yaml") -> None:
+    tmp = os.path.join(run_dir, f".{name}.tmp")
+    with open(tmp, "w") as f:
+        f.write(dump_yaml(task_cfg))
+    os.replace(tmp, os.path.join(run_dir, name))
+
+
+def set_threads(train_threads: int) -> None:
+    from envs.physics import default_num_threads
+
+    torch.set_num_threads(train_threads or default_num_threads())
+
+
+def build_runner(args, task_cfg, run_dir: str):
+    from envs import LocoManipEnv, RslRlVecEnv
+    from multicritic_ppo import Runner, to_rsl_rl, to_rsl_rl_distillation
+
+    device = task_cfg.train.device
+    env = RslRlVecEnv(LocoManipEnv(task_cfg.env, device=device))
+    make_cfg = to_rsl_rl_distillation if args.distill else to_rsl_rl
+    meta = {"task": args.task, "mode": "distillation" if args.distill else "rl"}
+    return Runner(env, make_cfg(task_cfg.train, args.run_name), log_dir=run_dir, device=device, meta=meta)
+
+
+def main(argv=None) -> str | None:
+    args = parse_args(argv)
+    if args.distill and not args.teacher:
+        sys.exit("--distill needs --teacher <run folder or checkpoint>")
+    try:
+        task_cfg = load_task(args.task, [*args.overrides, *flag_overrides(args)])
+    except (ConfigError, FileNotFoundError) as err:
+        sys.exit(f"error: {err}")
+    if args.print_config:
+        print(dump_yaml(task_cfg), end="")
+        return None
+    seed = task_cfg.train.seed
+    torch.manual_seed(seed)
+    np.random.seed(seed)
+    set_threads(task_cfg.train.torch_threads)
+    resume = latest_checkpoint(resolve_run(args.resume, args.log_root, args.task)) if args.resume else None
+    run_dir = os.path.dirname(resume) if resume else new_run_dir(args.log_root, args.task, args.run_name)
+    write_config(run_dir, task_cfg, "config.yaml" if not resume else "config_resumed.yaml")
+    runner = build_runner(args, task_cfg, run_dir)
+    if resume:
+        runner.load(resume)
+        print(f"resumed {resume} at iteration {runner.current_learning_iteration}")
+    if args.distill:
+        teacher = latest_checkpoint(resolve_run(args.teacher, args.log_root, args.task))
+        runner.load_teacher(teacher)
+        print(f"teacher: {teacher}")
+    print(f"run folder: {run_dir}")
+    runner.learn(task_cfg.train.max_iterations, init_at_random_ep_len=not resume)
+    paths = runner.export(os.path.join(run_dir, "exports"))
+    print("exported: " + ", ".join(paths.values()))
+    return run_dir
+
+
+if __name__ == "__main__":
+    main()
