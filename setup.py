@@ -24,6 +24,7 @@ setup(
         "onnxruntime>=1.18",
         "matplotlib>=3.8",
         "imageio>=2.34",
+        "imageio-ffmpeg>=0.5",  # the mp4 encoder imageio needs for play.py --video
     ],
     extras_require={
         "test": ["pytest>=7.4", "scipy>=1.11"],

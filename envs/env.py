@@ -102,6 +102,11 @@ class LocoManipEnv:
     def reset(self) -> TensorDict:
         """Reset every env; returns the observations."""
         self._reset_envs(torch.arange(self.num_envs, device=self.device), episode_ended=False)
+        return self.refresh_commands()
+
+    def refresh_commands(self) -> TensorDict:
+        """Recompute every command without advancing time, e.g. after an evaluation driver replaced the EE
+        trajectory or the base command; returns the new observations."""
         self.commands.step(self.robot, torch.zeros(self.num_envs, dtype=torch.bool, device=self.device))
         self.buffers.record_ee_pose(self.robot)
         self.obs = self.observations.compute(self)

@@ -45,6 +45,10 @@ class RslRlVecEnv(VecEnv):
     def reset(self) -> TensorDict:
         return self.env.reset()
 
+    def control_frame_at(self, iteration: int) -> bool:
+        """Whether a policy trained to ``iteration`` is commanded in the control frame (else the base frame)."""
+        return self.env.curriculum.control_frame_at(iteration)
+
     def set_learning_iteration(self, iteration: int) -> None:
         """Tell the curricula the learning iteration (the multi-critic runner calls this)."""
         self.env.set_iteration(iteration)

@@ -20,8 +20,10 @@ def _atomic_path(path: str) -> str:
     return path + ".tmp"
 
 
-def export_onnx(policy: MLPModel, path: str, batch_check: int = 64) -> str:
-    """Write ``policy`` as ONNX (opset 18, dynamic batch) and check it with onnxruntime."""
+def export_onnx(policy: MLPModel, path: str, batch_check: int = 64, metadata: dict[str, str] | None = None) -> str:
+    """Write ``policy`` as ONNX (opset 18, dynamic batch) and check it with onnxruntime. ``metadata``
+    (string key/values, e.g. the deployment card of ``deploy.controller``) goes into the file's
+    ``metadata_props``."""
     module = policy.as_onnx(verbose=False).to("cpu").eval()
     dummy = torch.zeros(2, module.input_size)
     tmp = _atomic_path(path)
@@ -29,6 +31,14 @@ def export_onnx(policy: MLPModel, path: str, batch_check: int = 64) -> str:
         module, (dummy,), tmp, export_params=True, opset_version=18, input_names=["obs"], output_names=["actions"],
         dynamic_axes={"obs": {0: "batch"}, "actions": {0: "batch"}}, dynamo=False,
     )
+    if metadata:
+        import onnx
+
+        model = onnx.load(tmp)
+        for key, value in metadata.items():
+            entry = model.metadata_props.add()
+            entry.key, entry.value = key, value
+        onnx.save(model, tmp)
     check_onnx(module, tmp, batch_check)
     os.replace(tmp, path)
     return path
@@ -65,14 +75,15 @@ def check_onnx(module: torch.nn.Module, path: str, batch: int = 64) -> float:
     return err
 
 
-def export_policy(policy: MLPModel, out_dir: str, formats=("onnx", "jit")) -> dict[str, str]:
+def export_policy(policy: MLPModel, out_dir: str, formats=("onnx", "jit"),
+                  metadata: dict[str, str] | None = None) -> dict[str, str]:
     """Export to ``out_dir/policy.onnx`` and/or ``out_dir/policy.pt``; returns {format: path}."""
     unknown = set(formats) - {"onnx", "jit"}
     if unknown:
         raise ValueError(f"unknown export formats {sorted(unknown)}; valid: onnx, jit")
     paths = {}
     if "onnx" in formats:
-        paths["onnx"] = export_onnx(policy, os.path.join(out_dir, "policy.onnx"))
+        paths["onnx"] = export_onnx(policy, os.path.join(out_dir, "policy.onnx"), metadata=metadata)
     if "jit" in formats:
         paths["jit"] = export_jit(policy, os.path.join(out_dir, "policy.pt"))
     return paths

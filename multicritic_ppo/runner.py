@@ -15,6 +15,7 @@ distillation (rsl-rl ``Distillation``).
 
 from __future__ import annotations
 
+import json
 import os
 import time
 
@@ -175,8 +176,13 @@ class Runner(OnPolicyRunner):
         self.alg.load(loaded, {"teacher": True}, strict=True)
 
     def export(self, out_dir: str, formats=("onnx", "jit")) -> dict[str, str]:
-        """Export the policy (actor or student) with its observation normaliser."""
-        return export_policy(self.alg.get_policy(), out_dir, formats)
+        """Export the policy (actor or student) with its observation normaliser; the ONNX file carries the
+        deployment card (env config, observation groups, command frame) that ``deploy`` reads."""
+        policy = self.alg.get_policy()
+        frame = getattr(self.env, "control_frame_at", lambda it: True)(self.current_learning_iteration)
+        card = {"env_cfg": json.dumps(getattr(self.env, "cfg", {})), "obs_groups": json.dumps(list(policy.obs_groups)),
+                "use_control_frame": "true" if frame else "false", "iteration": str(self.current_learning_iteration)}
+        return export_policy(policy, out_dir, formats, metadata=card)
 
     # ------------------------------------------------------------------------------ multi-process
     def _configure_multi_gpu(self) -> None:

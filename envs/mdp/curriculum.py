@@ -38,6 +38,12 @@ class CurriculumManager:
         if self.cfg.command_frame == "curriculum":
             self.use_control_frame[:] = self.iteration >= self.cfg.switch_iteration
 
+    def control_frame_at(self, iteration: int) -> bool:
+        """The frame a policy trained to ``iteration`` ends in: C for control, for mixture (which trains
+        both) and for curriculum after the switch; B otherwise."""
+        mode = self.cfg.command_frame
+        return mode in ("control", "mixture") or (mode == "curriculum" and iteration >= self.cfg.switch_iteration)
+
     def reset_frames(self, ids: torch.Tensor) -> None:
         """Command frame of the envs starting a new episode."""
         mode = self.cfg.command_frame

@@ -24,8 +24,8 @@ import torch
 from ... import lie
 from ...env_cfg import EeCommandCfg
 
-# an evaluation trajectory: env time [s] (N,) -> waypoint pos, quat, goal pos, quat (all in T)
-ExternalTrajectory = Callable[[torch.Tensor], tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]]
+# an evaluation trajectory: (env time [s] (N,), robot data) -> waypoint pos, quat, goal pos, quat (all in T)
+ExternalTrajectory = Callable[[torch.Tensor, object], tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]]
 
 
 def _uniform(shape, lo, hi, gen: torch.Generator, device) -> torch.Tensor:
@@ -140,8 +140,11 @@ class EeTrajectoryCommand:
             self.time[ids] = 0.0
             self._new_trajectories(ids, ee_pos_t[ids], ee_quat_t[ids])
 
-    def step(self, advance: torch.Tensor, ee_pos_t: torch.Tensor, ee_quat_t: torch.Tensor) -> None:
-        """Advance the envs in ``advance`` (N,) by dt, resample finished holds, update waypoints and twist."""
+    def step(self, advance: torch.Tensor, ee_pos_t: torch.Tensor, ee_quat_t: torch.Tensor, robot=None) -> None:
+        """Advance the envs in ``advance`` (N,) by dt, resample finished holds, update waypoints and twist.
+
+        With ``external`` set (evaluation), the waypoints come from it instead of the sampled trajectories.
+        """
         dt = self.dt
         self.time += advance * dt
         self.elapsed += advance * dt
@@ -151,7 +154,7 @@ class EeTrajectoryCommand:
         if len(finished):
             self._new_trajectories(finished, ee_pos_t[finished], ee_quat_t[finished])
         if self.external is not None:
-            wp_pos, wp_quat, self.goal_pos, self.goal_quat = self.external(self.time + dt)
+            wp_pos, wp_quat, self.goal_pos, self.goal_quat = self.external(self.time + dt, robot)
         else:
             wp_pos, wp_quat = self._waypoints(ee_pos_t, ee_quat_t)
         self.waypoint_pos, self.waypoint_quat = wp_pos, wp_quat

@@ -44,7 +44,7 @@ class CommandManager:
         self.base_velocity.step(advance)
         standing = self.base_velocity.is_zero if self.stand_when_zero else torch.zeros_like(advance)
         self.gait.step(advance, standing)
-        self.ee.step(advance, robot.ee_pos_t, robot.ee_quat_t)
+        self.ee.step(advance, robot.ee_pos_t, robot.ee_quat_t, robot)
 
     def ee_command_in_frame(self, robot: RobotData) -> tuple[torch.Tensor, ...]:
         """Observed EE linear and angular velocity, goal position and orientation in each env's command frame."""

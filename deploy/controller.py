@@ -1,0 +1,201 @@
+"""The onboard controller: an exported ONNX policy and the observation it needs, built from the robot
+state as a robot's computer would (numpy + onnxruntime, no torch).
+
+The export (``multicritic_ppo.export``) embeds the deployment card in the ONNX metadata: the env config
+(actions, observations, commands, gait), the actor's observation groups and the command frame at the
+policy's iteration. ``Controller`` mirrors the training env's observation terms (``envs.mdp.observations``)
+and their update order:
+    tick k: obs_k from the state, the joint history q_{k-1..k-4}, the last action a_{k-1}, the commands
+            -> a_k = policy(obs_k) -> targets clip(q_k + s clamp(a_k / sigma, -1, 1))
+            then history <- q_k, last action <- a_k, gait phase += f dt.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import onnxruntime as ort
+
+import robots
+
+from . import se3
+
+GAITS = {  # (offsets LF, LH, RF, RH; swing fraction), as envs.mdp.commands.gait
+    "static_walk": ((0.0, 0.75, 0.5, 0.25), 0.25),
+    "trot": ((0.0, 0.5, 0.5, 0.0), 0.5),
+    "stand": ((0.0, 0.0, 0.0, 0.0), 0.0),
+}
+
+
+@dataclass
+class Card:
+    """What the controller needs to know about the policy (read from the ONNX metadata)."""
+
+    env: dict  # the training env config (plain data)
+    obs_groups: list[str]  # the actor's observation groups, e.g. ["policy", "privileged"]
+    use_control_frame: bool  # EE commands in the control frame C (else the base frame B)
+    input_dim: int
+
+    @staticmethod
+    def from_session(session: ort.InferenceSession) -> "Card":
+        meta = session.get_modelmeta().custom_metadata_map
+        if "env_cfg" not in meta:
+            raise ValueError("this ONNX file carries no deployment card: export it with play.py --export onnx")
+        return Card(env=json.loads(meta["env_cfg"]), obs_groups=json.loads(meta["obs_groups"]),
+                    use_control_frame=meta["use_control_frame"] == "true",
+                    input_dim=int(session.get_inputs()[0].shape[1]))
+
+
+class Controller:
+    """Policy + observation builder for one robot (``model``/``data`` of a plain MuJoCo simulation)."""
+
+    def __init__(self, onnx_path: str, model: mujoco.MjModel, dt: float = 0.02):
+        self.session = ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"])
+        self.card = card = Card.from_session(self.session)
+        env = card.env
+        self.robot = robots.ROBOTS[env["robot"]["name"]]
+        self.model, self.dt = model, dt
+        r = self.robot
+        self.default = np.array(r.default_joint_pos)
+        self.lower, self.upper = np.array(r.joint_limits).T
+        a = env["actions"]
+        self.sigma = a["sigma"]
+        self.scale = np.array([a["arm_scale"]] * r.num_arm_joints + [a["leg_scale"]] * (r.num_joints - r.num_arm_joints))
+        self.history_length = env["observations"]["history_length"]
+        ee = env["commands"]["ee"]
+        self.max_lin, self.max_ang = ee["max_twist_lin"], ee["max_twist_ang"]
+        self.task_height = ee["task_frame_height"] if ee["task_frame_height"] is not None else r.nominal_base_height
+        g = env["commands"]["gait"]
+        self.gait_freq, self.swing_height, self.stand_when_zero = g["frequency"], g["swing_height"], g["stand_when_zero_command"]
+        self.set_gait(g["gait"])
+        self.floating = not env["robot"]["fixed_base"]
+        self.fixed_base_pos = np.array([0.0, 0.0, env["robot"]["fixed_base_height"]])
+        self._ids(model)
+        self.reset_state()
+
+    def _ids(self, m: mujoco.MjModel) -> None:
+        r = self.robot
+        self.qadr = np.array([m.joint(j).qposadr[0] for j in r.joint_names])
+        self.dadr = np.array([m.joint(j).dofadr[0] for j in r.joint_names])
+        self.ee_site = m.site(r.ee_site).id
+        self.foot_geoms = [m.geom(g).id for g in r.foot_geoms]
+        self.payload = m.body(r.ee_payload_body).id
+        self.foot_contact = [m.sensor(s).adr[0] for s in r.foot_contact_sensors]
+
+    def set_gait(self, name: str) -> None:
+        offsets, self.swing_fraction = GAITS[name]
+        self.offsets = np.array(offsets)
+
+    def reset_state(self, data: mujoco.MjData | None = None) -> None:
+        """Fresh history (the current joints), zero last action, gait phase 0, commands at rest."""
+        q = data.qpos[self.qadr].copy() if data is not None else self.default.copy()
+        self.history = np.repeat(q[None], self.history_length, axis=0)
+        self.last_action = np.zeros(len(self.default))
+        self.phase = 0.0
+        self.base_command = np.zeros(3)
+        self.air_time, self.in_contact = np.zeros(4), np.zeros(4, dtype=bool)
+        ee_pos, ee_quat = (self.ee_pose_t(data) if data is not None else (np.zeros(3), np.array([1.0, 0, 0, 0])))
+        self.waypoint_pos, self.waypoint_quat = ee_pos, ee_quat
+        self.goal_pos, self.goal_quat = ee_pos, ee_quat
+
+    # ----------------------------------------------------------------------------------- robot state
+    def base(self, data: mujoco.MjData):
+        if self.floating:
+            return data.qpos[0:3], se3.normalize(data.qpos[3:7]), data.qvel[0:3], data.qvel[3:6]
+        return self.fixed_base_pos, np.array([1.0, 0, 0, 0]), np.zeros(3), np.zeros(3)
+
+    def frames(self, data: mujoco.MjData):
+        """Base pose, yaw quaternion and task-frame origin (flat ground at z = 0)."""
+        pos, quat, _, _ = self.base(data)
+        return pos, quat, se3.yaw_quat(quat), np.array([pos[0], pos[1], self.task_height])
+
+    def ee_pose_t(self, data: mujoco.MjData):
+        _, _, yaw, origin = self.frames(data)
+        ee_w = data.site_xpos[self.ee_site]
+        q_w = se3.quat_from_matrix(data.site_xmat[self.ee_site].reshape(3, 3))
+        return se3.quat_apply_inv(yaw, ee_w - origin), se3.quat_mul(se3.quat_conj(yaw), q_w)
+
+    # -------------------------------------------------------------------------------------- commands
+    def set_commands(self, base_velocity, waypoint_pos, waypoint_quat, goal_pos, goal_quat) -> None:
+        """Base velocity (v_x, v_y, w_z) and the EE waypoint of the next tick and final goal, in T."""
+        self.base_command = np.asarray(base_velocity, dtype=np.float64)
+        self.waypoint_pos, self.waypoint_quat = np.asarray(waypoint_pos), np.asarray(waypoint_quat)
+        self.goal_pos, self.goal_quat = np.asarray(goal_pos), np.asarray(goal_quat)
+
+    def _swing_heights(self) -> np.ndarray:
+        d = self.swing_fraction
+        standing = self.stand_when_zero and not np.any(self.base_command)
+        if d == 0 or standing:
+            return np.zeros(4)
+        theta = np.mod(self.phase - self.offsets, 1.0)
+        return np.where(theta < d, self.swing_height * np.sin(np.pi * theta / d), 0.0)
+
+    def command_vector(self, data: mujoco.MjData) -> np.ndarray:
+        """c = [v_b | v_EE, w_EE | goal position, quaternion | swing heights], in the policy's frame."""
+        pos, quat, yaw, origin = self.frames(data)
+        ee_pos, ee_quat = self.ee_pose_t(data)
+        lin = _saturate((self.waypoint_pos - ee_pos) / self.dt, self.max_lin)
+        ang = _saturate(se3.boxminus(self.waypoint_quat, ee_quat) / self.dt, self.max_ang)
+        goal_pos = self.goal_pos - np.array([0.0, 0.0, pos[2] - origin[2]])
+        goal_quat = self.goal_quat
+        if not self.card.use_control_frame:
+            q_rp = se3.quat_mul(se3.quat_conj(yaw), quat)
+            lin, ang = se3.quat_apply_inv(q_rp, lin), se3.quat_apply_inv(q_rp, ang)
+            goal_pos = se3.quat_apply_inv(q_rp, goal_pos)
+            goal_quat = se3.quat_mul(se3.quat_conj(q_rp), goal_quat)
+        return np.concatenate((self.base_command, lin, ang, goal_pos, se3.quat_canonical(goal_quat),
+                               self._swing_heights()))
+
+    # ---------------------------------------------------------------------------------- observation
+    def policy_obs(self, data: mujoco.MjData) -> np.ndarray:
+        _, quat, lin_w, ang_b = self.base(data)
+        q, qd = data.qpos[self.qadr], data.qvel[self.dadr]
+        return np.concatenate(((self.history - self.default).reshape(-1),
+                               se3.quat_apply_inv(quat, np.array([0.0, 0.0, -1.0])),
+                               se3.quat_apply_inv(quat, lin_w), ang_b, q - self.default, qd, self.last_action,
+                               self.command_vector(data)))
+
+    def privileged_obs(self, data: mujoco.MjData) -> np.ndarray:
+        """What the simulator knows: contacts, friction, air time; no disturbances are applied here."""
+        m = self.model
+        friction = m.geom_friction[self.foot_geoms, 0]
+        payload = m.body_mass[self.payload]
+        return np.concatenate((self.in_contact.astype(np.float64), friction, self.air_time, np.zeros(12), [0.0],
+                               np.zeros(6), [payload]))
+
+    def observation(self, data: mujoco.MjData) -> np.ndarray:
+        parts = {"policy": self.policy_obs, "policy_clean": self.policy_obs, "privileged": self.privileged_obs}
+        obs = np.concatenate([parts[g](data) for g in self.card.obs_groups]).astype(np.float32)
+        if obs.shape[0] != self.card.input_dim:
+            raise ValueError(f"built {obs.shape[0]} observations for a policy of {self.card.input_dim}")
+        return obs
+
+    # ------------------------------------------------------------------------------------------ act
+    def act(self, data: mujoco.MjData) -> np.ndarray:
+        """One control tick: joint position targets (18,) for the current state."""
+        obs = self.observation(data)
+        action = self.session.run(["actions"], {"obs": obs[None]})[0][0].astype(np.float64)
+        q = data.qpos[self.qadr].copy()
+        targets = np.clip(q + self.scale * np.clip(action / self.sigma, -1.0, 1.0), self.lower, self.upper)
+        self.history = np.roll(self.history, 1, axis=0)
+        self.history[0] = q
+        self.last_action = action
+        self.phase = float(np.mod(self.phase + self.gait_freq * self.dt, 1.0))
+        return targets
+
+    def update_contacts(self, data: mujoco.MjData, threshold: float = 1.0) -> None:
+        """Foot contact state and air time after a tick (for teachers that observe them)."""
+        fz = -np.array([data.sensordata[a + 3] for a in self.foot_contact])
+        contact = fz > threshold
+        self.air_time = np.where(contact, 0.0, self.air_time + self.dt)
+        self.in_contact = contact
+
+
+def _saturate(x: np.ndarray, limit: float | None) -> np.ndarray:
+    if limit is None:
+        return x
+    n = np.linalg.norm(x)
+    return x * (limit / max(n, limit))

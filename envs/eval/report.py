@@ -1,0 +1,130 @@
+"""Evaluation outputs (SPEC 7): ``metrics.json`` records, markdown tables shaped like the paper's tables 1
+and 3, and PNG plots (desired vs measured EE position and velocity, the 3D path, foot heights)."""
+
+from __future__ import annotations
+
+import json
+import os
+from collections import defaultdict
+
+import matplotlib
+
+matplotlib.use("Agg")  # headless
+import matplotlib.pyplot as plt  # noqa: E402
+import torch  # noqa: E402
+
+from .metrics import _velocities, tracking_metrics  # noqa: E402
+from .rollout import Trace  # noqa: E402
+
+RECORD_KEYS = ("suite", "state", "speed", "dr", "dtheta", "dr_dot", "dtheta_dot", "dr_rmse", "dtheta_rmse", "falls",
+               "duration_s")
+PAPER_ROWS = (("linear", "Linear"), ("circle", "Circular"), ("semicircle", "Semicircular"),
+              ("workspace_sweep", "Workspace sweep"), ("chicken_head", "Chicken head"),
+              ("gait_transfer", "Gait transfer (trot)"))
+
+
+def records(trace: Trace) -> list[dict]:
+    """One record per run in SPEC 7's format (plus name, RMSE of the velocities and dr_max)."""
+    metrics = tracking_metrics(trace.pos, trace.quat, trace.pos_des, trace.quat_des, trace.scored, trace.dt)
+    out = []
+    for b, (run, m) in enumerate(zip(trace.runs, metrics)):
+        scored_s = float(trace.scored[:, b].sum()) * trace.dt
+        if scored_s == 0:  # fell (or was cut) before the scored phase: no errors to report
+            m = {k: None for k in m}
+        rec = {"suite": run.suite, "state": run.state, "speed": run.speed, **m, "falls": int(trace.fell[b]),
+               "duration_s": round(scored_s, 3), "name": run.name}
+        out.append(rec)
+    return out
+
+
+def write_json(recs: list[dict], path: str) -> None:
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(recs, f, indent=1)
+    os.replace(tmp, path)
+
+
+def _mean(recs, key):
+    vals = [r[key] for r in recs if r[key] is not None]
+    return sum(vals) / len(vals) if vals else float("nan")
+
+
+def markdown_tables(recs: list[dict]) -> str:
+    """Table A (paper table 1): RMSE per motion and speed. Table B (paper table 3): mean errors per
+    motion, standing and walking (averaged over speeds and axes)."""
+    lines = ["| Motion | State | v_EE [m/s] | dr RMSE [m] | dr_dot RMSE [m/s] | falls |", "|---|---|---|---|---|---|"]
+    groups = defaultdict(list)
+    for r in recs:
+        groups[(r["suite"], r["state"], r["speed"])].append(r)
+    for suite, label in PAPER_ROWS:
+        for (s, state, speed), rs in sorted(groups.items(), key=lambda kv: (kv[0][1], kv[0][2])):
+            if s == suite:
+                lines.append(f"| {label} | {state} | {speed:g} | {_mean(rs, 'dr_rmse'):.4f} | "
+                             f"{_mean(rs, 'dr_dot_rmse'):.4f} | {sum(r['falls'] for r in rs)} |")
+    lines += ["", "| Type | State | dr [m] | dtheta [deg] | dr_dot [m/s] | dtheta_dot [rad/s] | falls |",
+              "|---|---|---|---|---|---|---|"]
+    for suite, label in PAPER_ROWS:
+        for state in ("standing", "walking"):
+            rs = [r for r in recs if r["suite"] == suite and r["state"] == state]
+            if rs:
+                lines.append(f"| {label} | {state} | {_mean(rs, 'dr'):.4f} | {_mean(rs, 'dtheta'):.3f} | "
+                             f"{_mean(rs, 'dr_dot'):.4f} | {_mean(rs, 'dtheta_dot'):.4f} | "
+                             f"{sum(r['falls'] for r in rs)} |")
+    return "\n".join(lines) + "\n"
+
+
+def plot_run(trace: Trace, b: int, path: str) -> None:
+    """Desired vs measured position and velocity over time, and the 3D path, of run b."""
+    t = trace.time.numpy()
+    pos, pos_des = trace.pos[:, b].numpy(), trace.pos_des[:, b].numpy()
+    v, _ = _velocities(trace.pos[:, b:b + 1], trace.quat[:, b:b + 1], trace.dt)
+    v_des, _ = _velocities(trace.pos_des[:, b:b + 1], trace.quat_des[:, b:b + 1], trace.dt)
+    fig = plt.figure(figsize=(14, 4.5))
+    ax_p, ax_v = fig.add_subplot(1, 3, 1), fig.add_subplot(1, 3, 2)
+    for i, (axis, color) in enumerate(zip("xyz", ("tab:red", "tab:green", "tab:blue"))):
+        ax_p.plot(t, pos_des[:, i], "--", color=color, label=f"{axis} desired")
+        ax_p.plot(t, pos[:, i], color=color, label=f"{axis} measured")
+        ax_v.plot(t, v_des[:, 0, i].numpy(), "--", color=color)
+        ax_v.plot(t, v[:, 0, i].numpy(), color=color, alpha=0.8)
+    scored = trace.scored[:, b].numpy()
+    if scored.any():
+        for ax in (ax_p, ax_v):
+            ax.axvspan(t[scored.argmax()], t[len(scored) - 1 - scored[::-1].argmax()], color="0.92", zorder=0)
+    ax_p.set(xlabel="time [s]", ylabel="EE position in T [m]", title=trace.runs[b].name)
+    ax_v.set(xlabel="time [s]", ylabel="EE velocity in T [m/s]", ylim=(-1.0, 1.0))
+    ax_p.legend(fontsize=7, ncol=3)
+    ax3 = fig.add_subplot(1, 3, 3, projection="3d")
+    ax3.plot(*pos_des[scored].T, "--k", label="desired")
+    ax3.plot(*pos[scored].T, "tab:orange", label="measured")
+    ax3.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
+    ax3.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def plot_feet(trace: Trace, b: int, path: str) -> None:
+    """Measured foot heights of run b (gait runs)."""
+    t = trace.time.numpy()
+    fig, ax = plt.subplots(figsize=(10, 3.5))
+    for f, name in enumerate(("LF", "LH", "RF", "RH")):
+        ax.plot(t, trace.foot_height[:, b, f].numpy(), label=name)
+    ax.set(xlabel="time [s]", ylabel="foot height [m]", title=f"{trace.runs[b].name}: foot heights")
+    ax.legend(ncol=4, fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def write_outputs(trace: Trace, out_dir: str, previous: list[dict] | None = None) -> list[dict]:
+    """metrics.json, tables.md and the plots of a trace (merged with the records of earlier batches)."""
+    os.makedirs(out_dir, exist_ok=True)
+    recs = (previous or []) + records(trace)
+    for b, run in enumerate(trace.runs):
+        plot_run(trace, b, os.path.join(out_dir, f"{run.name}.png"))
+        if run.suite in ("gait_transfer", "chicken_head") or run.state == "walking":
+            plot_feet(trace, b, os.path.join(out_dir, f"{run.name}_feet.png"))
+    write_json(recs, os.path.join(out_dir, "metrics.json"))
+    with open(os.path.join(out_dir, "tables.md"), "w") as f:
+        f.write(markdown_tables(recs))
+    return recs

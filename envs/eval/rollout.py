@@ -1,0 +1,93 @@
+"""Roll a policy out on a batch of evaluation runs (one env per run) and record what the metrics need."""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+from collections.abc import Callable
+
+import torch
+
+from ..env import LocoManipEnv
+from .suites import APPROACH_S, SETTLE_S, Commander, Run
+
+
+@dataclass
+class Trace:
+    """Samples of every step k (T) for every run (B), poses in the task frame T."""
+
+    runs: list[Run]
+    dt: float
+    time: torch.Tensor  # (T,) [s] since the start
+    pos: torch.Tensor  # (T, B, 3) measured EE position
+    quat: torch.Tensor  # (T, B, 4)
+    pos_des: torch.Tensor  # (T, B, 3) desired
+    quat_des: torch.Tensor  # (T, B, 4)
+    foot_height: torch.Tensor  # (T, B, 4) [m]
+    base_vel: torch.Tensor  # (T, B, 3) base linear velocity, base frame
+    scored: torch.Tensor  # (T, B) steps of the scored phase, before any fall
+    fell: torch.Tensor  # (B,) the run ended in a fall
+
+
+def progress_bar(k: int, total: int, width: int = 40) -> None:
+    done = int(width * k / max(total, 1))
+    sys.stderr.write(f"\r  [{'#' * done}{'.' * (width - done)}] {k * 100 // max(total, 1):3d}% ")
+    if k == total:
+        sys.stderr.write("\n")
+    sys.stderr.flush()
+
+
+def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: float | None = None,
+            progress: bool = True, on_step: Callable | None = None) -> Trace:
+    """Run ``policy`` (observations -> actions) on ``runs``; env must have one env per run.
+
+    ``on_step(k, desired_pos_t, desired_quat_t)`` is called after every step (e.g. a video recorder);
+    its ``close()``, if any, at the end.
+    """
+    if env.num_envs != len(runs):
+        raise ValueError(f"the env has {env.num_envs} envs for {len(runs)} runs")
+    gaits = {r.gait for r in runs}
+    if len(gaits) != 1:
+        raise ValueError(f"one gait per batch, got {sorted(gaits)}")
+    env.commands.gait.set_gait(gaits.pop())
+    commander = Commander(runs, env.step_dt, env.device)
+    env.commands.ee.external = commander
+    env.reset()
+    commander.begin(env.robot.ee_pos_t, env.robot.ee_quat_t)
+    env.commands.base_velocity.fixed = commander.base_commands(env.commands.ee.time)
+    obs = env.refresh_commands()
+    duration = max(r.total_duration for r in runs)
+    steps = math.ceil(min(duration, max_duration or duration) / env.step_dt)
+    ends = torch.tensor([r.total_duration for r in runs], device=env.device)
+    start = APPROACH_S + SETTLE_S
+    rec = {k: [] for k in ("pos", "quat", "pos_des", "quat_des", "foot_height", "base_vel", "scored")}
+    fell = torch.zeros(len(runs), dtype=torch.bool, device=env.device)
+    held = False
+    for k in range(steps):
+        with torch.inference_mode():
+            actions = policy(obs)
+        time_next = env.commands.ee.time + env.step_dt
+        env.commands.base_velocity.fixed = commander.base_commands(time_next)
+        obs, _, _, terminated, _, _ = env.step(actions)
+        fell |= terminated
+        t = env.commands.ee.time.clone()  # per env: restarts after a fall (no longer scored then)
+        if not held and (k + 1) * env.step_dt >= start:
+            commander.hold_world_pose(env.robot)
+            held = True
+        pos_des, quat_des = commander.desired(t, env.robot)
+        for name, value in (("pos", env.robot.ee_pos_t), ("quat", env.robot.ee_quat_t),
+                            ("pos_des", pos_des), ("quat_des", quat_des), ("foot_height", env.robot.foot_height),
+                            ("base_vel", env.robot.base_lin_vel_b), ("scored", (t >= start) & (t <= ends) & ~fell)):
+            rec[name].append(value.clone())
+        if on_step is not None:
+            on_step(k, pos_des, quat_des)
+        if progress:
+            progress_bar(k + 1, steps)
+    if on_step is not None and hasattr(on_step, "close"):
+        on_step.close()
+    env.commands.ee.external = None
+    env.commands.base_velocity.fixed = None
+    stacked = {k: torch.stack(v) for k, v in rec.items()}
+    time = torch.arange(1, steps + 1, dtype=torch.float32) * env.step_dt
+    return Trace(runs=runs, dt=env.step_dt, time=time, fell=fell, **{k: v for k, v in stacked.items() if k != "time"})

@@ -1,0 +1,155 @@
+"""The evaluation suites of SPEC 7 as lists of runs, and the commander that drives them in the env.
+
+Every run is one env of a batch. A run starts with an approach: the EE moves from its pose after the
+reset to the run's first pose in ``APPROACH_S`` (lerp / slerp), holds it for ``SETTLE_S``, then follows
+the run; only that last phase is scored. Standing runs command zero base velocity; walking runs the
+base command ``WALK_COMMAND`` (inside the training range).
+
+    linear           30 cm along x, y and z of T at 0.05 and 0.1 m/s              standing, walking
+    circle           r 0.2 m in YZ in front of the robot at 0.05, 0.1, 0.2 m/s     standing, walking
+    semicircle       r 0.6 m around the robot at 0.1, 0.2 m/s                     standing, walking
+    workspace_sweep  semicircles r 0.5 / 0.7 m at heights 0.15 / 0.45 m, 0.2 m/s   standing, walking
+    chicken_head     base command x -> +-0.2 m/s (3 s each) while the EE holds its world pose
+    gait_transfer    a trot commanded (to a static-walk policy) at 0.2 m/s, EE held in front
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+
+from deploy import trajectories as tr
+from deploy.trajectories import APPROACH_S, SETTLE_S  # shared with the deployment loop
+
+from .. import lie
+from ..mdp.commands.ee_trajectory import reference_orientation
+
+WALK_COMMAND = (0.2, 0.0, 0.0)  # (v_x [m/s], v_y [m/s], w_z [rad/s])
+CHICKEN_SPEED = 0.2  # [m/s]
+CHICKEN_SWITCH_S = 3.0  # [s]
+CHICKEN_DURATION_S = 12.0
+GAIT_DURATION_S = 10.0
+HOLD_POINT = (0.6, 0.0, 0.3)  # [m] in T: the EE pose held by the gait-transfer run
+
+SUITES = ("linear", "circle", "semicircle", "workspace_sweep", "chicken_head", "gait_transfer")
+STATES = ("standing", "walking")
+
+
+@dataclass
+class Run:
+    suite: str
+    state: str  # "standing" | "walking"
+    speed: float  # [m/s] EE speed along the path (base speed for chicken_head)
+    path: tr.Path | None  # None: the EE holds a pose (world-fixed for chicken_head, T-fixed for the gait)
+    duration: float  # [s] scored phase
+    gait: str = "static_walk"
+
+    @property
+    def name(self) -> str:
+        label = self.path.name if self.path is not None else self.suite
+        return f"{label}_{self.state}_{self.speed:g}"
+
+    @property
+    def total_duration(self) -> float:
+        return APPROACH_S + SETTLE_S + self.duration
+
+    def base_command(self, t: float) -> tuple[float, float, float]:
+        """Base velocity command at scored-phase time t (< 0 during the approach)."""
+        if self.suite == "chicken_head":
+            if t < 0:
+                return (0.0, 0.0, 0.0)
+            sign = 1.0 if int(t // CHICKEN_SWITCH_S) % 2 == 0 else -1.0
+            return (sign * self.speed, 0.0, 0.0)
+        return WALK_COMMAND if self.state == "walking" else (0.0, 0.0, 0.0)
+
+
+def _path_runs(suite: str, paths, speeds, states) -> list[Run]:
+    return [Run(suite, state, v, p, p.length / v) for state in states for v in speeds for p in paths]
+
+
+def build_runs(suites, states=STATES) -> list[Run]:
+    """The runs of the named suites (unknown names are an error naming the valid ones)."""
+    unknown = [s for s in suites if s not in SUITES]
+    if unknown:
+        raise ValueError(f"unknown evaluation suite(s) {unknown}; valid: {', '.join(SUITES)}")
+    runs = []
+    for suite in suites:
+        if suite == "linear":
+            runs += _path_runs(suite, [tr.linear(a) for a in range(3)], (0.05, 0.1), states)
+        elif suite == "circle":
+            runs += _path_runs(suite, [tr.circle()], (0.05, 0.1, 0.2), states)
+        elif suite == "semicircle":
+            runs += _path_runs(suite, [tr.semicircle()], (0.1, 0.2), states)
+        elif suite == "workspace_sweep":
+            runs += _path_runs(suite, [tr.workspace_sweep()], (0.2,), states)
+        elif suite == "chicken_head":
+            runs.append(Run(suite, "walking", CHICKEN_SPEED, None, CHICKEN_DURATION_S))
+        elif suite == "gait_transfer":
+            runs.append(Run(suite, "walking", WALK_COMMAND[0], None, GAIT_DURATION_S, gait="trot"))
+    return runs
+
+
+class Commander:
+    """The env's external EE trajectory for a batch of runs (one per env), and their base commands."""
+
+    def __init__(self, runs: list[Run], dt: float, device: torch.device):
+        self.runs, self.dt, self.device = runs, dt, device
+        n = len(runs)
+        self.start_pos = torch.zeros(n, 3, device=device)
+        self.start_quat = torch.zeros(n, 4, device=device)
+        self.world_pos = torch.zeros(n, 3, device=device)  # chicken-head targets
+        self.world_quat = torch.zeros(n, 4, device=device)
+        self.first_pos = torch.stack([self._first(r) for r in runs]).to(device)
+        self.first_quat = reference_orientation(self.first_pos)
+
+    @staticmethod
+    def _first(run: Run) -> torch.Tensor:
+        first = run.path.at(0.0) if run.path is not None else HOLD_POINT
+        return torch.tensor(first, dtype=torch.float32)
+
+    def begin(self, ee_pos_t: torch.Tensor, ee_quat_t: torch.Tensor) -> None:
+        """Record the EE poses the approach starts from (after the reset)."""
+        self.start_pos, self.start_quat = ee_pos_t.clone(), ee_quat_t.clone()
+
+    def desired(self, time: torch.Tensor, robot=None) -> tuple[torch.Tensor, torch.Tensor]:
+        """Desired EE pose in T (N, 3), (N, 4) at env time ``time`` (N,)."""
+        t_run = time - (APPROACH_S + SETTLE_S)
+        alpha = (time / APPROACH_S).clamp(0.0, 1.0)
+        pos = self.start_pos + alpha.unsqueeze(-1) * (self.first_pos - self.start_pos)
+        quat = lie.slerp(self.start_quat, self.first_quat, alpha)
+        pos, quat = pos.clone(), quat.clone()
+        for i, run in enumerate(self.runs):
+            tr_ = float(t_run[i])
+            if tr_ < 0:
+                continue
+            if run.path is not None:
+                p = torch.tensor(run.path.at(run.speed * tr_), dtype=torch.float32, device=self.device)
+                pos[i], quat[i] = p, reference_orientation(p.unsqueeze(0))[0]
+            elif run.suite == "chicken_head" and robot is not None:
+                pos[i], quat[i] = self._world_to_task(i, robot)
+        return pos, quat
+
+    def _world_to_task(self, i: int, robot) -> tuple[torch.Tensor, torch.Tensor]:
+        """The held world pose expressed in the env's current task frame."""
+        yaw = robot.yaw_quat_w[i:i + 1]
+        pos = lie.quat_apply_inv(yaw, self.world_pos[i:i + 1] - robot.task_origin_w[i:i + 1])[0]
+        return pos, lie.quat_mul(lie.quat_conj(yaw), self.world_quat[i:i + 1])[0]
+
+    def hold_world_pose(self, robot) -> None:
+        """Freeze the world pose of the chicken-head runs: their desired pose in T (the hold point) where
+        the robot stands when the scored phase starts."""
+        for i, run in enumerate(self.runs):
+            if run.suite == "chicken_head":
+                yaw = robot.yaw_quat_w[i:i + 1]
+                self.world_pos[i] = robot.task_origin_w[i] + lie.quat_apply(yaw, self.first_pos[i:i + 1])[0]
+                self.world_quat[i] = lie.quat_mul(yaw, self.first_quat[i:i + 1])[0]
+
+    def __call__(self, time: torch.Tensor, robot=None):
+        """The env's ``external`` trajectory: next waypoint and goal pose, in T."""
+        pos, quat = self.desired(time, robot)
+        return pos, quat, pos, quat
+
+    def base_commands(self, time: torch.Tensor) -> torch.Tensor:
+        t_run = (time - (APPROACH_S + SETTLE_S)).tolist()
+        return torch.tensor([r.base_command(t) for r, t in zip(self.runs, t_run)], device=self.device)

@@ -1,0 +1,169 @@
+"""Run a trained policy: the paper's evaluation suite, plots, video, viewer, export (SPEC 7).
+
+    python play.py                                            # the shipped policy on the standing suite
+    python play.py --run logs/anymal_d_arm_stand/<run> --eval linear,circle --out eval/
+    python play.py --checkpoint model_1000.pt --task anymal_d_arm --eval all --states standing,walking
+    python play.py --run <run> --export onnx,jit
+    python play.py --run <run> --video out.mp4                # headless (MUJOCO_GL=egl or osmesa)
+    python play.py --run <run> --viewer                       # MuJoCo's viewer where a display exists
+    python play.py --onnx policy.onnx --task anymal_d_arm_stand --eval linear   # torch-free deployment loop
+
+Evaluation runs one env per run (``envs.eval.suites``) on flat ground without randomization, with the
+command frame the policy was trained with at its iteration; results go to ``--out`` (default
+``<run>/eval``): ``metrics.json``, ``tables.md`` and one PNG per run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+if not os.environ.get("DISPLAY"):
+    os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering; must be set before MuJoCo is imported
+
+import torch
+
+from cfg import ConfigError, load_task
+
+DEFAULT_CHECKPOINT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "checkpoints", "anymal_d_arm_stand",
+                                  "model.pt")
+EVAL_OVERRIDES = ["env.randomization.enabled=false", "env.terrain.type=plane", "env.sim.episode_length_s=1000.0"]
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--task", help="task (default: the one the checkpoint was trained on)")
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--checkpoint", help="a model_<it>.pt file")
+    src.add_argument("--run", help="a run folder: its latest checkpoint and its config")
+    src.add_argument("--onnx", help="an exported policy.onnx, run by the torch-free deployment loop")
+    p.add_argument("--export", help="comma list of onnx, jit")
+    p.add_argument("--eval", help="comma list of suites, or 'all' (default: linear,circle,semicircle)")
+    p.add_argument("--states", default="standing", help="comma list of standing, walking")
+    p.add_argument("--out", help="output folder (default: <run>/eval)")
+    p.add_argument("--max-duration", type=float, help="cut every evaluation batch after this many seconds")
+    p.add_argument("--video", help="write an mp4 of the first evaluation run")
+    p.add_argument("--viewer", action="store_true", help="interactive MuJoCo viewer")
+    p.add_argument("--device", default="cpu")
+    p.add_argument("--timestep", type=float, default=0.001, help="--onnx: physics step of the sim-to-sim run [s]")
+    p.add_argument("--solver", default="newton", choices=["newton", "cg", "pgs"], help="--onnx: its solver")
+    p.add_argument("--allow-task-mismatch", action="store_true", help="load a checkpoint of another task")
+    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("overrides", nargs="*", help="dotted overrides of the task config")
+    return p.parse_args(argv)
+
+
+def resolve_checkpoint(args) -> str:
+    from train import latest_checkpoint
+
+    if args.run:
+        return latest_checkpoint(args.run)
+    if args.checkpoint:
+        return args.checkpoint
+    if not os.path.exists(DEFAULT_CHECKPOINT):
+        sys.exit(f"no checkpoint given and the shipped default {DEFAULT_CHECKPOINT} is missing; "
+                 "pass --run or --checkpoint")
+    return DEFAULT_CHECKPOINT
+
+
+def load_config(task: str, checkpoint_dir: str, overrides):
+    """The run's saved config when it sits next to the checkpoint (same networks), else the task's."""
+    from cfg import TASKS, apply_overrides, from_dict, load_yaml, to_dict
+    from cfg.registry import qualify
+    from cfg.schema import TaskCfg
+
+    saved = os.path.join(checkpoint_dir, "config.yaml")
+    if not os.path.exists(saved):
+        return load_task(task, overrides)
+    TASKS.get(task)  # a clear error for an unknown task
+    full = to_dict(from_dict(TaskCfg, load_yaml(saved)))
+    return from_dict(TaskCfg, apply_overrides(full, [qualify(full, o) for o in overrides]))
+
+
+def checkpoint_task(path: str) -> tuple[str | None, int]:
+    loaded = torch.load(path, weights_only=False, map_location="cpu")
+    return (loaded.get("meta") or {}).get("task"), int(loaded.get("iter", 0))
+
+
+def make_env(task_cfg, num_envs: int, device: str, iteration: int):
+    from cfg.loader import apply_overrides, from_dict, to_dict
+    from cfg.schema import TaskCfg
+    from envs import LocoManipEnv
+
+    full = apply_overrides(to_dict(task_cfg), [*EVAL_OVERRIDES, f"env.sim.num_envs={num_envs}"])
+    env = LocoManipEnv(from_dict(TaskCfg, full).env, device=device)
+    env.set_iteration(iteration)
+    return env
+
+
+def load_policy(args, task: str, task_cfg, checkpoint: str, device: str):
+    """The deterministic policy of the checkpoint (and its runner, for exports)."""
+    from envs import RslRlVecEnv
+    from multicritic_ppo import Runner, to_rsl_rl
+
+    _, iteration = checkpoint_task(checkpoint)
+    env = RslRlVecEnv(make_env(task_cfg, 1, device, iteration))
+    runner = Runner(env, to_rsl_rl(task_cfg.train), log_dir=None, device=device, meta={"task": task, "mode": "rl"})
+    runner.load(checkpoint, allow_other_task=args.allow_task_mismatch)
+    return runner.get_inference_policy(device), runner, iteration
+
+
+def evaluate(args, policy, task_cfg, iteration: int, out_dir: str, video_cb=None) -> list[dict]:
+    from envs.eval import SUITES, build_runs, rollout, write_outputs
+
+    suites = list(SUITES) if args.eval == "all" else [s for s in (args.eval or "linear,circle,semicircle").split(",")]
+    runs = build_runs(suites, [s for s in args.states.split(",") if s])
+    recs = None
+    for gait in sorted({r.gait for r in runs}):
+        batch = [r for r in runs if r.gait == gait]
+        env = make_env(task_cfg, len(batch), args.device, iteration)
+        print(f"evaluating {len(batch)} runs (gait {gait}) for up to {max(r.total_duration for r in batch):.0f} s")
+        trace = rollout(env, policy, batch, args.max_duration, progress=not args.no_progress,
+                        on_step=video_cb(env) if video_cb else None)
+        recs = write_outputs(trace, out_dir, recs)
+        video_cb = None  # the video shows the first batch only
+    print(open(os.path.join(out_dir, "tables.md")).read())
+    print(f"wrote {out_dir}/metrics.json, tables.md and {len(runs)} plots")
+    return recs
+
+
+def main(argv=None) -> None:
+    args = parse_args(argv)
+    if args.onnx:
+        from deploy.sim_loop import main_from_play
+
+        return main_from_play(args)
+    checkpoint = resolve_checkpoint(args)
+    saved_task, _ = checkpoint_task(checkpoint)
+    task = args.task or saved_task
+    if task is None:
+        sys.exit(f"{checkpoint} names no task; pass --task")
+    try:
+        task_cfg = load_config(task, os.path.dirname(os.path.abspath(checkpoint)), args.overrides)
+    except (ConfigError, FileNotFoundError) as err:
+        sys.exit(f"error: {err}")
+    policy, runner, iteration = load_policy(args, task, task_cfg, checkpoint, args.device)
+    print(f"policy: {checkpoint} (task {task}, iteration {iteration})")
+    base = os.path.dirname(os.path.abspath(checkpoint))
+    if args.export:
+        paths = runner.export(os.path.join(args.out or base, "exports"), args.export.split(","))
+        print("exported (checked against torch): " + ", ".join(paths.values()))
+    if args.viewer:
+        from envs.eval.render import view
+
+        return view(make_env(task_cfg, 1, args.device, iteration), policy)
+    if args.eval or args.video or not args.export:
+        out_dir = args.out or os.path.join(base, "eval")
+        video_cb = None
+        if args.video:
+            from envs.eval.render import VideoRecorder
+
+            video_cb = lambda env: VideoRecorder(env, args.video)  # noqa: E731
+        evaluate(args, policy, task_cfg, iteration, out_dir, video_cb)
+        if args.video:
+            print(f"wrote {args.video}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,67 @@
+"""The torch-free deployment controller reproduces the training env's observations and the torch policy's
+actions on the same states; its numpy maths agrees with envs.lie."""
+
+import numpy as np
+import pytest
+import torch
+from scipy.spatial.transform import Rotation
+
+import envs
+from cfg import load_task
+from deploy import se3
+from deploy.controller import Controller
+from envs import lie
+from multicritic_ppo import Runner, to_rsl_rl
+
+SMALL = ["train.actor.hidden_dims=[64, 32]", "train.critic.hidden_dims=[64, 32]"]
+
+
+def test_numpy_lie_matches_torch():
+    q1 = Rotation.random(20, random_state=0).as_quat(scalar_first=True)
+    q2 = Rotation.random(20, random_state=1).as_quat(scalar_first=True)
+    t = lambda x: torch.tensor(x, dtype=torch.float64)  # noqa: E731
+    np.testing.assert_allclose(se3.boxminus(q1, q2), lie.boxminus(t(q1), t(q2)).numpy(), atol=1e-12)
+    np.testing.assert_allclose(se3.yaw_quat(q1), lie.yaw_quat(t(q1)).numpy(), atol=1e-12)
+    for goal in ([0.5, 0.2, 0.3], [0.0, 0.0, 1.0]):
+        a = se3.reference_orientation(np.array(goal))
+        from envs.mdp.commands.ee_trajectory import reference_orientation
+        b = reference_orientation(t([goal]))[0].numpy()
+        assert min(np.abs(a - b).max(), np.abs(a + b).max()) < 1e-9
+
+
+@pytest.mark.parametrize("task,frame", [("anymal_d_arm_stand", "base"), ("anymal_d_arm", "control")])
+def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, task, frame):
+    overrides = ["env.sim.num_envs=3", "env.randomization.enabled=false", "env.terrain.type=plane",
+                 f"env.curriculum.command_frame={frame}", *SMALL]
+    cfg = load_task(task, overrides)
+    vec = envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env))
+    runner = Runner(vec, to_rsl_rl(cfg.train), log_dir=None, meta={"task": task})
+    torch.manual_seed(0)
+    for p in runner.alg.actor.parameters():  # a non-trivial policy
+        p.data.normal_(0, 0.05)
+    runner.alg.actor.obs_normalizer._std.fill_(2.0)
+    paths = runner.export(str(tmp_path), ["onnx"])
+    policy = runner.get_inference_policy()
+    obs = vec.get_observations()
+    for _ in range(6):
+        with torch.inference_mode():
+            obs, *_ = vec.step(policy(obs) + 0.1 * torch.randn(3, 18))
+    env = vec.env
+    i = 1
+    model, data = env.backend.get_model(i), env.backend.get_data(i)
+    ctrl = Controller(paths["onnx"], model, dt=env.step_dt)
+    ctrl.history = env.buffers.joint_pos_history[i].double().numpy()
+    ctrl.last_action = env.buffers.actions[i].double().numpy()
+    ctrl.phase = float(env.commands.gait.phase[i])
+    ctrl.set_commands(env.commands.base_velocity.command[i].numpy(), env.commands.ee.waypoint_pos[i].numpy(),
+                      env.commands.ee.waypoint_quat[i].numpy(), env.commands.ee.goal_pos[i].numpy(),
+                      env.commands.ee.goal_quat[i].numpy())
+    ctrl.in_contact = env.buffers.contact[i].numpy()
+    ctrl.air_time = env.buffers.air_time[i].double().numpy()
+    built = ctrl.observation(data)
+    expected = torch.cat([obs[g] for g in policy.obs_groups], dim=-1)[i].numpy()
+    np.testing.assert_allclose(built, expected, atol=2e-4, rtol=1e-4)
+    onnx_actions = ctrl.session.run(["actions"], {"obs": built[None]})[0][0]
+    with torch.inference_mode():
+        torch_actions = policy(obs[i:i + 1])[0].numpy()
+    np.testing.assert_allclose(onnx_actions, torch_actions, atol=1e-5)

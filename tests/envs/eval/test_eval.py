@@ -1,0 +1,88 @@
+"""Evaluation paths have the paper's geometry and speed; metrics are exact on constructed traces."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from deploy import trajectories as tr
+from envs import lie
+from envs.eval import build_runs, tracking_metrics
+
+DT = 0.02
+
+
+def test_linear_paths_are_30_cm_along_each_axis():
+    for axis in range(3):
+        p = tr.linear(axis)
+        assert p.length == pytest.approx(0.3, abs=1e-9)
+        delta = p.at(0.3) - p.at(0.0)
+        expected = np.zeros(3)
+        expected[axis] = 0.3
+        np.testing.assert_allclose(delta, expected, atol=1e-9)
+
+
+def test_circle_radius_0_2_in_the_yz_plane():
+    p = tr.circle()
+    pts = p.at(np.linspace(0, p.length, 500))
+    np.testing.assert_allclose(pts[:, 0], tr.CIRCLE_CENTER[0])  # a YZ plane in front of the robot
+    r = np.linalg.norm(pts[:, 1:] - np.array(tr.CIRCLE_CENTER[1:]), axis=1)
+    np.testing.assert_allclose(r, 0.2, atol=1e-6)
+    assert p.length == pytest.approx(2 * math.pi * 0.2, rel=1e-5)
+    np.testing.assert_allclose(p.at(0.0), p.at(p.length), atol=1e-9)  # one closed turn
+
+
+def test_semicircle_radius_0_6_around_the_robot():
+    p = tr.semicircle()
+    pts = p.at(np.linspace(0, p.length, 300))
+    np.testing.assert_allclose(np.linalg.norm(pts[:, :2], axis=1), 0.6, atol=1e-6)
+    assert p.length == pytest.approx(math.pi * 0.6, rel=1e-5)
+    assert pts[0, 1] == pytest.approx(-0.6) and pts[-1, 1] == pytest.approx(0.6) and (pts[:, 0] >= -1e-9).all()
+
+
+def test_constant_speed_along_the_path():
+    runs = [r for r in build_runs(["circle", "semicircle", "workspace_sweep"], ["standing"])]
+    for run in runs:
+        t = np.arange(0, run.duration, DT)
+        pts = run.path.at(run.speed * t)
+        step = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+        # chords: v dt to 0.2%, except the few that cut a corner where the sweep's arcs and lines join
+        close = np.isclose(step, run.speed * DT, rtol=2e-3)
+        assert close.mean() > 0.99 and (step <= run.speed * DT * (1 + 2e-3)).all()
+
+
+def test_workspace_sweep_covers_radii_and_heights():
+    p = tr.workspace_sweep()
+    pts = p.points
+    radii = np.linalg.norm(pts[:, :2], axis=1)
+    for r in tr.SWEEP_RADII:
+        assert np.isclose(radii, r, atol=1e-3).sum() > 100
+    assert set(np.round(pts[:, 2], 3)) >= set(tr.SWEEP_HEIGHTS)
+
+
+def _trace(offset_pos=(0.0, 0.0, 0.0), offset_angle=0.0):
+    t = torch.arange(100) * DT
+    pos_des = torch.stack((0.5 + 0.1 * t, 0.2 * torch.sin(t), 0.3 + 0 * t), -1).unsqueeze(1)
+    quat_des = lie.so3_exp(torch.stack((0 * t, 0.3 * t, 0.1 * t), -1)).unsqueeze(1)
+    pos = pos_des + torch.tensor(offset_pos)
+    quat = lie.quat_mul(lie.so3_exp(torch.tensor([0.0, 0.0, offset_angle])).expand_as(quat_des), quat_des)
+    return pos, quat, pos_des, quat_des, torch.ones(100, 1, dtype=torch.bool)
+
+
+def test_metrics_zero_for_perfect_tracking():
+    m = tracking_metrics(*_trace(), DT)[0]
+    for key in ("dr", "dtheta", "dr_dot", "dtheta_dot", "dr_rmse", "dtheta_rmse"):
+        assert m[key] == pytest.approx(0.0, abs=1e-5), key
+
+
+def test_metrics_equal_a_constant_offset():
+    m = tracking_metrics(*_trace(offset_pos=(0.03, 0.0, -0.04), offset_angle=math.radians(5.0)), DT)[0]
+    assert m["dr"] == pytest.approx(0.05, abs=1e-6) and m["dr_rmse"] == pytest.approx(0.05, abs=1e-6)
+    assert m["dtheta"] == pytest.approx(5.0, abs=1e-3) and m["dr_max"] == pytest.approx(0.05, abs=1e-6)
+    assert m["dr_dot"] == pytest.approx(0.0, abs=1e-4)  # a constant offset has the desired velocity
+
+
+def test_unknown_suite_names_the_valid_ones():
+    with pytest.raises(ValueError, match="chicken_head"):
+        build_runs(["chiken_head"])
