@@ -97,12 +97,6 @@ def write_config(run_dir: str, task_cfg, name: str = "config.yaml") -> None:
     os.replace(tmp, os.path.join(run_dir, name))
 
 
-def set_threads(train_threads: int) -> None:
-    from envs.physics import default_num_threads
-
-    torch.set_num_threads(train_threads or default_num_threads())
-
-
 def build_runner(args, task_cfg, run_dir: str):
     from envs import LocoManipEnv, RslRlVecEnv
     from multicritic_ppo import Runner, to_rsl_rl, to_rsl_rl_distillation
@@ -128,7 +122,6 @@ def main(argv=None) -> str | None:
     seed = task_cfg.train.seed
     torch.manual_seed(seed)
     np.random.seed(seed)
-    set_threads(task_cfg.train.torch_threads)
     resume = latest_checkpoint(resolve_run(args.resume, args.log_root, args.task)) if args.resume else None
     run_dir = os.path.dirname(resume) if resume else new_run_dir(args.log_root, args.task, args.run_name)
     write_config(run_dir, task_cfg, "config.yaml" if not resume else "config_resumed.yaml")

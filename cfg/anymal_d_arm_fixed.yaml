@@ -3,13 +3,19 @@
 # group is kept: the locomotion and contact-schedule rewards are constant for a welded torso, and a
 # constant group's normalised advantage would be pure critic noise of unit variance.
 base: base.yaml
+# The arm's weight is compensated (MuJoCo gravcomp): with offset actions an untrained policy would otherwise
+# fold the arm onto the torso within 0.5 s and spend its episodes there, and a CPU-minute run learns
+# nothing about tracking. Smaller networks and a smaller initial action noise make it a fast sanity check.
 env:
+  sim:
+    num_envs: 256
   rewards:
     loco: null
     cs: null
   robot:
     fixed_base: true
     fixed_base_height: 1.0
+    arm_gravity_compensation: 1.0
   terrain:
     type: plane
   commands:
@@ -22,3 +28,11 @@ env:
       zero_probability: 1.0
     gait:
       gait: stand
+train:
+  actor:
+    hidden_dims: [256, 128]
+  critic:
+    hidden_dims: [256, 128]
+  algorithm:
+    init_noise_std: 0.5
+  max_iterations: 300

@@ -11,6 +11,8 @@
   8. commands advance / resample (the twist toward the next waypoint)         (mdp.commands)
   9. observations                                                             (mdp.observations)
 The adapters (``envs.vec_env``, ``envs.gym_env``) give it the rsl-rl and gymnasium interfaces.
+Every method that changes the env runs under ``torch.inference_mode`` (the env needs no autograd), so its
+state is consistently made of inference tensors whether or not the caller is in inference mode.
 """
 
 from __future__ import annotations
@@ -95,15 +97,18 @@ class LocoManipEnv:
     def reward_group_names(self) -> list[str]:
         return self.rewards.group_names
 
+    @torch.inference_mode()
     def set_iteration(self, iteration: int) -> None:
         """The learning iteration, for the curricula (called by the runner once per iteration)."""
         self.curriculum.set_iteration(iteration)
 
+    @torch.inference_mode()
     def reset(self) -> TensorDict:
         """Reset every env; returns the observations."""
         self._reset_envs(torch.arange(self.num_envs, device=self.device), episode_ended=False)
         return self.refresh_commands()
 
+    @torch.inference_mode()
     def refresh_commands(self) -> TensorDict:
         """Recompute every command without advancing time, e.g. after an evaluation driver replaced the EE
         trajectory or the base command; returns the new observations."""
@@ -112,6 +117,7 @@ class LocoManipEnv:
         self.obs = self.observations.compute(self)
         return self.obs
 
+    @torch.inference_mode()
     def step(self, actions: torch.Tensor):
         actions = actions.to(self.device)
         # 1. actions -> targets; disturbances

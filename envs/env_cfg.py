@@ -32,6 +32,9 @@ class RobotCfg:
     name: str = "anymal_d_arm"  # a key of robots.ROBOTS
     fixed_base: bool = False  # weld the torso in the air (arm-only sanity task)
     fixed_base_height: float = 1.0  # [m] torso height above the ground when fixed
+    arm_gravity_compensation: float = 0.0  # fraction of the arm's weight cancelled (MuJoCo body gravcomp);
+    # 0 is the paper's robot. The arm-only sanity task uses 1: with offset actions a zero action then holds
+    # the arm instead of letting it fold onto the torso within 0.5 s.
     init_joint_noise: float = 0.1  # [rad] U(+-) added to every default joint position at reset
     init_yaw_range: float = math.pi  # [rad] initial heading U(+-)
 
@@ -52,6 +55,7 @@ class EeCommandCfg:
     reject_box_min: tuple[float, float, float] = (-0.6, -0.45, -0.45)  # [m] torso+hips cuboid in T
     reject_box_max: tuple[float, float, float] = (0.6, 0.45, 0.2)  # [m]
     min_goal_height: float = 0.1  # [m] goals at least this high above the ground
+    max_goal_distance: float | None = None  # [m] goals at most this far from the EE (None: anywhere, the paper)
     orientation_perturbation: float = math.pi / 4  # [rad] U(+-) about each reference axis
     duration_range: Range = (1.0, 5.0)  # [s] trajectory duration, before the speed limits
     max_lin_speed: float = 0.5  # [m/s] durations stretch so that the mean speed stays below this

@@ -61,8 +61,21 @@ def build_model(cfg: EnvCfg, robot: RobotDescription, terrain: Terrain) -> mujoc
     if cfg.robot.fixed_base:
         spec.delete(base.first_joint())
         base.pos = [0.0, 0.0, cfg.robot.fixed_base_height]
+    if cfg.robot.arm_gravity_compensation:
+        for body in _subtree(spec.body(robot.arm_base_body)):
+            body.gravcomp = cfg.robot.arm_gravity_compensation
     add_to_spec(spec, terrain)
     return spec.compile()
+
+
+def _subtree(body):
+    """A body and all its descendants (MjSpec)."""
+    out, stack = [], [body]
+    while stack:
+        b = stack.pop()
+        out.append(b)
+        stack.extend(b.bodies)
+    return out
 
 
 class Scene:

@@ -8,7 +8,9 @@
     actions, reward groups, networks); loading a checkpoint that does not fit says what differs;
     ``iter`` in a checkpoint is the number of completed iterations, so a resumed run continues the count;
   * exports the policy to ONNX and TorchScript with a dynamic batch axis (``multicritic_ppo.export``);
-  * multi-process training (torchrun) on CPUs with gloo, on GPUs with NCCL as in rsl-rl.
+  * multi-process training (torchrun) on CPUs with gloo, on GPUs with NCCL as in rsl-rl;
+  * torch threads per phase: ``collect_torch_threads`` (default 1) while the env steps, ``torch_threads``
+    (default: every CPU) for the update (see ``benchmarks/train_throughput.py`` for why).
 The same runner drives teacher training (``MultiCriticPPO`` or the stock ``PPO`` ablation) and student
 distillation (rsl-rl ``Distillation``).
 """
@@ -77,7 +79,9 @@ class Runner(OnPolicyRunner):
         total_it = start_it + num_learning_iterations
         for it in range(start_it, total_it):
             self._set_env_iteration(it)
+            torch.set_num_threads(self._threads("collect_torch_threads", 1))
             obs, collect_time, stats = self._rollout(obs)
+            torch.set_num_threads(self._threads("torch_threads", 0))
             start = time.time()
             loss_dict = self.alg.update()
             learn_time = time.time() - start
@@ -125,6 +129,11 @@ class Runner(OnPolicyRunner):
             return
         for key, value in stats.items():
             self.logger.writer.add_scalar(key, value, it)
+
+    def _threads(self, key: str, default: int) -> int:
+        from envs.physics import default_num_threads
+
+        return int(self.cfg.get(key, default)) or default_num_threads()
 
     def _set_env_iteration(self, it: int) -> None:
         setter = getattr(self.env, "set_learning_iteration", None)

@@ -58,7 +58,9 @@ class TrainCfg:
     save_interval: int = 100  # [iterations] between checkpoints (the last one is always saved)
     seed: int = 0
     device: str = "cpu"
-    torch_threads: int = 0  # 0: chosen for the machine (envs.threads); else the count for torch
+    torch_threads: int = 0  # torch threads of the PPO update; 0: every CPU of this process
+    collect_torch_threads: int = 1  # torch threads while collecting: the env's small tensors run fastest on
+    # one thread, and idle OpenMP workers would spin against MuJoCo's stepping threads
     actor: ModelCfg = ModelCfg()
     critic: ModelCfg = ModelCfg()
     algorithm: AlgorithmCfg = AlgorithmCfg()
@@ -99,6 +101,8 @@ def to_rsl_rl(cfg: TrainCfg, run_name: str = "") -> dict:
         "logger": cfg.logger,
         "run_name": run_name,
         "check_for_nan": True,
+        "torch_threads": cfg.torch_threads,
+        "collect_torch_threads": cfg.collect_torch_threads,
     }
 
 
@@ -118,4 +122,6 @@ def to_rsl_rl_distillation(cfg: TrainCfg, run_name: str = "") -> dict:
         "logger": cfg.logger,
         "run_name": run_name,
         "check_for_nan": True,
+        "torch_threads": cfg.torch_threads,
+        "collect_torch_threads": cfg.collect_torch_threads,
     }

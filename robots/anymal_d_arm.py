@@ -64,6 +64,7 @@ TOTAL_MASS = TORSO_MASS + 4 * sum(LEG_LINK_MASSES.values()) + sum(ARM_LINK_MASSE
 
 # Frames and bodies.
 BASE_BODY = "base"
+ARM_BASE_BODY = "arm_base"
 EE_SITE = "ee"
 SHOULDER_SITE = "shoulder"  # centre of the EE goal-sampling sphere (base frame (0.1425, 0, 0.3015))
 IMU_SITE = "imu"
@@ -106,6 +107,7 @@ class RobotDescription:
     kd: tuple[float, ...]
     feet: tuple[str, ...]
     base_body: str
+    arm_base_body: str
     ee_site: str
     shoulder_site: str
     imu_site: str
@@ -147,6 +149,7 @@ ANYMAL_D_ARM = RobotDescription(
     kd=KD,
     feet=FEET,
     base_body=BASE_BODY,
+    arm_base_body=ARM_BASE_BODY,
     ee_site=EE_SITE,
     shoulder_site=SHOULDER_SITE,
     imu_site=IMU_SITE,

@@ -33,11 +33,14 @@ def _uniform(shape, lo, hi, gen: torch.Generator, device) -> torch.Tensor:
 
 
 def sample_goal_positions(n: int, cfg: EeCommandCfg, shoulder_t: torch.Tensor, ground_z_t: float,
-                          gen: torch.Generator, candidates: int = 32) -> torch.Tensor:
+                          gen: torch.Generator, candidates: int = 32, ee_pos_t: torch.Tensor | None = None
+                          ) -> torch.Tensor:
     """Goal positions (n, 3) in T by rejection sampling, ``candidates`` draws per env in one batch.
 
-    Uniform in the ball: direction ~ normalised Gaussian, radius = R u^(1/3). An env whose candidates are
-    all rejected (probability ~1e-8 with the default cuboid) takes a point straight in front of the shoulder.
+    Uniform in the ball: direction ~ normalised Gaussian, radius = R u^(1/3). With ``max_goal_distance``
+    candidates farther than that from the EE (``ee_pos_t``) are rejected too. An env whose candidates are all
+    rejected takes its EE position (no motion) or, without a distance limit (probability ~1e-8 with the
+    default cuboid), a point in front of the shoulder.
     """
     device = shoulder_t.device
     direction = lie.normalize(torch.randn(n, candidates, 3, generator=gen, device=device))
@@ -46,9 +49,12 @@ def sample_goal_positions(n: int, cfg: EeCommandCfg, shoulder_t: torch.Tensor, g
     lo, hi = torch.tensor(cfg.reject_box_min, device=device), torch.tensor(cfg.reject_box_max, device=device)
     in_box = ((points > lo) & (points < hi)).all(dim=-1)
     valid = ~in_box & (points[..., 2] > ground_z_t + cfg.min_goal_height)
+    fallback = shoulder_t + torch.tensor([0.7 * cfg.sphere_radius, 0.0, 0.0], device=device)
+    if cfg.max_goal_distance is not None and ee_pos_t is not None:
+        valid &= (points - ee_pos_t.unsqueeze(1)).norm(dim=-1) <= cfg.max_goal_distance
+        fallback = ee_pos_t
     first = torch.argmax(valid.int(), dim=1)  # index of the first valid candidate (0 if none)
     chosen = points[torch.arange(n, device=device), first]
-    fallback = shoulder_t + torch.tensor([0.7 * cfg.sphere_radius, 0.0, 0.0], device=device)
     return torch.where(valid.any(dim=1, keepdim=True), chosen, fallback)
 
 
@@ -122,7 +128,7 @@ class EeTrajectoryCommand:
     def _new_trajectories(self, ids: torch.Tensor, ee_pos_t: torch.Tensor, ee_quat_t: torch.Tensor) -> None:
         """Start new trajectories for ``ids`` from the EE poses (n, 3), (n, 4)."""
         n, cfg, gen, device = len(ids), self.cfg, self.gen, self.shoulder_t.device
-        goal_pos = sample_goal_positions(n, cfg, self.shoulder_t, self.ground_z_t, gen)
+        goal_pos = sample_goal_positions(n, cfg, self.shoulder_t, self.ground_z_t, gen, ee_pos_t=ee_pos_t)
         goal_quat = perturb_orientation(reference_orientation(goal_pos), cfg.orientation_perturbation, gen)
         distance = (goal_pos - ee_pos_t).norm(dim=-1)
         angle = lie.quat_angle(goal_quat, ee_quat_t)
