@@ -27,7 +27,8 @@ setup(
         "imageio-ffmpeg>=0.5",  # the mp4 encoder imageio needs for play.py --video
     ],
     extras_require={
-        "test": ["pytest>=7.4", "scipy>=1.11"],
-        "warp": ["mujoco-warp>=3.3", "warp-lang>=1.15"],
+        # the tests include the MuJoCo Warp parity tests (on Warp's CPU device)
+        "test": ["pytest>=7.4", "scipy>=1.11", "mujoco-warp>=4.0", "warp-lang>=1.15"],
+        "warp": ["mujoco-warp>=4.0", "warp-lang>=1.15"],
     },
 )

@@ -59,7 +59,9 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=20)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--threads", type=int, default=0, help="MuJoCo threads (0: all CPUs)")
+    parser.add_argument("--torch-threads", type=int, default=1, help="torch threads of the env (train.py: 1)")
     args = parser.parse_args()
+    torch.set_num_threads(args.torch_threads)
     threads = args.threads or default_num_threads()
     print(f"# task {args.task}, {threads} MuJoCo threads, torch threads {torch.get_num_threads()}, "
           f"{args.steps} steps x {args.repeats} alternations, medians")

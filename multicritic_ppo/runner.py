@@ -30,6 +30,18 @@ from .export import export_policy
 from .ppo import MultiCriticPPO
 
 
+def _rss_mb() -> float:
+    """Resident set size of this process [MB] (Linux /proc; 0 elsewhere)."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return 0.0
+
+
 class CheckpointMismatch(ValueError):
     """A checkpoint that does not fit the task or the networks of this run."""
 
@@ -125,10 +137,12 @@ class Runner(OnPolicyRunner):
         return stats
 
     def _log_groups(self, it: int, stats: dict[str, float]) -> None:
+        """Per-group statistics and the resident memory of the process (``Perf/rss_mb``)."""
         if self.logger.writer is None:
             return
         for key, value in stats.items():
             self.logger.writer.add_scalar(key, value, it)
+        self.logger.writer.add_scalar("Perf/rss_mb", _rss_mb(), it)
 
     def _threads(self, key: str, default: int) -> int:
         from envs.physics import default_num_threads

@@ -1,0 +1,83 @@
+"""End-to-end training throughput: environment steps per second, collection vs learning time (SPEC 8).
+
+For each N, the runner of ``train.py`` (multi-critic PPO, the task's networks, 24 steps per env) runs
+--iterations iterations per thread setting; the settings are interleaved --repeats times and the medians
+reported. The thread settings compare torch's thread count while collecting (the env's small tensors)
+and while learning; MuJoCo always uses every CPU.
+
+    python benchmarks/train_throughput.py --task anymal_d_arm --num-envs 256 1024
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+import torch  # noqa: E402
+
+import envs  # noqa: E402
+from cfg import load_task  # noqa: E402
+from multicritic_ppo import Runner, to_rsl_rl  # noqa: E402
+
+SETTINGS = {"collect 1 / learn all": (1, 0), "collect all / learn all": (0, 0)}
+
+
+def measure(runner: Runner, iterations: int, collect_threads: int, learn_threads: int) -> tuple[float, float]:
+    """Seconds per iteration spent collecting and learning (means over ``iterations``)."""
+    runner.cfg["collect_torch_threads"], runner.cfg["torch_threads"] = collect_threads, learn_threads
+    times = {"collect": 0.0, "learn": 0.0}
+    rollout, update = runner._rollout, runner.alg.update
+
+    def timed_rollout(obs):
+        start = time.perf_counter()
+        out = rollout(obs)
+        times["collect"] += time.perf_counter() - start
+        return out
+
+    def timed_update():
+        start = time.perf_counter()
+        out = update()
+        times["learn"] += time.perf_counter() - start
+        return out
+
+    runner._rollout, runner.alg.update = timed_rollout, timed_update
+    try:
+        runner.learn(iterations)
+    finally:
+        runner._rollout, runner.alg.update = rollout, update
+    return times["collect"] / iterations, times["learn"] / iterations
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--task", default="anymal_d_arm")
+    parser.add_argument("--num-envs", type=int, nargs="+", default=[256, 1024])
+    parser.add_argument("--iterations", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    print(f"# task {args.task}, {os.cpu_count()} CPUs, {args.iterations} iterations x {args.repeats} repeats, medians")
+    print(f"{'N':>6} {'setting':>24} {'collect [s]':>12} {'learn [s]':>10} {'env steps/s':>12}")
+    for n in args.num_envs:
+        cfg = load_task(args.task, [f"env.sim.num_envs={n}"])
+        runner = Runner(envs.make(args.task, num_envs=n), to_rsl_rl(cfg.train), log_dir=None,
+                        meta={"task": args.task})
+        steps = n * cfg.train.num_steps_per_env
+        results = {name: [] for name in SETTINGS}
+        measure(runner, 1, 1, 0)  # warm-up
+        for _ in range(args.repeats):
+            for name, (c, learn) in SETTINGS.items():
+                results[name].append(measure(runner, args.iterations, c, learn))
+        for name, rs in results.items():
+            collect = statistics.median(r[0] for r in rs)
+            learn = statistics.median(r[1] for r in rs)
+            print(f"{n:>6} {name:>24} {collect:>12.2f} {learn:>10.2f} {steps / (collect + learn):>12.0f}", flush=True)
+    torch.set_num_threads(os.cpu_count() or 1)
+
+
+if __name__ == "__main__":
+    main()
