@@ -97,7 +97,19 @@ def write_config(run_dir: str, task_cfg, name: str = "config.yaml") -> None:
     os.replace(tmp, os.path.join(run_dir, name))
 
 
-def build_runner(args, task_cfg, run_dir: str):
+def distributed_overrides(args) -> list[str]:
+    """Under torchrun (WORLD_SIZE > 1): a different env seed per rank, and `--device cuda` -> cuda:LOCAL_RANK
+    (rsl-rl's requirement). Single-process runs are unchanged."""
+    world, rank = int(os.environ.get("WORLD_SIZE", "1")), int(os.environ.get("RANK", "0"))
+    if world <= 1:
+        return []
+    out = [f"env.sim.seed={(args.seed or 0) + rank}"]
+    if args.device in ("cuda", None):
+        out.append(f"train.device=cuda:{int(os.environ.get('LOCAL_RANK', '0'))}")
+    return out
+
+
+def build_runner(args, task_cfg, run_dir: str | None):
     from envs import LocoManipEnv, RslRlVecEnv
     from multicritic_ppo import Runner, to_rsl_rl, to_rsl_rl_distillation
 
@@ -113,7 +125,7 @@ def main(argv=None) -> str | None:
     if args.distill and not args.teacher:
         sys.exit("--distill needs --teacher <run folder or checkpoint>")
     try:
-        task_cfg = load_task(args.task, [*args.overrides, *flag_overrides(args)])
+        task_cfg = load_task(args.task, [*args.overrides, *flag_overrides(args), *distributed_overrides(args)])
     except (ConfigError, FileNotFoundError) as err:
         sys.exit(f"error: {err}")
     if args.print_config:
@@ -123,8 +135,11 @@ def main(argv=None) -> str | None:
     torch.manual_seed(seed)
     np.random.seed(seed)
     resume = latest_checkpoint(resolve_run(args.resume, args.log_root, args.task)) if args.resume else None
-    run_dir = os.path.dirname(resume) if resume else new_run_dir(args.log_root, args.task, args.run_name)
-    write_config(run_dir, task_cfg, "config.yaml" if not resume else "config_resumed.yaml")
+    main_rank = int(os.environ.get("RANK", "0")) == 0  # under torchrun only rank 0 writes the run folder
+    run_dir = None
+    if main_rank:
+        run_dir = os.path.dirname(resume) if resume else new_run_dir(args.log_root, args.task, args.run_name)
+        write_config(run_dir, task_cfg, "config.yaml" if not resume else "config_resumed.yaml")
     runner = build_runner(args, task_cfg, run_dir)
     if resume:
         runner.load(resume)
@@ -135,8 +150,9 @@ def main(argv=None) -> str | None:
         print(f"teacher: {teacher}")
     print(f"run folder: {run_dir}")
     runner.learn(task_cfg.train.max_iterations, init_at_random_ep_len=not resume)
-    paths = runner.export(os.path.join(run_dir, "exports"))
-    print("exported: " + ", ".join(paths.values()))
+    if run_dir is not None:
+        paths = runner.export(os.path.join(run_dir, "exports"))
+        print("exported: " + ", ".join(paths.values()))
     return run_dir
 
 

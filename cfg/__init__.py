@@ -9,6 +9,8 @@ TASKS.register(TaskSpec("anymal_d_arm", "anymal_d_arm.yaml", "AnymalDArm-v0",
                         "the paper's teacher task: walk and track EE twists on rough terrain"))
 TASKS.register(TaskSpec("anymal_d_arm_stand", "anymal_d_arm_stand.yaml", "AnymalDArmStand-v0",
                         "stand on flat ground (zero base command, stand gait) and track EE twists"))
+TASKS.register(TaskSpec("anymal_d_arm_stand_cpu", "anymal_d_arm_stand_cpu.yaml", "AnymalDArmStandCpu-v0",
+                        "the CPU training recipe of the standing task (arm gravity compensation, nearer goals)"))
 TASKS.register(TaskSpec("anymal_d_arm_fixed", "anymal_d_arm_fixed.yaml", "AnymalDArmFixed-v0",
                         "torso fixed in the air, arm only: a fast sanity task"))
 

@@ -4,6 +4,7 @@
   * logs per-group step rewards, returns and critic value losses (TensorBoard ``Groups/<name>/...``,
     ``Loss/value_<name>``) beside rsl-rl's usual logs; the env's curriculum state comes through its
     ``extras["log"]``;
+  * an interrupted run (Ctrl-C, SIGINT) saves its last completed iteration before it stops;
   * checkpoints are written atomically (temp file + rename) with metadata (task, observation sizes,
     actions, reward groups, networks); loading a checkpoint that does not fit says what differs;
     ``iter`` in a checkpoint is the number of completed iterations, so a resumed run continues the count;
@@ -89,6 +90,18 @@ class Runner(OnPolicyRunner):
         self.logger.init_logging_writer()
         start_it = self.current_learning_iteration
         total_it = start_it + num_learning_iterations
+        try:
+            self._loop(obs, start_it, total_it)
+        except KeyboardInterrupt:  # Ctrl-C / SIGINT: keep what was learned
+            if self.logger.writer is not None and self.current_learning_iteration > start_it:
+                path = os.path.join(self.logger.log_dir, f"model_{self.current_learning_iteration - 1}.pt")
+                self.save(path)
+                print(f"\ninterrupted: saved {path}")
+        finally:
+            if self.logger.writer is not None:
+                self.logger.stop_logging_writer()
+
+    def _loop(self, obs, start_it: int, total_it: int) -> None:
         for it in range(start_it, total_it):
             self._set_env_iteration(it)
             torch.set_num_threads(self._threads("collect_torch_threads", 1))
@@ -104,8 +117,6 @@ class Runner(OnPolicyRunner):
             self._log_groups(it, stats)
             if self.logger.writer is not None and (it % self.cfg["save_interval"] == 0 or it == total_it - 1):
                 self.save(os.path.join(self.logger.log_dir, f"model_{it}.pt"))
-        if self.logger.writer is not None:
-            self.logger.stop_logging_writer()
 
     def _rollout(self, obs):
         """Collect ``num_steps_per_env`` steps and compute the returns; (obs, seconds, group stats)."""
