@@ -26,7 +26,7 @@ import torch
 
 from cfg import ConfigError, load_task
 
-DEFAULT_CHECKPOINT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "checkpoints", "anymal_d_arm_stand",
+DEFAULT_CHECKPOINT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "checkpoints", "anymal_d_arm_stand_cpu",
                                   "model.pt")
 EVAL_OVERRIDES = ["env.randomization.enabled=false", "env.terrain.type=plane", "env.sim.episode_length_s=1000.0"]
 
@@ -105,7 +105,9 @@ def load_policy(args, task: str, task_cfg, checkpoint: str, device: str):
     _, iteration = checkpoint_task(checkpoint)
     env = RslRlVecEnv(make_env(task_cfg, 1, device, iteration))
     runner = Runner(env, to_rsl_rl(task_cfg.train), log_dir=None, device=device, meta={"task": task, "mode": "rl"})
-    runner.load(checkpoint, allow_other_task=args.allow_task_mismatch)
+    # the policy needs the actor (with its normaliser) only: shipped checkpoints carry no optimizer state
+    runner.load(checkpoint, load_cfg={"actor": True, "critic": True, "iteration": True},
+                allow_other_task=args.allow_task_mismatch)
     return runner.get_inference_policy(device), runner, iteration
 
 
@@ -115,9 +117,10 @@ def evaluate(args, policy, task_cfg, iteration: int, out_dir: str, video_cb=None
     suites = list(SUITES) if args.eval == "all" else [s for s in (args.eval or "linear,circle,semicircle").split(",")]
     runs = build_runs(suites, [s for s in args.states.split(",") if s])
     recs = None
-    for gait in sorted({r.gait for r in runs}):
+    for gait in sorted({r.gait for r in runs}, key=str):
         batch = [r for r in runs if r.gait == gait]
         env = make_env(task_cfg, len(batch), args.device, iteration)
+        gait = gait or f"{task_cfg.env.commands.gait.gait}, the task's"
         print(f"evaluating {len(batch)} runs (gait {gait}) for up to {max(r.total_duration for r in batch):.0f} s")
         trace = rollout(env, policy, batch, args.max_duration, progress=not args.no_progress,
                         on_step=video_cb(env) if video_cb else None)

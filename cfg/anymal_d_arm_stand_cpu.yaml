@@ -5,7 +5,11 @@
 #     policy otherwise folds the arm onto the torso within 0.5 s and spends its episodes there;
 #   * EE goals within 0.5 m of the EE, at most 0.25 m/s: the evaluation's speeds, not the whole 1 m ball;
 #   * smaller networks [256, 128] and initial action noise 0.5 (offset actions at these PD gains turn
-#     noise 1.0 into arm flailing that hides the tracking rewards).
+#     noise 1.0 into arm flailing that hides the tracking rewards);
+#   * a sharper, heavier torso-height term (weight 0.5 -> 2.0, s 0.1 -> 0.02): with offset actions a leg
+#     held at a = 0 has no spring, so the torso sinks unless the policy pushes; with the paper's term a
+#     10 cm sag costs 10 % of a small reward and a policy trained for 45 minutes (model_558 of the first
+#     recipe run) lowered the EE by crouching until the height termination (0.25 m) ended the episode.
 base: anymal_d_arm_stand.yaml
 env:
   sim:
@@ -16,6 +20,10 @@ env:
     ee:
       max_goal_distance: 0.5
       max_lin_speed: 0.25
+  rewards:
+    loco:
+      terms:
+        base_height_exp: {weight: 2.0, params: {s: 0.02}}
 train:
   actor:
     hidden_dims: [256, 128]

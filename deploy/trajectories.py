@@ -18,7 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-APPROACH_S = 3.0  # [s] every evaluation run first moves the EE from its pose after the reset to the path start
+APPROACH_S = 6.0  # [s] every evaluation run first moves the EE from its pose after the reset to the path start
+#                  (about 0.8 m from the reset pose: ~0.13 m/s, inside the training commands)
 SETTLE_S = 1.0  # [s] and holds it there before the scored phase
 # points in T [m]: the T origin is at the torso's x, y and nominal height
 LINEAR_START = (0.55, -0.15, 0.25)

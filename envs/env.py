@@ -134,7 +134,9 @@ class LocoManipEnv:
         # 5. terminations
         self.terminated = terminations.terminated(self.cfg.terminations, self.robot, self.scene.floating_base)
         self.terminated &= ~diverged
+        # a fall on the last step is a termination, not a time-out (no bootstrap)
         self.time_out = terminations.time_out(self.episode_length, self.max_episode_length) & ~diverged
+        self.time_out &= ~self.terminated
         # 6. rewards
         reward, groups = self.rewards.compute(self, valid=~diverged)
         self._accumulate_metrics()

@@ -1,10 +1,12 @@
 """Plot training curves of several runs from their TensorBoard logs (the paper's ablation figures).
 
     python scripts/plot_runs.py logs/anymal_d_arm_stand_cpu/*_ablation_* --out ablation.png \
-        --tags metrics/ee_pos_error metrics/base_vel_error
+        --tags metrics/ee_pos_error metrics/base_vel_error --max-iteration 200
 
 One panel per tag, one line per run (labelled by the run folder's name after the timestamp), values
-against the learning iteration, smoothed with a moving average of --smooth iterations.
+against the learning iteration, smoothed with a moving average of --smooth iterations. A resumed run's
+repeated iterations keep their latest value. ``--max-iteration`` cuts every run there (compare a long run's
+start with short ablation runs). It also prints, per run and tag, the mean of the last --smooth values.
 """
 
 from __future__ import annotations
@@ -30,8 +32,9 @@ def load(run: str, tags) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     out = {}
     for tag in tags:
         if tag in acc.Tags()["scalars"]:
-            events = acc.Scalars(tag)
-            out[tag] = (np.array([e.step for e in events]), np.array([e.value for e in events]))
+            latest = {e.step: e.value for e in sorted(acc.Scalars(tag), key=lambda e: e.wall_time)}
+            steps = np.array(sorted(latest))
+            out[tag] = (steps, np.array([latest[k] for k in steps]))
     return out
 
 
@@ -52,6 +55,7 @@ def main(argv=None) -> None:
     p.add_argument("--tags", nargs="+", default=list(DEFAULT_TAGS))
     p.add_argument("--out", default="runs.png")
     p.add_argument("--smooth", type=int, default=10)
+    p.add_argument("--max-iteration", type=int, help="plot iterations <= this only")
     args = p.parse_args(argv)
     fig, axes = plt.subplots(1, len(args.tags), figsize=(6 * len(args.tags), 4), squeeze=False)
     for run in args.runs:
@@ -59,8 +63,11 @@ def main(argv=None) -> None:
         for ax, tag in zip(axes[0], args.tags):
             if tag in data:
                 x, y = data[tag]
+                if args.max_iteration is not None:
+                    x, y = x[x <= args.max_iteration], y[x <= args.max_iteration]
                 ys = smooth(y, args.smooth)
                 ax.plot(x[len(x) - len(ys):], ys, label=label(run))
+                print(f"{label(run):40s} {tag:28s} last {args.smooth} its (to {x[-1]}): {y[-args.smooth:].mean():.4f}")
     for ax, tag in zip(axes[0], args.tags):
         ax.set(xlabel="iteration", ylabel=LABELS.get(tag, tag), title=tag)
         ax.legend(fontsize=8)

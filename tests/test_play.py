@@ -30,7 +30,7 @@ def checkpoint(tmp_path_factory):
 
 def test_every_suite_writes_json_table_and_plots(checkpoint, tmp_path):
     out = tmp_path / "eval"
-    play.main(["--run", str(checkpoint), "--eval", "all", "--states", "standing,walking", "--max-duration", "4.5",
+    play.main(["--run", str(checkpoint), "--eval", "all", "--states", "standing,walking", "--max-duration", "7.5",
                "--out", str(out), "--no-progress"])
     recs = json.load(open(out / "metrics.json"))
     assert {r["suite"] for r in recs} == set(SUITES)

@@ -7,6 +7,7 @@ from torch.utils.tensorboard import SummaryWriter
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts"))
 import plot_runs  # noqa: E402
+import ship_checkpoint  # noqa: E402
 
 
 def test_plot_runs_reads_event_files(tmp_path):
@@ -24,5 +25,53 @@ def test_plot_runs_reads_event_files(tmp_path):
     assert abs(data["metrics/ee_pos_error"][1][-1] - (0.5 - 0.01 * 29)) < 1e-6
     assert plot_runs.label(runs[1]) == "single"
     out = tmp_path / "ablation.png"
-    plot_runs.main([*runs, "--out", str(out), "--smooth", "5"])
+    plot_runs.main([*runs, "--out", str(out), "--smooth", "5", "--max-iteration", "19"])
     assert out.stat().st_size > 1000
+
+
+def test_plot_runs_keeps_the_latest_value_of_a_resumed_iteration(tmp_path, capsys):
+    import time
+
+    run = tmp_path / "2026-12-13_10-00-00_resumed"
+    for value in (1.0, 2.0):  # the first process logged iterations 0..9, the resumed one 5..9 again
+        writer = SummaryWriter(str(run), filename_suffix=f".{value}")
+        for it in range(0 if value == 1.0 else 5, 10):
+            writer.add_scalar("metrics/ee_pos_error", value, it)
+        writer.close()
+        time.sleep(0.01)
+    steps, values = plot_runs.load(str(run), ["metrics/ee_pos_error"])["metrics/ee_pos_error"]
+    assert steps.tolist() == list(range(10)) and values.tolist() == [1.0] * 5 + [2.0] * 5
+    plot_runs.main([str(run), "--tags", "metrics/ee_pos_error", "--out", str(tmp_path / "r.png"), "--smooth", "2",
+                    "--max-iteration", "4"])
+    assert "last 2 its (to 4): 1.0000" in capsys.readouterr().out
+
+
+def test_ship_checkpoint_drops_the_optimizer_and_exports(tmp_path):
+    import torch
+
+    import envs
+    import play
+    from cfg import load_task
+    from multicritic_ppo import Runner, to_rsl_rl
+    from train import write_config
+
+    run, dest = tmp_path / "run", tmp_path / "shipped"
+    cfg = load_task("anymal_d_arm_stand", ["env.sim.num_envs=2", "train.actor.hidden_dims=[32, 32]",
+                                           "train.critic.hidden_dims=[32, 32]"])
+    runner = Runner(envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env)), to_rsl_rl(cfg.train), log_dir=None,
+                    meta={"task": "anymal_d_arm_stand", "mode": "rl"})
+    run.mkdir()
+    runner.save(str(run / "model_7.pt"))
+    write_config(str(run), cfg)
+    ship_checkpoint.main([str(run), str(dest)])
+    full, small = torch.load(run / "model_7.pt", weights_only=False), torch.load(dest / "model.pt", weights_only=False)
+    assert any("optimizer" in k for k in full) and not any("optimizer" in k for k in small)
+    assert small["iter"] == full["iter"]
+    for key in ("actor_state_dict", "critic_state_dict"):
+        for name, tensor in full[key].items():
+            assert torch.equal(small[key][name], tensor)
+    assert (dest / "exports" / "policy.onnx").exists() and (dest / "exports" / "policy.pt").exists()
+    assert (dest / "config.yaml").exists()
+    play.main(["--checkpoint", str(dest / "model.pt"), "--eval", "linear", "--max-duration", "1.0", "--out",
+               str(tmp_path / "eval"), "--no-progress"])  # a shipped checkpoint evaluates without its optimizer
+    assert (tmp_path / "eval" / "metrics.json").exists()

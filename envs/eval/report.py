@@ -44,32 +44,36 @@ def write_json(recs: list[dict], path: str) -> None:
     os.replace(tmp, path)
 
 
-def _mean(recs, key):
+def _mean(recs, key, spec: str) -> str:
+    """Mean over the runs that were scored, formatted; "-" when every run fell before its scored phase."""
     vals = [r[key] for r in recs if r[key] is not None]
-    return sum(vals) / len(vals) if vals else float("nan")
+    return format(sum(vals) / len(vals), spec) if vals else "-"
+
+
+def _falls(recs) -> str:
+    return f"{sum(r['falls'] for r in recs)}/{len(recs)}"
 
 
 def markdown_tables(recs: list[dict]) -> str:
     """Table A (paper table 1): RMSE per motion and speed. Table B (paper table 3): mean errors per
     motion, standing and walking (averaged over speeds and axes)."""
-    lines = ["| Motion | State | v_EE [m/s] | dr RMSE [m] | dr_dot RMSE [m/s] | falls |", "|---|---|---|---|---|---|"]
+    lines = ["| Motion | State | v_EE [m/s] | dr RMSE [m] | dr_dot RMSE [m/s] | falls/runs |", "|---|---|---|---|---|---|"]
     groups = defaultdict(list)
     for r in recs:
         groups[(r["suite"], r["state"], r["speed"])].append(r)
     for suite, label in PAPER_ROWS:
         for (s, state, speed), rs in sorted(groups.items(), key=lambda kv: (kv[0][1], kv[0][2])):
             if s == suite:
-                lines.append(f"| {label} | {state} | {speed:g} | {_mean(rs, 'dr_rmse'):.4f} | "
-                             f"{_mean(rs, 'dr_dot_rmse'):.4f} | {sum(r['falls'] for r in rs)} |")
-    lines += ["", "| Type | State | dr [m] | dtheta [deg] | dr_dot [m/s] | dtheta_dot [rad/s] | falls |",
+                lines.append(f"| {label} | {state} | {speed:g} | {_mean(rs, 'dr_rmse', '.4f')} | "
+                             f"{_mean(rs, 'dr_dot_rmse', '.4f')} | {_falls(rs)} |")
+    lines += ["", "| Type | State | dr [m] | dtheta [deg] | dr_dot [m/s] | dtheta_dot [rad/s] | falls/runs |",
               "|---|---|---|---|---|---|---|"]
     for suite, label in PAPER_ROWS:
         for state in ("standing", "walking"):
             rs = [r for r in recs if r["suite"] == suite and r["state"] == state]
             if rs:
-                lines.append(f"| {label} | {state} | {_mean(rs, 'dr'):.4f} | {_mean(rs, 'dtheta'):.3f} | "
-                             f"{_mean(rs, 'dr_dot'):.4f} | {_mean(rs, 'dtheta_dot'):.4f} | "
-                             f"{sum(r['falls'] for r in rs)} |")
+                lines.append(f"| {label} | {state} | {_mean(rs, 'dr', '.4f')} | {_mean(rs, 'dtheta', '.3f')} | "
+                             f"{_mean(rs, 'dr_dot', '.4f')} | {_mean(rs, 'dtheta_dot', '.4f')} | {_falls(rs)} |")
     return "\n".join(lines) + "\n"
 
 

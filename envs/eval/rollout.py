@@ -50,7 +50,9 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
     gaits = {r.gait for r in runs}
     if len(gaits) != 1:
         raise ValueError(f"one gait per batch, got {sorted(gaits)}")
-    env.commands.gait.set_gait(gaits.pop())
+    gait = gaits.pop()
+    if gait is not None:  # otherwise the env keeps its task's gait
+        env.commands.gait.set_gait(gait)
     commander = Commander(runs, env.step_dt, env.device)
     env.commands.ee.external = commander
     env.reset()

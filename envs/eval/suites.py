@@ -43,7 +43,7 @@ class Run:
     speed: float  # [m/s] EE speed along the path (base speed for chicken_head)
     path: tr.Path | None  # None: the EE holds a pose (world-fixed for chicken_head, T-fixed for the gait)
     duration: float  # [s] scored phase
-    gait: str = "static_walk"
+    gait: str | None = None  # None: the gait the task trains with (cfg env.commands.gait.gait)
 
     @property
     def name(self) -> str:

@@ -104,6 +104,15 @@ def test_time_outs_are_truncations():
     assert envs.make("anymal_d_arm_stand", num_envs=2).reward_group_names == ["loco", "mani", "cs"]
 
 
+def test_fall_on_the_last_step_is_a_termination_not_a_time_out():
+    # one-step episodes whose only step always "falls" (torso below 10 m): both conditions hold at once
+    env = make_env("anymal_d_arm_stand", n=2, overrides=["env.sim.episode_length_s=0.02",
+                                                          "env.terminations.min_base_height=10.0"])
+    assert env.max_episode_length == 1
+    _, _, _, terminated, time_out, _ = env.step(torch.zeros(2, 18))
+    assert terminated.tolist() == [True, True] and time_out.tolist() == [False, False]
+
+
 def test_nan_env_is_reset_and_counted_others_continue():
     ref, env = make_env(), make_env()
     actions = 0.05 * torch.randn(4, 18, generator=torch.Generator().manual_seed(0))

@@ -86,3 +86,20 @@ def test_metrics_equal_a_constant_offset():
 def test_unknown_suite_names_the_valid_ones():
     with pytest.raises(ValueError, match="chicken_head"):
         build_runs(["chiken_head"])
+
+
+def test_rollout_keeps_the_task_gait_unless_a_run_names_one():
+    import torch
+
+    from cfg import load_task
+    from envs.env import LocoManipEnv
+    from envs.eval import rollout
+
+    def swing_after(runs):
+        env = LocoManipEnv(load_task("anymal_d_arm_stand", [f"env.sim.num_envs={len(runs)}"]).env)
+        rollout(env, lambda obs: torch.zeros(len(runs), 18), runs, max_duration=0.1, progress=False)
+        return env.commands.gait.swing_fraction
+
+    standing = [r for r in build_runs(["linear"], ["standing"])][:1]
+    assert standing[0].gait is None and swing_after(standing) == 0.0  # the stand task's stand gait
+    assert swing_after(build_runs(["gait_transfer"])) == 0.5  # the trot the run commands

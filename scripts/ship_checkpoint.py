@@ -1,0 +1,45 @@
+"""Make a trained run the shipped default of ``play.py``: a small checkpoint, its config and its exports.
+
+    python scripts/ship_checkpoint.py logs/anymal_d_arm_stand_cpu/<run> checkpoints/anymal_d_arm_stand_cpu
+
+Writes ``DEST/model.pt`` (the run's latest checkpoint without optimizer state: actor, critics,
+normalisers, iteration, metadata), ``DEST/config.yaml`` (the run's resolved config) and
+``DEST/exports/policy.{onnx,pt}`` (checked against torch, with the deployment card).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+import torch  # noqa: E402
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("run", help="run folder")
+    p.add_argument("dest", help="destination folder")
+    args = p.parse_args(argv)
+    from train import latest_checkpoint
+
+    src = latest_checkpoint(args.run)
+    os.makedirs(args.dest, exist_ok=True)
+    loaded = torch.load(src, weights_only=False, map_location="cpu")
+    small = {k: v for k, v in loaded.items() if "optimizer" not in k}
+    tmp = os.path.join(args.dest, "model.pt.tmp")
+    torch.save(small, tmp)
+    os.replace(tmp, os.path.join(args.dest, "model.pt"))
+    shutil.copy(os.path.join(args.run, "config.yaml"), os.path.join(args.dest, "config.yaml"))
+    import play
+
+    play.main(["--checkpoint", os.path.join(args.dest, "model.pt"), "--export", "onnx,jit", "--out", args.dest,
+               "--no-progress"])
+    print(f"shipped {src} (iteration {loaded['iter']}) to {args.dest}")
+
+
+if __name__ == "__main__":
+    main()
