@@ -72,3 +72,26 @@ def test_viewer_without_display_says_so(checkpoint, capsys, monkeypatch):
 def test_missing_checkpoint_is_a_clear_error(tmp_path):
     with pytest.raises(FileNotFoundError, match="no checkpoint"):
         play.main(["--run", str(tmp_path)])
+
+
+def test_shipped_default_policy_evaluates_and_its_onnx_matches(tmp_path):
+    """`python play.py` with no arguments: the shipped checkpoint fits its task; its ONNX file is that policy."""
+    import numpy as np
+    import onnxruntime as ort
+
+    out = tmp_path / "default"
+    play.main(["--eval", "linear", "--max-duration", "7.5", "--out", str(out), "--no-progress"])
+    recs = json.load(open(out / "metrics.json"))
+    assert len(recs) == 6 and all(r["falls"] == 0 and r["dr"] < 0.05 for r in recs)  # 0.5 s of each line
+    ckpt = torch.load(play.DEFAULT_CHECKPOINT, weights_only=False, map_location="cpu")
+    assert not any("optimizer" in k for k in ckpt) and ckpt["meta"]["task"] == "anymal_d_arm_stand_cpu"
+    cfg = load_task("anymal_d_arm_stand_cpu", ["env.sim.num_envs=1"])
+    runner = Runner(envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env)), to_rsl_rl(cfg.train), log_dir=None,
+                    meta={"task": "anymal_d_arm_stand_cpu", "mode": "rl"})
+    runner.load(play.DEFAULT_CHECKPOINT, load_cfg={"actor": True, "critic": True, "iteration": True})
+    module = runner.alg.get_policy().as_onnx(verbose=False).eval()
+    x = torch.randn(64, module.input_size, generator=torch.Generator().manual_seed(0))
+    session = ort.InferenceSession(os.path.join(os.path.dirname(play.DEFAULT_CHECKPOINT), "exports", "policy.onnx"))
+    with torch.inference_mode():
+        expected = module(x).numpy()
+    np.testing.assert_allclose(session.run(None, {"obs": x.numpy()})[0], expected, atol=1e-5)

@@ -8,6 +8,7 @@ import os
 from collections import defaultdict
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")  # headless
 import matplotlib.pyplot as plt  # noqa: E402
@@ -100,6 +101,12 @@ def plot_run(trace: Trace, b: int, path: str) -> None:
     ax3 = fig.add_subplot(1, 3, 3, projection="3d")
     ax3.plot(*pos_des[scored].T, "--k", label="desired")
     ax3.plot(*pos[scored].T, "tab:orange", label="measured")
+    if scored.any():  # equal axes: a cube around both paths, so offsets look as large as they are
+        both = np.concatenate((pos_des[scored], pos[scored]))
+        centre, half = (both.max(0) + both.min(0)) / 2, max((both.max(0) - both.min(0)).max() / 2, 0.05)
+        ax3.set(xlim=(centre[0] - half, centre[0] + half), ylim=(centre[1] - half, centre[1] + half),
+                zlim=(centre[2] - half, centre[2] + half))
+        ax3.set_box_aspect((1, 1, 1))
     ax3.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
     ax3.legend(fontsize=7)
     fig.tight_layout()
