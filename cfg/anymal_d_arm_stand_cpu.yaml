@@ -9,12 +9,7 @@
 #   * a sharper, heavier torso-height term (weight 0.5 -> 2.0, s 0.1 -> 0.02): with offset actions a leg
 #     held at a = 0 has no spring, so the torso sinks unless the policy pushes; with the paper's term a
 #     10 cm sag costs 10 % of a small reward and a policy trained for 45 minutes (model_558 of the first
-#     recipe run) lowered the EE by crouching until the height termination (0.25 m) ended the episode;
-#   * the torso-height termination at 0.40 m instead of 0.25 m (14 cm below the nominal 0.54 m): the second
-#     recipe run (model_1081) still moved the EE down with its legs rather than its arm, stood at 0.26-0.35 m
-#     in the evaluation and sank through 0.25 m late in runs longer than its 20 s episodes;
-#   * a wider EE orientation kernel (s 0.01 -> 0.05, i.e. sigma 5.7 -> 13 deg): with s = 0.01 the term is
-#     flat beyond ~15 deg, so an orientation error that grows while the arm is busy is never pulled back.
+#     recipe run) lowered the EE by crouching until the height termination (0.25 m) ended the episode.
 base: anymal_d_arm_stand.yaml
 env:
   sim:
@@ -29,11 +24,6 @@ env:
     loco:
       terms:
         base_height_exp: {weight: 2.0, params: {s: 0.02}}
-    mani:
-      terms:
-        ee_orient_exp: {weight: 4.0, params: {s: 0.05}}
-  terminations:
-    min_base_height: 0.40
 train:
   actor:
     hidden_dims: [256, 128]
