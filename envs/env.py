@@ -85,7 +85,8 @@ class LocoManipEnv:
         self.randomizer = Randomizer(cfg.randomization, self.backend, scene.foot_geoms, scene.base_body,
                                      scene.ee_payload_body, scene.floating_base, self.step_dt, gen)
         levels, tiles = self.terrain.tile_centers.shape[:2]
-        self.curriculum = CurriculumManager(cfg.curriculum, cfg.terrain, levels, tiles, n, gen, dev)
+        self.curriculum = CurriculumManager(cfg.curriculum, cfg.terrain, levels, tiles, n, gen, dev,
+                                            cfg.terminations.min_base_height)
         self.commands.use_control_frame = self.curriculum.use_control_frame  # one tensor, owned by the curriculum
 
     # ------------------------------------------------------------------------------------------ API
@@ -132,7 +133,8 @@ class LocoManipEnv:
         self.buffers.update(self.robot, self.step_dt)
         self.episode_length += 1
         # 5. terminations
-        self.terminated = terminations.terminated(self.cfg.terminations, self.robot, self.scene.floating_base)
+        self.terminated = terminations.terminated(self.cfg.terminations, self.robot, self.scene.floating_base,
+                                                  self.curriculum.min_base_height)
         self.terminated &= ~diverged
         # a fall on the last step is a termination, not a time-out (no bootstrap)
         self.time_out = terminations.time_out(self.episode_length, self.max_episode_length) & ~diverged

@@ -176,6 +176,11 @@ class CurriculumCfg:
     command_frame: Literal["base", "control", "mixture", "curriculum"] = "curriculum"
     switch_iteration: int = 3000  # `curriculum`: base frame until this learning iteration, then control
     mixture_fraction: float = 0.5  # `mixture`: fraction of envs commanded in the control frame
+    # torso-height termination ramp: None keeps terminations.min_base_height throughout; a height [m] starts
+    # the termination there and raises it linearly to terminations.min_base_height between the learning
+    # iterations min_base_height_iterations (first, last)
+    min_base_height_start: float | None = None
+    min_base_height_iterations: tuple[int, int] = (0, 1)
 
 
 @dataclass(frozen=True)

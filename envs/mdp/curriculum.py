@@ -8,6 +8,8 @@ Command frame of the EE commands, per env:
 Terrain levels (rough terrain with ``terrain.curriculum``), at each reset: an env whose mean base-velocity
 tracking error over the episode was below ``promote_error`` moves one level up, one above
 ``demote_error`` or that fell moves one down; an env above the top level goes to a random level.
+Torso-height termination (with ``min_base_height_start``): h_min(i) = h_0 + clamp((i - i_0) / (i_1 - i_0), 0, 1)
+(h_final - h_0), so a policy may first learn to reach with a low torso and then has to stand tall.
 The runner reports the learning iteration with ``set_iteration`` once per iteration.
 """
 
@@ -20,8 +22,12 @@ from ..env_cfg import CurriculumCfg, TerrainCfg
 
 class CurriculumManager:
     def __init__(self, cfg: CurriculumCfg, terrain_cfg: TerrainCfg, num_levels: int, num_tiles: int,
-                 num_envs: int, gen: torch.Generator, device: torch.device):
+                 num_envs: int, gen: torch.Generator, device: torch.device, final_min_base_height: float = 0.25):
         self.cfg, self.terrain_cfg, self.gen, self.device = cfg, terrain_cfg, gen, device
+        self.final_min_base_height = final_min_base_height  # terminations.min_base_height [m]
+        first, last = cfg.min_base_height_iterations
+        if last <= first:
+            raise ValueError(f"curriculum.min_base_height_iterations must rise, got {cfg.min_base_height_iterations}")
         self.iteration = 0
         self.num_levels, self.num_tiles = num_levels, num_tiles
         self.use_control_frame = torch.zeros(num_envs, dtype=torch.bool, device=device)
@@ -37,6 +43,17 @@ class CurriculumManager:
         self.iteration = int(iteration)
         if self.cfg.command_frame == "curriculum":
             self.use_control_frame[:] = self.iteration >= self.cfg.switch_iteration
+
+    @property
+    def min_base_height(self) -> float:
+        """The torso-height termination [m] at the current iteration (terminations.min_base_height without
+        a ramp)."""
+        start, final = self.cfg.min_base_height_start, self.final_min_base_height
+        if start is None:
+            return final
+        first, last = self.cfg.min_base_height_iterations
+        w = min(max((self.iteration - first) / (last - first), 0.0), 1.0)
+        return start + w * (final - start)
 
     def control_frame_at(self, iteration: int) -> bool:
         """The frame a policy trained to ``iteration`` ends in: C for control, for mixture (which trains
@@ -67,8 +84,11 @@ class CurriculumManager:
         self.tile[ids] = torch.randint(0, self.num_tiles, (len(ids),), generator=self.gen, device=self.device)
 
     def log(self) -> dict[str, float]:
-        return {
+        log = {
             "curriculum/control_frame_fraction": self.use_control_frame.float().mean().item(),
             "curriculum/terrain_level": self.level.float().mean().item(),
             "curriculum/iteration": float(self.iteration),
         }
+        if self.cfg.min_base_height_start is not None:
+            log["curriculum/min_base_height"] = self.min_base_height
+        return log

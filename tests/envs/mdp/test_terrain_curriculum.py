@@ -58,3 +58,43 @@ def test_terrain_levels_move_with_tracking():
     cur.update_terrain(ids, torch.tensor([0.05, 0.05, 0.3, 0.05]), torch.tensor([False, True, False, False]))
     assert cur.level[:3].tolist() == [1, 0, 0]
     assert 0 <= cur.level[3] < 3  # beyond the top level: a random level
+
+
+def _ramp(start, iterations, final=0.40):
+    cfg = CurriculumCfg(min_base_height_start=start, min_base_height_iterations=iterations)
+    return CurriculumManager(cfg, TerrainCfg(), 1, 1, 2, torch.Generator().manual_seed(0), torch.device("cpu"), final)
+
+
+def test_torso_height_termination_ramps_with_the_iteration():
+    cur = _ramp(0.25, (100, 200))
+    # h(i) = 0.25 + clamp((i - 100) / 100, 0, 1) * 0.15
+    for iteration, expected in ((0, 0.25), (100, 0.25), (150, 0.325), (180, 0.37), (200, 0.40), (5000, 0.40)):
+        cur.set_iteration(iteration)
+        assert math.isclose(cur.min_base_height, expected, abs_tol=1e-12)
+    assert math.isclose(cur.log()["curriculum/min_base_height"], 0.40)
+    plain = _ramp(None, (0, 1))
+    plain.set_iteration(0)
+    assert plain.min_base_height == 0.40 and "curriculum/min_base_height" not in plain.log()
+
+
+def test_torso_height_ramp_must_rise_and_loads_from_overrides():
+    import pytest
+
+    with pytest.raises(ValueError, match="must rise"):
+        _ramp(0.25, (200, 200))
+    cfg = load_task("anymal_d_arm_stand_cpu", ["env.curriculum.min_base_height_start=0.25",
+                                               "env.curriculum.min_base_height_iterations=[500,900]"]).env
+    assert cfg.curriculum.min_base_height_start == 0.25 and tuple(cfg.curriculum.min_base_height_iterations) == (500, 900)
+
+
+def test_termination_uses_the_given_torso_height():
+    from types import SimpleNamespace
+
+    from envs.env_cfg import TerminationsCfg
+    from envs.mdp.terminations import terminated
+
+    robot = SimpleNamespace(base_pos_w=torch.zeros(3, 3), base_quat_w=torch.tensor([[1.0, 0, 0, 0]] * 3),
+                            base_height=torch.tensor([0.30, 0.45, 0.20]), robot_contact_force=torch.zeros(3, 5))
+    cfg = TerminationsCfg(min_base_height=0.25)
+    assert terminated(cfg, robot, True).tolist() == [False, False, True]
+    assert terminated(cfg, robot, True, min_base_height=0.40).tolist() == [True, False, True]
