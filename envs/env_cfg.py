@@ -133,7 +133,8 @@ class RewardGroupCfg:
 class TerminationsCfg:
     torso_contact: bool = True  # torso touching the ground terminates
     max_roll_pitch: float = 1.0  # [rad] |roll| or |pitch| beyond terminates
-    min_base_height: float = 0.25  # [m] torso below this height above the ground terminates
+    min_base_height: float = 0.25  # [m] torso below this height above the ground terminates (the final value of
+    #                                a curriculum ramp, see CurriculumCfg.min_base_height_start)
     contact_force: float = 1.0  # [N] a contact counts when its force norm exceeds this
 
 

@@ -17,12 +17,13 @@ from __future__ import annotations
 
 import torch
 
-from ..env_cfg import CurriculumCfg, TerrainCfg
+from ..env_cfg import CurriculumCfg, TerminationsCfg, TerrainCfg
 
 
 class CurriculumManager:
     def __init__(self, cfg: CurriculumCfg, terrain_cfg: TerrainCfg, num_levels: int, num_tiles: int,
-                 num_envs: int, gen: torch.Generator, device: torch.device, final_min_base_height: float = 0.25):
+                 num_envs: int, gen: torch.Generator, device: torch.device,
+                 final_min_base_height: float = TerminationsCfg.min_base_height):
         self.cfg, self.terrain_cfg, self.gen, self.device = cfg, terrain_cfg, gen, device
         self.final_min_base_height = final_min_base_height  # terminations.min_base_height [m]
         first, last = cfg.min_base_height_iterations

@@ -96,5 +96,5 @@ def test_termination_uses_the_given_torso_height():
     robot = SimpleNamespace(base_pos_w=torch.zeros(3, 3), base_quat_w=torch.tensor([[1.0, 0, 0, 0]] * 3),
                             base_height=torch.tensor([0.30, 0.45, 0.20]), robot_contact_force=torch.zeros(3, 5))
     cfg = TerminationsCfg(min_base_height=0.25)
-    assert terminated(cfg, robot, True).tolist() == [False, False, True]
+    assert terminated(cfg, robot, True, cfg.min_base_height).tolist() == [False, False, True]
     assert terminated(cfg, robot, True, min_base_height=0.40).tolist() == [True, False, True]
