@@ -68,12 +68,14 @@ def resolve_checkpoint(args) -> str:
 
 
 def load_config(task: str, checkpoint_dir: str, overrides):
-    """The run's saved config when it sits next to the checkpoint (same networks), else the task's."""
+    """The run's saved config when it sits next to the checkpoint (same networks; after a ``--resume``
+    the resumed one, ``train.run_config``), else the task's."""
     from cfg import TASKS, apply_overrides, from_dict, load_yaml, to_dict
     from cfg.registry import qualify
     from cfg.schema import TaskCfg
+    from train import run_config
 
-    saved = os.path.join(checkpoint_dir, "config.yaml")
+    saved = run_config(checkpoint_dir)
     if not os.path.exists(saved):
         return load_task(task, overrides)
     TASKS.get(task)  # a clear error for an unknown task

@@ -90,6 +90,13 @@ def new_run_dir(log_root: str, task: str, run_name: str) -> str:
     return path
 
 
+def run_config(run_dir: str) -> str:
+    """The config a run's latest checkpoints trained with: the one written by its last ``--resume``
+    (``config_resumed.yaml``, which may carry new overrides) if any, else ``config.yaml``."""
+    resumed = os.path.join(run_dir, "config_resumed.yaml")
+    return resumed if os.path.exists(resumed) else os.path.join(run_dir, "config.yaml")
+
+
 def write_config(run_dir: str, task_cfg, name: str = "config.yaml") -> None:
     tmp = os.path.join(run_dir, f".{name}.tmp")
     with open(tmp, "w") as f:

@@ -105,7 +105,9 @@ def parse_override(text: str) -> tuple[list[str], Any]:
 
 
 def apply_overrides(raw: dict, overrides: Sequence[str]) -> dict:
-    """Apply dotted overrides to a raw config mapping; every key on the path must already exist."""
+    """Apply dotted overrides to a raw config mapping; every key on the path must already exist, except a
+    new reward term given whole: ``env.rewards.<group>.terms.<name>={weight: w, params: {...}}`` (the
+    reward manager then checks that a function of that name exists, naming the closest)."""
     out = copy.deepcopy(raw)
     for text in overrides:
         keys, value = parse_override(text)
@@ -114,9 +116,11 @@ def apply_overrides(raw: dict, overrides: Sequence[str]) -> dict:
             path = ".".join(keys[:depth])
             if not isinstance(node, dict):
                 raise ConfigError(f"override '{text}': '{path}' is a value, not a section")
-            if key not in node:
+            last = depth == len(keys) - 1
+            new_term = last and depth > 0 and keys[depth - 1] == "terms" and isinstance(value, dict)
+            if key not in node and not new_term:
                 raise _unknown("key", key, path, list(node))
-            if depth == len(keys) - 1:
+            if last:
                 node[key] = value
             else:
                 node = node[key]

@@ -3,8 +3,8 @@
     python scripts/ship_checkpoint.py logs/anymal_d_arm_stand_cpu/<run> checkpoints/anymal_d_arm_stand_cpu
 
 Writes ``DEST/model.pt`` (the run's latest checkpoint without optimizer state: actor, critics,
-normalisers, iteration, metadata), ``DEST/config.yaml`` (the run's resolved config) and
-``DEST/exports/policy.{onnx,pt}`` (checked against torch, with the deployment card).
+normalisers, iteration, metadata), ``DEST/config.yaml`` (the run's resolved config; after a ``--resume``
+the resumed one) and ``DEST/exports/policy.{onnx,pt}`` (checked against torch, with the deployment card).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ def main(argv=None) -> None:
     p.add_argument("run", help="run folder")
     p.add_argument("dest", help="destination folder")
     args = p.parse_args(argv)
-    from train import latest_checkpoint
+    from train import latest_checkpoint, run_config
 
     src = latest_checkpoint(args.run)
     os.makedirs(args.dest, exist_ok=True)
@@ -33,7 +33,7 @@ def main(argv=None) -> None:
     tmp = os.path.join(args.dest, "model.pt.tmp")
     torch.save(small, tmp)
     os.replace(tmp, os.path.join(args.dest, "model.pt"))
-    shutil.copy(os.path.join(args.run, "config.yaml"), os.path.join(args.dest, "config.yaml"))
+    shutil.copy(run_config(args.run), os.path.join(args.dest, "config.yaml"))
     import play
 
     play.main(["--checkpoint", os.path.join(args.dest, "model.pt"), "--export", "onnx,jit", "--out", args.dest,

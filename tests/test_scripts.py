@@ -6,6 +6,7 @@ import sys
 from torch.utils.tensorboard import SummaryWriter
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts"))
+import diagnose_policy  # noqa: E402
 import plot_runs  # noqa: E402
 import ship_checkpoint  # noqa: E402
 
@@ -46,23 +47,29 @@ def test_plot_runs_keeps_the_latest_value_of_a_resumed_iteration(tmp_path, capsy
     assert "last 2 its (to 4): 1.0000" in capsys.readouterr().out
 
 
-def test_ship_checkpoint_drops_the_optimizer_and_exports(tmp_path):
-    import torch
-
+def random_run(path, name: str = "model_7.pt"):
+    """A run folder with a randomly initialised stand policy (small networks) and its config."""
     import envs
-    import play
     from cfg import load_task
     from multicritic_ppo import Runner, to_rsl_rl
     from train import write_config
 
-    run, dest = tmp_path / "run", tmp_path / "shipped"
     cfg = load_task("anymal_d_arm_stand", ["env.sim.num_envs=2", "train.actor.hidden_dims=[32, 32]",
                                            "train.critic.hidden_dims=[32, 32]"])
     runner = Runner(envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env)), to_rsl_rl(cfg.train), log_dir=None,
                     meta={"task": "anymal_d_arm_stand", "mode": "rl"})
-    run.mkdir()
-    runner.save(str(run / "model_7.pt"))
-    write_config(str(run), cfg)
+    path.mkdir()
+    runner.save(str(path / name))
+    write_config(str(path), cfg)
+    return path
+
+
+def test_ship_checkpoint_drops_the_optimizer_and_exports(tmp_path):
+    import torch
+
+    import play
+
+    run, dest = random_run(tmp_path / "run"), tmp_path / "shipped"
     ship_checkpoint.main([str(run), str(dest)])
     full, small = torch.load(run / "model_7.pt", weights_only=False), torch.load(dest / "model.pt", weights_only=False)
     assert any("optimizer" in k for k in full) and not any("optimizer" in k for k in small)
@@ -75,3 +82,17 @@ def test_ship_checkpoint_drops_the_optimizer_and_exports(tmp_path):
     play.main(["--checkpoint", str(dest / "model.pt"), "--eval", "linear", "--max-duration", "1.0", "--out",
                str(tmp_path / "eval"), "--no-progress"])  # a shipped checkpoint evaluates without its optimizer
     assert (tmp_path / "eval" / "metrics.json").exists()
+
+
+def test_diagnose_policy_samples_every_run_and_the_training_commands(tmp_path):
+    run = random_run(tmp_path / "run")
+    lines = diagnose_policy.main(["--run", str(run), "--every", "0.1", "--max-duration", "0.5",
+                                  "--train-envs", "2", "--train-seconds", "0.1"])
+    assert lines[0] == "iteration 0" and lines[1].startswith("evaluation runs (torso-height termination 0.250 m)")
+    names = [ln.split(":")[0] for ln in lines if ln.endswith("fall") or ln.endswith("fell")]
+    assert len(names) == 11 and "circle_standing_0.1" in names  # 6 linear, 3 circle, 2 semicircle runs
+    first = lines[[ln.split(":")[0] for ln in lines].index("linear_x_standing_0.05") + 1].split()
+    assert len([ln for ln in lines if ln.startswith("  t ")]) == 11 * 5  # 0.5 s sampled every 0.1 s
+    assert first[:2] == ["t", "0.1"] and abs(float(first[first.index("h") + 1]) - 0.59) < 0.05  # just spawned
+    fractions = [float(x) for x in lines[-1].split(":")[1].split()]
+    assert len(fractions) == 6 and all(0.0 <= f <= 1.0 for f in fractions)

@@ -40,8 +40,13 @@ def test_train_resume_and_distill(tmp_path):
     saved = yaml.safe_load(open(os.path.join(run, "config.yaml")))
     assert saved["env"]["sim"]["num_envs"] == 4
     again = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
-                        "--resume", os.path.basename(run), *TINY])
+                        "--resume", os.path.basename(run), *TINY, "env.terminations.min_base_height=0.3"])
     assert again == run and os.path.exists(os.path.join(run, "model_2.pt"))
+    # the resumed config (with its new override) is the one the run's latest checkpoints belong to
+    import play
+
+    assert train.run_config(run) == os.path.join(run, "config_resumed.yaml")
+    assert play.load_config("anymal_d_arm_fixed", run, []).env.terminations.min_base_height == 0.3
     student = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
                           "--distill", "--teacher", run, "--run_name", "student", *TINY])
     assert os.path.exists(os.path.join(student, "exports", "policy.onnx"))

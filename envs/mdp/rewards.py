@@ -125,6 +125,20 @@ def arm_joint_vel_exp(env: "LocoManipEnv", s: float = 4.0) -> torch.Tensor:
     return phi(env.robot.joint_vel[:, :NUM_ARM], s)
 
 
+def arm_joint_limits(env: "LocoManipEnv", soft_ratio: float = 0.95) -> torch.Tensor:
+    """sum_j max(0, q_j - u_j) + max(0, l_j - q_j) over the arm joints [rad], a penalty (negative weight).
+
+    [l_j, u_j] is the joint range shrunk about its middle m_j to ``soft_ratio`` of its width:
+    l_j, u_j = m_j -+ soft_ratio (q_max,j - q_min,j) / 2. Not in the paper: the CPU recipe's guard against
+    the wrist drifting onto its stops (with q5 = 0 the axes of q4 and q6 align, so q4 - q6 costs nothing
+    in the tracking rewards until q5 moves and q6 sits on its limit).
+    """
+    q = env.robot.joint_pos[:, :NUM_ARM]
+    lo, hi = env.scene.joint_lower[:NUM_ARM], env.scene.joint_upper[:NUM_ARM]
+    mid, half = (hi + lo) / 2, soft_ratio * (hi - lo) / 2
+    return ((q - (mid + half)).clamp_min(0.0) + ((mid - half) - q).clamp_min(0.0)).sum(dim=-1)
+
+
 # -------------------------------------------------------------------------------- contact schedule
 def feet_contact_schedule(env: "LocoManipEnv", s_force: float = 1.0, s_height: float = 0.05,
                           s_slip: float = 0.01, threshold: float = 1.0) -> torch.Tensor:

@@ -88,6 +88,16 @@ def test_override_errors():
         from_dict(RootCfg, apply_overrides(RAW, ["sim.num_envs=1.5"]))
 
 
+def test_a_new_term_is_added_only_whole():
+    raw = apply_overrides(RAW, ["terms.limits={weight: -5.0, params: {soft_ratio: 0.9}}"])
+    cfg = from_dict(RootCfg, raw)
+    assert cfg.terms["limits"].weight == -5.0 and cfg.terms["limits"].params == {"soft_ratio": 0.9}
+    with pytest.raises(ConfigError, match=r"unknown key 'limits' in 'terms'"):
+        apply_overrides(RAW, ["terms.limits.weight=-5"])  # a field of a term that does not exist
+    with pytest.raises(ConfigError, match=r"unknown key 'nm_envs' in 'sim'"):
+        apply_overrides(RAW, ["sim.nm_envs={a: 1}"])  # a whole mapping outside `terms` is still checked
+
+
 def test_yaml_base_chain(tmp_path):
     (tmp_path / "base.yaml").write_text("sim:\n  num_envs: 4\n  dt: 0.01\nname: base\n")
     (tmp_path / "task.yaml").write_text("base: base.yaml\nsim:\n  num_envs: 32\n")

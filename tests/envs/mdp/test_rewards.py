@@ -156,3 +156,16 @@ def test_invalid_envs_get_zero():
     manager = RewardManager(groups_cfg(), DT, 2, torch.device("cpu"))
     total, _ = manager.compute(make_env(), valid=torch.tensor([True, False]))
     assert total[1] == 0 and total[0] != 0
+
+
+def test_arm_joint_limits_counts_the_distance_past_the_soft_limits():
+    # DynaArm q5 in (-1.82, 1.82): soft upper 0.95 * 1.82 = 1.729 -> 1.82 is 0.091 past it;
+    # q6 in (-1.57, 4.71): middle 1.57, soft lower 1.57 - 0.95 * 3.14 = -1.413 -> -1.57 is 0.157 past it
+    from robots.anymal_d_arm import ARM_LIMITS, DEFAULT_ARM_POS
+
+    lo, hi = torch.tensor(ARM_LIMITS).T
+    q = torch.tensor([[0.0, 0.0, 1.0, 0.0, 1.82, -1.57], list(DEFAULT_ARM_POS)])
+    env = make_env(scene=NS(joint_lower=lo, joint_upper=hi))
+    env.robot.joint_pos = torch.cat([q, torch.zeros(2, 12)], dim=1)
+    value = R.arm_joint_limits(env, soft_ratio=0.95)
+    torch.testing.assert_close(value, torch.tensor([0.091 + 0.157, 0.0]), rtol=1e-4, atol=1e-5)
