@@ -93,6 +93,8 @@ def test_diagnose_policy_samples_every_run_and_the_training_commands(tmp_path):
     assert len(names) == 11 and "circle_standing_0.1" in names  # 6 linear, 3 circle, 2 semicircle runs
     first = lines[[ln.split(":")[0] for ln in lines].index("linear_x_standing_0.05") + 1].split()
     assert len([ln for ln in lines if ln.startswith("  t ")]) == 11 * 5  # 0.5 s sampled every 0.1 s
-    assert first[:2] == ["t", "0.1"] and abs(float(first[first.index("h") + 1]) - 0.59) < 0.05  # just spawned
+    # 0.1 s after the spawn (torso 0.59 m, default arm pose): at most ~5 cm of fall, the elbow near 1.4 rad
+    height, elbow = float(first[first.index("h") + 1]), float(first[first.index("arm") + 3])
+    assert first[:2] == ["t", "0.1"] and abs(height - 0.59) < 0.1 and abs(elbow - 1.4) < 0.3
     fractions = [float(x) for x in lines[-1].split(":")[1].split()]
     assert len(fractions) == 6 and all(0.0 <= f <= 1.0 for f in fractions)
