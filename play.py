@@ -113,6 +113,20 @@ def load_policy(args, task: str, task_cfg, checkpoint: str, device: str):
     return runner.get_inference_policy(device), runner, iteration
 
 
+def load_checkpoint(args):
+    """(checkpoint path, task, task config, (policy, runner, iteration)) of ``--run`` / ``--checkpoint``."""
+    checkpoint = resolve_checkpoint(args)
+    saved_task, _ = checkpoint_task(checkpoint)
+    task = args.task or saved_task
+    if task is None:
+        sys.exit(f"{checkpoint} names no task; pass --task")
+    try:
+        task_cfg = load_config(task, os.path.dirname(os.path.abspath(checkpoint)), args.overrides)
+    except (ConfigError, FileNotFoundError) as err:
+        sys.exit(f"error: {err}")
+    return checkpoint, task, task_cfg, load_policy(args, task, task_cfg, checkpoint, args.device)
+
+
 def evaluate(args, policy, task_cfg, iteration: int, out_dir: str, video_cb=None) -> list[dict]:
     from envs.eval import SUITES, build_runs, rollout, write_outputs
 
@@ -139,16 +153,7 @@ def main(argv=None) -> None:
         from deploy.sim_loop import main_from_play
 
         return main_from_play(args)
-    checkpoint = resolve_checkpoint(args)
-    saved_task, _ = checkpoint_task(checkpoint)
-    task = args.task or saved_task
-    if task is None:
-        sys.exit(f"{checkpoint} names no task; pass --task")
-    try:
-        task_cfg = load_config(task, os.path.dirname(os.path.abspath(checkpoint)), args.overrides)
-    except (ConfigError, FileNotFoundError) as err:
-        sys.exit(f"error: {err}")
-    policy, runner, iteration = load_policy(args, task, task_cfg, checkpoint, args.device)
+    checkpoint, task, task_cfg, (policy, runner, iteration) = load_checkpoint(args)
     print(f"policy: {checkpoint} (task {task}, iteration {iteration})")
     base = os.path.dirname(os.path.abspath(checkpoint))
     if args.export:

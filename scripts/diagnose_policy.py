@@ -27,6 +27,8 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import torch  # noqa: E402
 
+from envs.mdp.rewards import NUM_ARM  # noqa: E402  (arm = joints 0..5)
+
 LIMIT_MARGIN = 0.02  # [rad] a joint this close to a limit counts as on it
 
 
@@ -49,10 +51,7 @@ def load(args):
 
     ns = play.parse_args(["--checkpoint" if args.checkpoint else "--run", args.checkpoint or args.run,
                           *args.overrides])
-    checkpoint = play.resolve_checkpoint(ns)
-    task, _ = play.checkpoint_task(checkpoint)
-    cfg = play.load_config(task, os.path.dirname(os.path.abspath(checkpoint)), args.overrides)
-    policy, _, iteration = play.load_policy(ns, task, cfg, checkpoint, "cpu")
+    _, _, cfg, (policy, _, iteration) = play.load_checkpoint(ns)
     return policy, cfg, iteration
 
 
@@ -60,7 +59,7 @@ def posture(robot, b: int) -> str:
     from envs import lie
 
     roll, pitch = lie.roll_pitch(robot.base_quat_w[b:b + 1])[0].tolist()
-    arm = " ".join(f"{q:+.2f}" for q in robot.joint_pos[b, :6].tolist())
+    arm = " ".join(f"{q:+.2f}" for q in robot.joint_pos[b, :NUM_ARM].tolist())
     return f"h {float(robot.base_height[b]):.3f} roll {roll:+.2f} pitch {pitch:+.2f} arm [{arm}]"
 
 
@@ -108,7 +107,7 @@ def training_commands(policy, cfg, iteration: int, num_envs: int, seconds: float
         wp_dist.append((r.ee_pos_t - ee.waypoint_pos).norm(dim=-1))
         goal_angle.append(lie.quat_angle(r.ee_quat_t, ee.goal_quat))
         height.append(r.base_height.clone())
-        q, lo, hi = r.joint_pos[:, :6], env.scene.joint_lower[:6], env.scene.joint_upper[:6]
+        q, lo, hi = r.joint_pos[:, :NUM_ARM], env.scene.joint_lower[:NUM_ARM], env.scene.joint_upper[:NUM_ARM]
         on_limit.append((q < lo + LIMIT_MARGIN) | (q > hi - LIMIT_MARGIN))
     deg = 180.0 / math.pi
     wp_angle, wp_dist = torch.stack(wp_angle) * deg, torch.stack(wp_dist)
