@@ -59,7 +59,7 @@ class Controller:
         self.robot = robots.ROBOTS[env["robot"]["name"]]
         self.model, self.dt = model, dt
         r = self.robot
-        self.default = np.array(r.default_joint_pos)
+        self.default = np.array(r.default_pose(env["robot"].get("default_arm_pos")))
         self.lower, self.upper = np.array(r.joint_limits).T
         a = env["actions"]
         self.sigma = a["sigma"]

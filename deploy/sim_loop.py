@@ -21,6 +21,7 @@ import numpy as np
 import onnxruntime as ort
 
 import robots
+from robots.spec import compensate_arm_gravity, fix_base
 
 from . import se3
 from . import trajectories as tr
@@ -43,12 +44,13 @@ class Physics:
         return f"{1 / self.timestep:.0f} Hz {self.solver}"
 
 
-def build_model(robot, physics: Physics, fixed_base: bool, fixed_height: float) -> mujoco.MjModel:
+def build_model(robot, physics: Physics, robot_cfg: dict) -> mujoco.MjModel:
+    """The robot as trained (``robot_cfg``: the card's ``env.robot``) under another ``physics``."""
     spec = mujoco.MjSpec.from_file(robot.xml_path)
-    if fixed_base:
-        base = spec.body(robot.base_body)
-        spec.delete(base.first_joint())
-        base.pos = [0.0, 0.0, fixed_height]
+    if robot_cfg["fixed_base"]:
+        fix_base(spec, robot, robot_cfg["fixed_base_height"])
+    if robot_cfg.get("arm_gravity_compensation"):
+        compensate_arm_gravity(spec, robot, robot_cfg["arm_gravity_compensation"])
     model = spec.compile()
     model.opt.timestep = physics.timestep
     model.opt.solver = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG,
@@ -77,14 +79,15 @@ def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base
     """One evaluation run in a fresh simulation (cut after ``max_duration`` s); the record of SPEC 7."""
     card = Card.from_session(ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"]))
     robot = robots.ROBOTS[card.env["robot"]["name"]]
-    model = build_model(robot, physics, card.env["robot"]["fixed_base"], card.env["robot"]["fixed_base_height"])
+    model = build_model(robot, physics, card.env["robot"])
     data = mujoco.MjData(model)
+    default = robot.default_pose(card.env["robot"].get("default_arm_pos"))
     if card.env["robot"]["fixed_base"]:
-        data.qpos[:] = robot.default_joint_pos
+        data.qpos[:] = default
     else:
         data.qpos[:7] = [0.0, 0.0, robot.spawn_base_height, 1.0, 0.0, 0.0, 0.0]
-        data.qpos[7:] = robot.default_joint_pos
-    data.ctrl[:] = robot.default_joint_pos
+        data.qpos[7:] = default
+    data.ctrl[:] = default
     mujoco.mj_forward(model, data)
     dt = card.env["sim"]["decimation"] * 0.0025  # the policy's control period
     decimation = max(1, round(dt / physics.timestep))

@@ -69,6 +69,7 @@ class LocoManipEnv:
         self.num_diverged = 0  # envs reset after a simulation divergence, since construction
         self._vel_error_sum = torch.zeros(self.num_envs, device=self.device)
         self._ee_error_sum = torch.zeros(self.num_envs, device=self.device)
+        self._ee_orient_error_sum = torch.zeros(self.num_envs, device=self.device)
         self.robot: RobotData = self.scene.read(self.backend.state)
         self.obs: TensorDict | None = None
 
@@ -88,6 +89,8 @@ class LocoManipEnv:
         self.curriculum = CurriculumManager(cfg.curriculum, cfg.terrain, levels, tiles, n, gen, dev,
                                             cfg.terminations.min_base_height)
         self.commands.use_control_frame = self.curriculum.use_control_frame  # one tensor, owned by the curriculum
+        self.rewards.apply(cfg.curriculum.reward_changes)  # every scheduled change must resolve, fail now if not
+        self.rewards.apply(self.curriculum.active_reward_changes())
 
     # ------------------------------------------------------------------------------------------ API
     @property
@@ -102,6 +105,7 @@ class LocoManipEnv:
     def set_iteration(self, iteration: int) -> None:
         """The learning iteration, for the curricula (called by the runner once per iteration)."""
         self.curriculum.set_iteration(iteration)
+        self.rewards.apply(self.curriculum.active_reward_changes())
 
     @torch.inference_mode()
     def reset(self) -> TensorDict:
@@ -158,11 +162,15 @@ class LocoManipEnv:
 
     # ----------------------------------------------------------------------------------- internals
     def _accumulate_metrics(self) -> None:
-        """Per-step tracking errors summed over the episode (logged at reset)."""
+        """Per-step tracking errors summed over the episode (logged at reset): the errors the rewards see,
+        |v_xy - v_hat_xy| [m/s], |r_EE,t - (r_EE,t-1 + v_hat dt)| [m], |R_EE,t boxminus (R_EE,t-1 boxplus w_hat dt)| [rad]."""
         cmd = self.commands.base_velocity.command
         self._vel_error_sum += (cmd[:, :2] - self.robot.base_lin_vel_b[:, :2]).norm(dim=-1)
-        predicted = self.buffers.prev_ee_pos_t + self.commands.ee.lin_vel * self.step_dt
+        ee = self.commands.ee
+        predicted = self.buffers.prev_ee_pos_t + ee.lin_vel * self.step_dt
         self._ee_error_sum += (self.robot.ee_pos_t - predicted).norm(dim=-1)
+        predicted_quat = lie.boxplus(self.buffers.prev_ee_quat_t, ee.ang_vel * self.step_dt)
+        self._ee_orient_error_sum += lie.boxminus(self.robot.ee_quat_t, predicted_quat).norm(dim=-1)
 
     def _episode_log(self, ids: torch.Tensor) -> dict:
         steps = self.episode_length[ids].clamp_min(1).float()
@@ -170,6 +178,7 @@ class LocoManipEnv:
         log = {
             "metrics/base_vel_error": vel_error.mean(),
             "metrics/ee_pos_error": (self._ee_error_sum[ids] / steps).mean(),
+            "metrics/ee_orient_error": (self._ee_orient_error_sum[ids] / steps).mean(),
             "metrics/episode_length_s": (steps * self.step_dt).mean(),
             "metrics/terminated": self.terminated[ids].float().mean(),
         }
@@ -196,6 +205,7 @@ class LocoManipEnv:
         self.episode_length[ids] = 0
         self._vel_error_sum[ids] = 0.0
         self._ee_error_sum[ids] = 0.0
+        self._ee_orient_error_sum[ids] = 0.0
         return log
 
     def _initial_state(self, ids: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

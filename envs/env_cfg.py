@@ -35,6 +35,10 @@ class RobotCfg:
     arm_gravity_compensation: float = 0.0  # fraction of the arm's weight cancelled (MuJoCo body gravcomp);
     # 0 is the paper's robot. The arm-only sanity task uses 1: with offset actions a zero action then holds
     # the arm instead of letting it fold onto the torso within 0.5 s.
+    # [rad] the arm's default pose (reset pose and reference of the joint-position observations), six values
+    # in actuator order; null keeps the robot's (robots/anymal_d_arm.py DEFAULT_ARM_POS). A checkpoint's
+    # config and ONNX card carry it, so play.py and deploy/ use the pose the policy was trained with.
+    default_arm_pos: tuple[float, ...] | None = None
     init_joint_noise: float = 0.1  # [rad] U(+-) added to every default joint position at reset
     init_yaw_range: float = math.pi  # [rad] initial heading U(+-)
 
@@ -173,6 +177,17 @@ class TerrainCfg:
 
 
 @dataclass(frozen=True)
+class RewardChangeCfg:
+    """From learning iteration ``iteration`` on, the reward term ``term`` ("<group>/<name>") has the weight
+    ``weight`` (null: unchanged) and ``params`` merged over its configured ones (a reward curriculum)."""
+
+    iteration: int
+    term: str
+    weight: float | None = None
+    params: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
 class CurriculumCfg:
     command_frame: Literal["base", "control", "mixture", "curriculum"] = "curriculum"
     switch_iteration: int = 3000  # `curriculum`: base frame until this learning iteration, then control
@@ -182,6 +197,8 @@ class CurriculumCfg:
     # iterations min_base_height_iterations (first, last)
     min_base_height_start: float | None = None
     min_base_height_iterations: tuple[int, int] = (0, 1)
+    # reward changes by learning iteration, applied in iteration order (later ones win)
+    reward_changes: tuple[RewardChangeCfg, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ import mujoco
 import torch
 
 from robots import RobotDescription
+from robots.spec import compensate_arm_gravity, fix_base
 
 from . import lie
 from .env_cfg import EnvCfg
@@ -57,25 +58,12 @@ class RobotData:
 def build_model(cfg: EnvCfg, robot: RobotDescription, terrain: Terrain) -> mujoco.MjModel:
     """Compile the task's model: the robot MJCF, optionally with a fixed base, on the terrain."""
     spec = mujoco.MjSpec.from_file(robot.xml_path)
-    base = spec.body(robot.base_body)
     if cfg.robot.fixed_base:
-        spec.delete(base.first_joint())
-        base.pos = [0.0, 0.0, cfg.robot.fixed_base_height]
+        fix_base(spec, robot, cfg.robot.fixed_base_height)
     if cfg.robot.arm_gravity_compensation:
-        for body in _subtree(spec.body(robot.arm_base_body)):
-            body.gravcomp = cfg.robot.arm_gravity_compensation
+        compensate_arm_gravity(spec, robot, cfg.robot.arm_gravity_compensation)
     add_to_spec(spec, terrain)
     return spec.compile()
-
-
-def _subtree(body):
-    """A body and all its descendants (MjSpec)."""
-    out, stack = [], [body]
-    while stack:
-        b = stack.pop()
-        out.append(b)
-        stack.extend(b.bodies)
-    return out
 
 
 class Scene:
@@ -101,7 +89,7 @@ class Scene:
         self._arm_contact = self._sensor_index(robot.arm_contact_sensors)
         self._foot_vel = self._sensor_index(robot.foot_vel_sensors)
         self._ee_vel = self._sensor_index((robot.ee_linvel_sensor, robot.ee_angvel_sensor))
-        self.default_joint_pos = torch.tensor(robot.default_joint_pos, device=device)
+        self.default_joint_pos = torch.tensor(robot.default_pose(cfg.robot.default_arm_pos), device=device)
         lo, hi = torch.tensor(robot.joint_limits, device=device).T
         self.joint_lower, self.joint_upper = lo, hi
         height = cfg.commands.ee.task_frame_height

@@ -134,6 +134,19 @@ class RobotDescription:
     def num_arm_joints(self) -> int:
         return len(self.arm_joints)
 
+    def default_pose(self, arm: tuple[float, ...] | list[float] | None = None) -> tuple[float, ...]:
+        """The default joint positions, actuator order, with the arm's replaced by ``arm`` if given
+        (checked: one value per arm joint, within its limits)."""
+        if arm is None:
+            return self.default_joint_pos
+        n = self.num_arm_joints
+        if len(arm) != n:
+            raise ValueError(f"default_arm_pos needs {n} values (joints {', '.join(self.arm_joints)}), got {len(arm)}")
+        for name, q, (lo, hi) in zip(self.arm_joints, arm, self.joint_limits[:n]):
+            if not lo <= q <= hi:
+                raise ValueError(f"default_arm_pos: {name} = {q} rad is outside its limits [{lo}, {hi}]")
+        return tuple(float(q) for q in arm) + tuple(self.default_joint_pos[n:])
+
 
 ANYMAL_D_ARM = RobotDescription(
     name="anymal_d_arm",

@@ -23,7 +23,8 @@ import numpy as np  # noqa: E402
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator  # noqa: E402
 
 DEFAULT_TAGS = ("metrics/ee_pos_error", "metrics/base_vel_error")
-LABELS = {"metrics/ee_pos_error": "EE position error [m]", "metrics/base_vel_error": "base velocity error [m/s]"}
+LABELS = {"metrics/ee_pos_error": "EE position error [m]", "metrics/ee_orient_error": "EE orientation error [rad]",
+          "metrics/base_vel_error": "base velocity error [m/s]"}
 
 
 def load(run: str, tags) -> dict[str, tuple[np.ndarray, np.ndarray]]:

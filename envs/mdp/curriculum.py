@@ -10,7 +10,9 @@ tracking error over the episode was below ``promote_error`` moves one level up, 
 ``demote_error`` or that fell moves one down; an env above the top level goes to a random level.
 Torso-height termination (with ``min_base_height_start``): h_min(i) = h_0 + clamp((i - i_0) / (i_1 - i_0), 0, 1)
 (h_final - h_0), so a policy may first learn to reach with a low torso and then has to stand tall.
-The runner reports the learning iteration with ``set_iteration`` once per iteration.
+Rewards (``reward_changes``): from its iteration on, a change sets a term's weight and/or parameters (e.g. a
+kernel that sharpens, a term switched on); ``active_reward_changes`` lists those in force, in iteration order,
+for the reward manager. The runner reports the learning iteration with ``set_iteration`` once per iteration.
 """
 
 from __future__ import annotations
@@ -56,6 +58,11 @@ class CurriculumManager:
         w = min(max((self.iteration - first) / (last - first), 0.0), 1.0)
         return start + w * (final - start)
 
+    def active_reward_changes(self) -> list:
+        """The reward changes in force at the current iteration, earliest first (later ones win)."""
+        changes = sorted(self.cfg.reward_changes, key=lambda c: c.iteration)  # stable: file order within one
+        return [c for c in changes if c.iteration <= self.iteration]
+
     def control_frame_at(self, iteration: int) -> bool:
         """The frame a policy trained to ``iteration`` ends in: C for control, for mixture (which trains
         both) and for curriculum after the switch; B otherwise."""
@@ -92,4 +99,6 @@ class CurriculumManager:
         }
         if self.cfg.min_base_height_start is not None:
             log["curriculum/min_base_height"] = self.min_base_height
+        if self.cfg.reward_changes:
+            log["curriculum/reward_changes"] = float(len(self.active_reward_changes()))
         return log

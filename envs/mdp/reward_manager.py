@@ -3,7 +3,8 @@
 Step reward of a term (the ONE place where weights, group scales and dt are applied):
     r_k = weight_k * scale_group(k) * value_k * dt
 Group reward R_g = sum of its terms; the env's reward is sum_g R_g. Per-episode sums of every r_k are
-logged at reset as ``reward/<group>/<term>`` (mean over the envs that reset).
+logged at reset as ``reward/<group>/<term>`` (mean over the envs that reset). ``apply`` sets the terms to
+their configuration changed by a list of ``RewardChangeCfg`` (the curriculum manager's reward schedule).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import torch
 
 from cfg.loader import closest
 
-from ..env_cfg import RewardGroupCfg
+from ..env_cfg import RewardChangeCfg, RewardGroupCfg
 from . import rewards as reward_terms
 
 if TYPE_CHECKING:
@@ -48,19 +49,35 @@ class RewardManager:
             raise ValueError("rewards: at least one group is needed")
         self.group_names = list(groups)
         self.term_names: list[str] = []  # "<group>/<term>"
-        self._terms, weights, group_index = [], [], []
+        self._configured = []  # (term cfg, group scale * dt, where) per term, as configured
+        self._terms, group_index = [], []
         for g, (group_name, group) in enumerate(groups.items()):
             for term_name, term in group.terms.items():
                 where = f"rewards.{group_name}.terms.{term_name}"
-                func, params = resolve_term(term_name, term.func, term.params, where)
-                self._terms.append((func, params))
+                self._terms.append(resolve_term(term_name, term.func, term.params, where))
+                self._configured.append((term_name, term, group.scale * dt, where))
                 self.term_names.append(f"{group_name}/{term_name}")
-                weights.append(term.weight * group.scale * dt)
                 group_index.append(g)
-        self.weights = torch.tensor(weights, device=device)
+        self.weights = torch.tensor([t.weight * f for _, t, f, _ in self._configured], device=device)
         self.group_index = torch.tensor(group_index, device=device)
         self.episode_sums = torch.zeros(num_envs, len(self._terms), device=device)
         self.last_terms = torch.zeros(num_envs, len(self._terms), device=device)  # r_k of the last step
+
+    def apply(self, changes: "list[RewardChangeCfg] | tuple[RewardChangeCfg, ...]") -> None:
+        """Every term as configured, then each change in order: its weight (if given) and its params
+        merged over the term's; unknown terms and parameters fail with the closest names."""
+        weights = [t.weight for _, t, _, _ in self._configured]
+        params = [dict(t.params) for _, t, _, _ in self._configured]
+        for change in changes:
+            if change.term not in self.term_names:
+                raise ValueError(f"curriculum.reward_changes: no reward term '{change.term}'; closest: "
+                                 f"{closest(change.term, self.term_names)}")
+            k = self.term_names.index(change.term)
+            weights[k] = weights[k] if change.weight is None else change.weight
+            params[k].update(change.params)
+        for k, (name, term, factor, where) in enumerate(self._configured):
+            self._terms[k] = resolve_term(name, term.func, params[k], where)
+            self.weights[k] = weights[k] * factor
 
     @property
     def num_groups(self) -> int:

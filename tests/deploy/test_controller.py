@@ -29,7 +29,9 @@ def test_numpy_lie_matches_torch():
         assert min(np.abs(a - b).max(), np.abs(a + b).max()) < 1e-9
 
 
-@pytest.mark.parametrize("task,frame", [("anymal_d_arm_stand", "base"), ("anymal_d_arm", "control")])
+# the CPU recipe carries a non-default arm pose (the observation reference) and arm gravity compensation
+@pytest.mark.parametrize("task,frame", [("anymal_d_arm_stand", "base"), ("anymal_d_arm", "control"),
+                                        ("anymal_d_arm_stand_cpu", "base")])
 def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, task, frame):
     overrides = ["env.sim.num_envs=3", "env.randomization.enabled=false", "env.terrain.type=plane",
                  f"env.curriculum.command_frame={frame}", *SMALL]
@@ -65,3 +67,18 @@ def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, task
     with torch.inference_mode():
         torch_actions = policy(obs[i:i + 1])[0].numpy()
     np.testing.assert_allclose(onnx_actions, torch_actions, atol=1e-5)
+
+
+def test_deployment_model_is_the_trained_robot():
+    """The deployment simulation builds the robot of the card: fixed base at its height, arm gravcomp."""
+    import mujoco
+
+    from deploy.sim_loop import Physics, build_model
+    from robots import ANYMAL_D_ARM as R
+    model = build_model(R, Physics(timestep=0.005, solver="cg"), {"fixed_base": True, "fixed_base_height": 0.8,
+                                                                  "arm_gravity_compensation": 0.5})
+    body = lambda name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+    assert model.nq == R.num_joints and model.opt.timestep == 0.005  # no free joint: 18 joints only
+    assert model.body_pos[body(R.base_body)][2] == pytest.approx(0.8)
+    assert model.body_gravcomp[body("wrist")] == 0.5 and model.body_gravcomp[body(R.arm_base_body)] == 0.5
+    assert model.body_gravcomp[body(R.base_body)] == 0.0

@@ -165,3 +165,45 @@ def test_every_task_steps_through_both_adapters(task):
         assert venv.observation_space.contains(obs)
         assert np.isfinite(reward).all() and reward.dtype == np.float32
         assert terminated.dtype == bool and truncated.shape == (3,)
+
+
+def test_tracking_metrics_are_the_errors_the_rewards_see():
+    # Constructed state: the EE stands still (commanded twist 0) but was 5 cm (3-4-5) and 0.3 rad about z away
+    # one step ago, so the step errors are exactly 0.05 m and 0.3 rad; plus |v_xy - v_hat| = |(0.3, 0.4)| = 0.5.
+    env = make_env(n=2)
+    ee = env.commands.ee
+    ee.lin_vel, ee.ang_vel = torch.zeros(2, 3), torch.zeros(2, 3)
+    env.commands.base_velocity.command = torch.tensor([0.3, 0.4, 0.0]) + torch.cat(
+        [env.robot.base_lin_vel_b[:, :2], torch.zeros(2, 1)], dim=-1)
+    env.buffers.prev_ee_pos_t = env.robot.ee_pos_t - torch.tensor([0.03, 0.04, 0.0])
+    env.buffers.prev_ee_quat_t = lie.boxplus(env.robot.ee_quat_t, torch.tensor([[0.0, 0.0, 0.3]] * 2))
+    env._accumulate_metrics()
+    env.episode_length[:] = 1
+    log = env._episode_log(torch.arange(2))
+    assert log["metrics/ee_pos_error"].item() == pytest.approx(0.05, abs=1e-5)
+    assert log["metrics/ee_orient_error"].item() == pytest.approx(0.3, abs=1e-5)
+    assert log["metrics/base_vel_error"].item() == pytest.approx(0.5, abs=1e-5)
+
+
+def test_configured_default_arm_pose_is_the_reset_pose_and_the_observation_reference():
+    arm = [0.0, -0.7, 1.4, 0.0, -1.0, 0.0]
+    env = make_env(n=2, overrides=[f"env.robot.default_arm_pos={arm}", "env.robot.init_joint_noise=0.0"])
+    torch.testing.assert_close(env.robot.joint_pos[:, 4], torch.full((2,), -1.0), atol=1e-5, rtol=0)
+    torch.testing.assert_close(env.scene.default_joint_pos[:6], torch.tensor(arm))
+    p = env.obs["policy"]
+    torch.testing.assert_close(p[:, POL["joint_pos"]], env.robot.joint_pos - env.scene.default_joint_pos)
+    with pytest.raises(ValueError, match="wrist_flexion = -2.5 rad is outside"):
+        make_env(n=1, overrides=["env.robot.default_arm_pos=[0, -0.7, 1.4, 0, -2.5, 0]"])
+    with pytest.raises(ValueError, match="needs 6 values"):
+        make_env(n=1, overrides=["env.robot.default_arm_pos=[0, -0.7]"])
+
+
+def test_env_applies_the_reward_schedule_of_the_curriculum_and_checks_it_at_construction():
+    change = "env.curriculum.reward_changes=[{iteration: 5, term: mani/ee_orient_exp, weight: 2.0, params: {s: 0.05}}]"
+    env = make_env(n=1, overrides=[change])
+    k = env.rewards.term_names.index("mani/ee_orient_exp")
+    assert env.rewards._terms[k][1] == {"s": 0.01} and env.rewards.weights[k].item() == pytest.approx(4.0 * env.step_dt)
+    env.set_iteration(5)
+    assert env.rewards._terms[k][1] == {"s": 0.05} and env.rewards.weights[k].item() == pytest.approx(2.0 * env.step_dt)
+    with pytest.raises(ValueError, match="no reward term 'mani/ee_orient'"):
+        make_env(n=1, overrides=["env.curriculum.reward_changes=[{iteration: 5, term: mani/ee_orient}]"])

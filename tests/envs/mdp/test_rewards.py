@@ -169,3 +169,31 @@ def test_arm_joint_limits_counts_the_distance_past_the_soft_limits():
     env.robot.joint_pos = torch.cat([q, torch.zeros(2, 12)], dim=1)
     value = R.arm_joint_limits(env, soft_ratio=0.95)
     torch.testing.assert_close(value, torch.tensor([0.091 + 0.157, 0.0]), rtol=1e-4, atol=1e-5)
+
+
+def test_reward_changes_by_iteration_set_weights_and_params_later_ones_win_and_revert():
+    from envs.env_cfg import CurriculumCfg, RewardChangeCfg, TerrainCfg
+    from envs.mdp.curriculum import CurriculumManager
+    cpu = torch.device("cpu")
+    changes = (RewardChangeCfg(iteration=20, term="loco/base_lin_vel_xy_exp", params={"s": 0.5}),
+               RewardChangeCfg(iteration=10, term="loco/base_lin_vel_xy_exp", weight=4.0, params={"s": 0.05}),
+               RewardChangeCfg(iteration=10, term="mani/ee_pos_exp", weight=0.0))
+    curriculum = CurriculumManager(CurriculumCfg(reward_changes=changes), TerrainCfg(), 1, 1, 2, torch.Generator(), cpu)
+    manager, env = RewardManager(groups_cfg(), DT, 2, cpu), make_env()
+
+    def groups_at(iteration):
+        curriculum.set_iteration(iteration)
+        manager.apply(curriculum.active_reward_changes())
+        return manager.compute(env)[1] / DT
+
+    alive = 0.5 * torch.tensor([1.0, 0.0])  # |v_xy error|^2 = 0.05 (env 0), 0 (env 1)
+    configured = torch.stack([alive + 2.0 * torch.tensor([E(-0.5), 1.0]), 5.0 * torch.tensor([E(-0.02), 1.0])], 1)
+    torch.testing.assert_close(groups_at(9), configured)
+    torch.testing.assert_close(groups_at(10), torch.stack([alive + 4.0 * torch.tensor([E(-1.0), 1.0]), torch.zeros(2)], 1))
+    # iteration 20: s 0.5 from the later change, weight 4 still from iteration 10
+    torch.testing.assert_close(groups_at(25), torch.stack([alive + 4.0 * torch.tensor([E(-0.1), 1.0]), torch.zeros(2)], 1))
+    torch.testing.assert_close(groups_at(0), configured)
+    with pytest.raises(ValueError, match="closest: \\['loco/base_lin_vel_xy_exp'"):
+        manager.apply([RewardChangeCfg(iteration=0, term="loco/base_lin_vel_xy")])
+    with pytest.raises(ValueError, match="has no parameter 'sigma'"):
+        manager.apply([RewardChangeCfg(iteration=0, term="mani/ee_pos_exp", params={"sigma": 1.0})])
