@@ -10,6 +10,7 @@ their configuration changed by a list of ``RewardChangeCfg`` (the curriculum man
 from __future__ import annotations
 
 import inspect
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import torch
@@ -49,7 +50,8 @@ class RewardManager:
             raise ValueError("rewards: at least one group is needed")
         self.group_names = list(groups)
         self.term_names: list[str] = []  # "<group>/<term>"
-        self._configured = []  # (term cfg, group scale * dt, where) per term, as configured
+        self._configured = []  # (name, term cfg, group scale * dt, where) per term, as configured
+        self._applied: tuple = ()  # the changes the terms carry now
         self._terms, group_index = [], []
         for g, (group_name, group) in enumerate(groups.items()):
             for term_name, term in group.terms.items():
@@ -63,9 +65,12 @@ class RewardManager:
         self.episode_sums = torch.zeros(num_envs, len(self._terms), device=device)
         self.last_terms = torch.zeros(num_envs, len(self._terms), device=device)  # r_k of the last step
 
-    def apply(self, changes: "list[RewardChangeCfg] | tuple[RewardChangeCfg, ...]") -> None:
+    def apply(self, changes: Sequence[RewardChangeCfg]) -> None:
         """Every term as configured, then each change in order: its weight (if given) and its params
-        merged over the term's; unknown terms and parameters fail with the closest names."""
+        merged over the term's; unknown terms and parameters fail with the closest names. Nothing to do
+        (the env calls it every iteration) when the changes are those applied last."""
+        if tuple(changes) == self._applied:
+            return
         weights = [t.weight for _, t, _, _ in self._configured]
         params = [dict(t.params) for _, t, _, _ in self._configured]
         for change in changes:
@@ -78,6 +83,7 @@ class RewardManager:
         for k, (name, term, factor, where) in enumerate(self._configured):
             self._terms[k] = resolve_term(name, term.func, params[k], where)
             self.weights[k] = weights[k] * factor
+        self._applied = tuple(changes)
 
     @property
     def num_groups(self) -> int:
