@@ -25,7 +25,8 @@ import sys
 import numpy as np
 import torch
 
-from cfg import ConfigError, dump_yaml, load_task
+from cfg import ConfigError, config_diff, dump_yaml, load_task, to_dict
+from cfg.loader import yaml_load
 
 LOG_ROOT = "logs"
 
@@ -97,6 +98,23 @@ def run_config(run_dir: str) -> str:
     return resumed if os.path.exists(resumed) else os.path.join(run_dir, "config.yaml")
 
 
+def report_resume_changes(run_dir: str, task_cfg) -> list[str]:
+    """Print how the config of this invocation differs from the one the run's checkpoints trained with.
+    A resumed run takes its settings from the task file and this command line, not from the run folder,
+    so a dropped override shows up here instead of silently changing the run."""
+    path = run_config(run_dir)
+    if not os.path.exists(path):
+        print(f"warning: {run_dir} has no config.yaml; cannot compare the resumed settings")
+        return []
+    with open(path) as f:
+        old = yaml_load(f) or {}
+    changes = config_diff(old, to_dict(task_cfg))
+    if changes:
+        print(f"resuming with {len(changes)} setting(s) changed from {os.path.basename(path)}:")
+        print("\n".join(f"  {line}" for line in changes))
+    return changes
+
+
 def write_config(run_dir: str, task_cfg, name: str = "config.yaml") -> None:
     tmp = os.path.join(run_dir, f".{name}.tmp")
     with open(tmp, "w") as f:
@@ -146,6 +164,8 @@ def main(argv=None) -> str | None:
     run_dir = None
     if main_rank:
         run_dir = os.path.dirname(resume) if resume else new_run_dir(args.log_root, args.task, args.run_name)
+        if resume:
+            report_resume_changes(run_dir, task_cfg)
         write_config(run_dir, task_cfg, "config.yaml" if not resume else "config_resumed.yaml")
     runner = build_runner(args, task_cfg, run_dir)
     if resume:

@@ -1,6 +1,6 @@
 """Configuration: YAML task files (this folder), the typed loader and the task registry (SPEC 6)."""
 
-from .loader import ConfigError, apply_overrides, deep_merge, dump_yaml, from_dict, load_yaml, to_dict
+from .loader import ConfigError, apply_overrides, config_diff, deep_merge, dump_yaml, from_dict, load_yaml, to_dict
 from .registry import CFG_DIR, TaskRegistry, TaskSpec
 
 TASKS = TaskRegistry()
@@ -21,5 +21,5 @@ def load_task(name: str, overrides=()):
 
     return TASKS.load(name, TaskCfg, overrides)
 
-__all__ = ["CFG_DIR", "TASKS", "ConfigError", "TaskRegistry", "TaskSpec", "apply_overrides", "deep_merge",
-           "dump_yaml", "from_dict", "load_task", "load_yaml", "to_dict"]
+__all__ = ["CFG_DIR", "TASKS", "ConfigError", "TaskRegistry", "TaskSpec", "apply_overrides", "config_diff",
+           "deep_merge", "dump_yaml", "from_dict", "load_task", "load_yaml", "to_dict"]

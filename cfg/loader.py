@@ -234,6 +234,31 @@ def to_dict(obj: Any) -> Any:
     return obj
 
 
+def config_diff(old: Mapping, new: Mapping, prefix: str = "") -> list[str]:
+    """The settings that differ between two plain configs, one ``"dotted.key: old -> new"`` line each
+    (``<absent>`` for a key only one side has); mappings are compared key by key, anything else whole."""
+    lines = []
+    for key in list(old) + [k for k in new if k not in old]:
+        path = f"{prefix}{key}"
+        a, b = old.get(key, _ABSENT), new.get(key, _ABSENT)
+        if isinstance(a, Mapping) and isinstance(b, Mapping):
+            lines += config_diff(a, b, f"{path}.")
+        elif a != b:
+            lines.append(f"{path}: {_flow(a)} -> {_flow(b)}")
+    return lines
+
+
+_ABSENT = object()
+
+
+def _flow(value: Any) -> str:
+    """One-line YAML of a config value (``<absent>`` for a missing key)."""
+    if value is _ABSENT:
+        return "<absent>"
+    text = yaml.safe_dump(value, default_flow_style=True, width=float("inf")).strip()
+    return text.removesuffix("\n...").removesuffix("...").strip()
+
+
 def dump_yaml(obj: Any) -> str:
     """The resolved config as YAML text (keys in schema order)."""
     return yaml.safe_dump(to_dict(obj), sort_keys=False, default_flow_style=None, width=110)

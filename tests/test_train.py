@@ -29,7 +29,7 @@ def test_bad_task_and_key_exit_with_a_clear_message():
         train.main(["--task", "anymal_d_arm", "--print-config", "algorithm.learning_rat=1.0"])
 
 
-def test_train_resume_and_distill(tmp_path):
+def test_train_resume_and_distill(tmp_path, capsys):
     run = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "2", "--log_root", str(tmp_path),
                       "--run_name", "teacher", *TINY])
     assert os.path.basename(run).endswith("_teacher") and os.path.dirname(run) == str(tmp_path / "anymal_d_arm_fixed")
@@ -42,6 +42,10 @@ def test_train_resume_and_distill(tmp_path):
     again = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
                         "--resume", os.path.basename(run), *TINY, "env.terminations.min_base_height=0.3"])
     assert again == run and os.path.exists(os.path.join(run, "model_2.pt"))
+    # the resume names every setting that differs from the run's config (the new override, the iteration count)
+    out = capsys.readouterr().out
+    assert "resuming with 2 setting(s) changed from config.yaml:" in out
+    assert "env.terminations.min_base_height: 0.25 -> 0.3" in out and "train.max_iterations: 2 -> 1" in out
     # the resumed config (with its new override) is the one the run's latest checkpoints belong to
     import play
 

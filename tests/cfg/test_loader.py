@@ -7,7 +7,7 @@ from typing import Literal
 
 import pytest
 
-from cfg import ConfigError, TaskRegistry, TaskSpec, apply_overrides, dump_yaml, from_dict, load_yaml, to_dict
+from cfg import ConfigError, TaskRegistry, TaskSpec, apply_overrides, config_diff, dump_yaml, from_dict, load_yaml, to_dict
 
 
 @dataclass(frozen=True)
@@ -86,6 +86,16 @@ def test_override_errors():
         apply_overrides(RAW, ["sim.num_envs.x=1"])
     with pytest.raises(ConfigError, match="expects an int"):
         from_dict(RootCfg, apply_overrides(RAW, ["sim.num_envs=1.5"]))
+
+
+def test_config_diff_lists_every_changed_leaf():
+    old = {"sim": {"num_envs": 8, "gains": [1, 2]}, "terms": {"a": {"weight": 1.0}}, "name": "x"}
+    new = {"sim": {"num_envs": 8, "gains": [1, 3]}, "terms": {"a": {"weight": 1.0}, "b": {"weight": 0.5}},
+           "name": "x", "extra": None}
+    assert config_diff(old, new) == ["sim.gains: [1, 2] -> [1, 3]", "terms.b: <absent> -> {weight: 0.5}",
+                                     "extra: <absent> -> null"]
+    assert config_diff(new, new) == []
+    assert config_diff({"a": {"b": 1}}, {"a": 2}) == ["a: {b: 1} -> 2"]  # a section replaced by a value
 
 
 def test_a_new_term_is_added_only_whole():
