@@ -9,13 +9,21 @@
 #   * a sharper, heavier torso-height term (weight 0.5 -> 2.0, s 0.1 -> 0.02): with offset actions a leg
 #     held at a = 0 has no spring, so the torso sinks unless the policy pushes; with the paper's term a
 #     10 cm sag costs 10 % of a small reward and a policy trained for 45 minutes (model_558 of the first
-#     recipe run) lowered the EE by crouching until the height termination (0.25 m) ended the episode.
+#     recipe run) lowered the EE by crouching until the height termination (0.25 m) ended the episode;
+#   * (version 7, docs/stand_recipe_history.md) the wrist pitch of the default arm pose at -1.0 rad: at
+#     q5 = 0 the arm's Jacobian is singular and earlier policies never left it, holding the EE 40 deg off;
+#   * (version 7) from iteration 500 the torso-height termination rises from 0.25 m to 0.40 m (by
+#     iteration 850), the fine orientation kernel widens (s 0.01 -> 0.05) next to a coarse one (s 0.5), and
+#     the torso-height term weighs 4.0: schedules of the curriculum manager, so one command trains it;
+#   * 651 iterations (0..650, 55.5 minutes here): the evaluation of v7's checkpoints is best there; from
+#     iteration ~800 on the arm starts to swing (the history file has the checkpoint-by-checkpoint table).
 base: anymal_d_arm_stand.yaml
 env:
   sim:
     num_envs: 512
   robot:
     arm_gravity_compensation: 1.0
+    default_arm_pos: [0.0, -0.7, 1.4, 0.0, -1.0, 0.0]
   commands:
     ee:
       max_goal_distance: 0.5
@@ -24,6 +32,18 @@ env:
     loco:
       terms:
         base_height_exp: {weight: 2.0, params: {s: 0.02}}
+    mani:
+      terms:
+        ee_orient_coarse: {func: ee_orient_exp, weight: 0.0, params: {s: 0.5}}  # weight 2.0 from iteration 500
+  terminations:
+    min_base_height: 0.40
+  curriculum:
+    min_base_height_start: 0.25
+    min_base_height_iterations: [500, 850]
+    reward_changes:
+      - {iteration: 500, term: mani/ee_orient_exp, params: {s: 0.05}}
+      - {iteration: 500, term: mani/ee_orient_coarse, weight: 2.0}
+      - {iteration: 500, term: loco/base_height_exp, weight: 4.0}
 train:
   actor:
     hidden_dims: [256, 128]
@@ -31,5 +51,5 @@ train:
     hidden_dims: [256, 128]
   algorithm:
     init_noise_std: 0.5
-  max_iterations: 3000
+  max_iterations: 651  # iterations 0..650: the shipped model_650.pt
   save_interval: 50

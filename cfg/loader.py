@@ -234,26 +234,32 @@ def to_dict(obj: Any) -> Any:
     return obj
 
 
-def config_diff(old: Mapping, new: Mapping, prefix: str = "") -> list[str]:
-    """The settings that differ between two plain configs, one ``"dotted.key: old -> new"`` line each
-    (``<absent>`` for a key only one side has); mappings are compared key by key, anything else whole."""
-    lines = []
+ABSENT = object()
+"""The value ``dict_diff`` reports for a key that only the other mapping has."""
+
+
+def dict_diff(old: Mapping, new: Mapping, prefix: str = "") -> list[tuple[str, Any, Any]]:
+    """``(dotted.key, old value, new value)`` for every leaf that differs between two nested mappings (``ABSENT``
+    for a key only one side has); mappings are compared key by key, anything else whole."""
+    out = []
     for key in list(old) + [k for k in new if k not in old]:
         path = f"{prefix}{key}"
-        a, b = old.get(key, _ABSENT), new.get(key, _ABSENT)
+        a, b = old.get(key, ABSENT), new.get(key, ABSENT)
         if isinstance(a, Mapping) and isinstance(b, Mapping):
-            lines += config_diff(a, b, f"{path}.")
+            out += dict_diff(a, b, f"{path}.")
         elif a != b:
-            lines.append(f"{path}: {_flow(a)} -> {_flow(b)}")
-    return lines
+            out.append((path, a, b))
+    return out
 
 
-_ABSENT = object()
+def config_diff(old: Mapping, new: Mapping) -> list[str]:
+    """``dict_diff`` of two plain configs as ``"dotted.key: old -> new"`` lines (values as one-line YAML)."""
+    return [f"{path}: {_flow(a)} -> {_flow(b)}" for path, a, b in dict_diff(old, new)]
 
 
 def _flow(value: Any) -> str:
     """One-line YAML of a config value (``<absent>`` for a missing key)."""
-    if value is _ABSENT:
+    if value is ABSENT:
         return "<absent>"
     text = yaml.safe_dump(value, default_flow_style=True, width=float("inf")).strip()
     return text.removesuffix("\n...").removesuffix("...").strip()

@@ -27,6 +27,8 @@ from rsl_rl.algorithms import Distillation
 from rsl_rl.runners import OnPolicyRunner
 from rsl_rl.utils import check_nan
 
+from cfg.loader import ABSENT, dict_diff
+
 from .export import export_policy
 from .ppo import MultiCriticPPO
 
@@ -47,16 +49,13 @@ class CheckpointMismatch(ValueError):
     """A checkpoint that does not fit the task or the networks of this run."""
 
 
-def describe_mismatch(saved: dict, current: dict, prefix: str = "") -> list[str]:
+def describe_mismatch(saved: dict, current: dict) -> list[str]:
     """Lines 'key: checkpoint X, this run Y' for every differing metadata entry."""
-    lines = []
-    for key in sorted(set(saved) | set(current)):
-        a, b = saved.get(key, "<absent>"), current.get(key, "<absent>")
-        if isinstance(a, dict) and isinstance(b, dict):
-            lines += describe_mismatch(a, b, f"{prefix}{key}.")
-        elif a != b:
-            lines.append(f"{prefix}{key}: checkpoint {a!r}, this run {b!r}")
-    return lines
+    return [f"{key}: checkpoint {_repr(a)}, this run {_repr(b)}" for key, a, b in dict_diff(saved, current)]
+
+
+def _repr(value) -> str:
+    return "<absent>" if value is ABSENT else repr(value)
 
 
 class Runner(OnPolicyRunner):

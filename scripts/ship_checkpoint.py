@@ -1,10 +1,11 @@
 """Make a trained run the shipped default of ``play.py``: a small checkpoint, its config and its exports.
 
     python scripts/ship_checkpoint.py logs/anymal_d_arm_stand_cpu/<run> checkpoints/anymal_d_arm_stand_cpu
+    python scripts/ship_checkpoint.py logs/anymal_d_arm_stand_cpu/<run>/model_650.pt checkpoints/...
 
-Writes ``DEST/model.pt`` (the run's latest checkpoint without optimizer state: actor, critics,
-normalisers, iteration, metadata), ``DEST/config.yaml`` (the run's resolved config; after a ``--resume``
-the resumed one) and ``DEST/exports/policy.{onnx,pt}`` (checked against torch, with the deployment card).
+Writes ``DEST/model.pt`` (the given checkpoint, or the run's latest, without optimizer state: actor,
+critics, normalisers, iteration, metadata), ``DEST/config.yaml`` (the run's resolved config; after a
+``--resume`` the resumed one) and ``DEST/exports/policy.{onnx,pt}`` (checked against torch, with the deployment card).
 """
 
 from __future__ import annotations
@@ -21,19 +22,20 @@ import torch  # noqa: E402
 
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("run", help="run folder")
+    p.add_argument("run", help="run folder (its latest checkpoint) or a model_<it>.pt in it")
     p.add_argument("dest", help="destination folder")
     args = p.parse_args(argv)
     from train import latest_checkpoint, run_config
 
     src = latest_checkpoint(args.run)
+    run_dir = os.path.dirname(src)
     os.makedirs(args.dest, exist_ok=True)
     loaded = torch.load(src, weights_only=False, map_location="cpu")
     small = {k: v for k, v in loaded.items() if "optimizer" not in k}
     tmp = os.path.join(args.dest, "model.pt.tmp")
     torch.save(small, tmp)
     os.replace(tmp, os.path.join(args.dest, "model.pt"))
-    shutil.copy(run_config(args.run), os.path.join(args.dest, "config.yaml"))
+    shutil.copy(run_config(run_dir), os.path.join(args.dest, "config.yaml"))
     import play
 
     play.main(["--checkpoint", os.path.join(args.dest, "model.pt"), "--export", "onnx,jit", "--out", args.dest,

@@ -77,6 +77,10 @@ env:
           weight: 0.0001
           func: null
           params: {s: 4.0}
+        ee_orient_coarse:
+          weight: 0.0
+          func: ee_orient_exp
+          params: {s: 0.5}
       scale: 1.0
     cs:
       terms:
@@ -94,8 +98,14 @@ env:
           params: {}
       scale: 1.0
   sim: {num_envs: 512, backend: mujoco, nthread: 0, decimation: 8, episode_length_s: 20.0, seed: 0}
-  robot: {name: anymal_d_arm, fixed_base: false, fixed_base_height: 1.0, arm_gravity_compensation: 1.0, init_joint_noise: 0.1,
-    init_yaw_range: 3.141592653589793}
+  robot:
+    name: anymal_d_arm
+    fixed_base: false
+    fixed_base_height: 1.0
+    arm_gravity_compensation: 1.0
+    default_arm_pos: [0.0, -0.7, 1.4, 0.0, -1.0, 0.0]
+    init_joint_noise: 0.1
+    init_yaw_range: 3.141592653589793
   actions: {sigma: 1.0, arm_scale: 0.5, leg_scale: 0.75}
   commands:
     ee:
@@ -127,7 +137,7 @@ env:
     noise_ranges: {joint_pos_history: 0.01, projected_gravity: 0.01, base_lin_vel: 0.01, base_ang_vel: 0.1, joint_pos: 0.01,
       joint_vel: 0.2}
     push_report_s: 0.5
-  terminations: {torso_contact: true, max_roll_pitch: 1.0, min_base_height: 0.25, contact_force: 1.0}
+  terminations: {torso_contact: true, max_roll_pitch: 1.0, min_base_height: 0.4, contact_force: 1.0}
   randomization:
     enabled: true
     foot_friction: [0.5, 1.2]
@@ -144,10 +154,28 @@ env:
     push_interval_range: [4.0, 8.0]
   terrain: {type: plane, num_levels: 5, num_tiles: 6, tile_size: 8.0, resolution: 0.1, max_bump_height: 0.05, max_slope: 0.12,
     curriculum: true, init_max_level: 0, promote_error: 0.1, demote_error: 0.2}
-  curriculum: {command_frame: curriculum, switch_iteration: 3000, mixture_fraction: 0.5}
+  curriculum:
+    command_frame: curriculum
+    switch_iteration: 3000
+    mixture_fraction: 0.5
+    min_base_height_start: 0.25
+    min_base_height_iterations: [500, 850]
+    reward_changes:
+    - iteration: 500
+      term: mani/ee_orient_exp
+      weight: null
+      params: {s: 0.05}
+    - iteration: 500
+      term: mani/ee_orient_coarse
+      weight: 2.0
+      params: {}
+    - iteration: 500
+      term: loco/base_height_exp
+      weight: 4.0
+      params: {}
 train:
   num_steps_per_env: 24
-  max_iterations: 3000
+  max_iterations: 151
   save_interval: 50
   seed: 0
   device: cpu

@@ -29,10 +29,11 @@ def test_numpy_lie_matches_torch():
         assert min(np.abs(a - b).max(), np.abs(a + b).max()) < 1e-9
 
 
-# the CPU recipe has arm gravity compensation; a non-default arm pose moves the joint-position observations
+# the CPU recipe has arm gravity compensation and its own default arm pose (wrist bent, which moves the
+# joint-position observations); the last case bends the wrist the other way
 @pytest.mark.parametrize("task,frame,extra", [
     ("anymal_d_arm_stand", "base", []), ("anymal_d_arm", "control", []),
-    ("anymal_d_arm_stand_cpu", "base", ["env.robot.default_arm_pos=[0.0, -0.7, 1.4, 0.0, -1.0, 0.0]"])])
+    ("anymal_d_arm_stand_cpu", "base", ["env.robot.default_arm_pos=[0.0, -0.7, 1.4, 0.0, 0.8, 0.0]"])])
 def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, task, frame, extra):
     overrides = ["env.sim.num_envs=3", "env.randomization.enabled=false", "env.terrain.type=plane",
                  f"env.curriculum.command_frame={frame}", *SMALL, *extra]
