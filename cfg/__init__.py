@@ -1,6 +1,7 @@
 """Configuration: YAML task files (this folder), the typed loader and the task registry (SPEC 6)."""
 
-from .loader import ConfigError, apply_overrides, config_diff, deep_merge, dump_yaml, from_dict, load_yaml, to_dict
+from .loader import (ConfigError, apply_overrides, config_diff, deep_merge, dump_yaml, from_dict, load_yaml,
+                     to_dict)
 from .registry import CFG_DIR, TaskRegistry, TaskSpec
 
 TASKS = TaskRegistry()

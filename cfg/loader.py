@@ -239,8 +239,8 @@ ABSENT = object()
 
 
 def dict_diff(old: Mapping, new: Mapping, prefix: str = "") -> list[tuple[str, Any, Any]]:
-    """``(dotted.key, old value, new value)`` for every leaf that differs between two nested mappings (``ABSENT``
-    for a key only one side has); mappings are compared key by key, anything else whole."""
+    """``(dotted.key, old value, new value)`` for every leaf that differs between two nested mappings
+    (``ABSENT`` for a key only one side has); mappings are compared key by key, anything else whole."""
     out = []
     for key in list(old) + [k for k in new if k not in old]:
         path = f"{prefix}{key}"

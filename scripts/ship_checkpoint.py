@@ -5,7 +5,8 @@
 
 Writes ``DEST/model.pt`` (the given checkpoint, or the run's latest, without optimizer state: actor,
 critics, normalisers, iteration, metadata), ``DEST/config.yaml`` (the run's resolved config; after a
-``--resume`` the resumed one) and ``DEST/exports/policy.{onnx,pt}`` (checked against torch, with the deployment card).
+``--resume`` the resumed one) and ``DEST/exports/policy.{onnx,pt}`` (checked against torch, with the
+deployment card).
 """
 
 from __future__ import annotations

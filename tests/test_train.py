@@ -42,7 +42,7 @@ def test_train_resume_and_distill(tmp_path, capsys):
     again = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
                         "--resume", os.path.basename(run), *TINY, "env.terminations.min_base_height=0.3"])
     assert again == run and os.path.exists(os.path.join(run, "model_2.pt"))
-    # the resume names every setting that differs from the run's config (the new override, the iteration count)
+    # the resume names every setting that differs from the run's config (the new override, the iterations)
     out = capsys.readouterr().out
     assert "resuming with 2 setting(s) changed from config.yaml:" in out
     assert "env.terminations.min_base_height: 0.25 -> 0.3" in out and "train.max_iterations: 2 -> 1" in out

@@ -7,7 +7,8 @@ from typing import Literal
 
 import pytest
 
-from cfg import ConfigError, TaskRegistry, TaskSpec, apply_overrides, config_diff, dump_yaml, from_dict, load_yaml, to_dict
+from cfg import (ConfigError, TaskRegistry, TaskSpec, apply_overrides, config_diff, dump_yaml, from_dict,
+                 load_yaml, to_dict)
 
 
 @dataclass(frozen=True)
