@@ -21,7 +21,7 @@ import numpy as np
 import onnxruntime as ort
 
 import robots
-from robots.spec import compensate_arm_gravity, fix_base
+from robots.spec import robot_spec
 
 from . import se3
 from . import trajectories as tr
@@ -46,11 +46,8 @@ class Physics:
 
 def build_model(robot, physics: Physics, robot_cfg: dict) -> mujoco.MjModel:
     """The robot as trained (``robot_cfg``: the card's ``env.robot``) under another ``physics``."""
-    spec = mujoco.MjSpec.from_file(robot.xml_path)
-    if robot_cfg["fixed_base"]:
-        fix_base(spec, robot, robot_cfg["fixed_base_height"])
-    if robot_cfg.get("arm_gravity_compensation"):
-        compensate_arm_gravity(spec, robot, robot_cfg["arm_gravity_compensation"])
+    spec = robot_spec(robot, robot_cfg["fixed_base"], robot_cfg["fixed_base_height"],
+                      robot_cfg.get("arm_gravity_compensation", 0.0))
     model = spec.compile()
     model.opt.timestep = physics.timestep
     model.opt.solver = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG,

@@ -14,7 +14,7 @@ import mujoco
 import torch
 
 from robots import RobotDescription
-from robots.spec import compensate_arm_gravity, fix_base
+from robots.spec import robot_spec
 
 from . import lie
 from .env_cfg import EnvCfg
@@ -57,11 +57,8 @@ class RobotData:
 
 def build_model(cfg: EnvCfg, robot: RobotDescription, terrain: Terrain) -> mujoco.MjModel:
     """Compile the task's model: the robot MJCF, optionally with a fixed base, on the terrain."""
-    spec = mujoco.MjSpec.from_file(robot.xml_path)
-    if cfg.robot.fixed_base:
-        fix_base(spec, robot, cfg.robot.fixed_base_height)
-    if cfg.robot.arm_gravity_compensation:
-        compensate_arm_gravity(spec, robot, cfg.robot.arm_gravity_compensation)
+    r = cfg.robot
+    spec = robot_spec(robot, r.fixed_base, r.fixed_base_height, r.arm_gravity_compensation)
     add_to_spec(spec, terrain)
     return spec.compile()
 

@@ -141,7 +141,8 @@ class RobotDescription:
             return self.default_joint_pos
         n = self.num_arm_joints
         if len(arm) != n:
-            raise ValueError(f"default_arm_pos needs {n} values (joints {', '.join(self.arm_joints)}), got {len(arm)}")
+            joints = ", ".join(self.arm_joints)
+            raise ValueError(f"default_arm_pos needs {n} values (joints {joints}), got {len(arm)}")
         for name, q, (lo, hi) in zip(self.arm_joints, arm, self.joint_limits[:n]):
             if not lo <= q <= hi:
                 raise ValueError(f"default_arm_pos: {name} = {q} rad is outside its limits [{lo}, {hi}]")

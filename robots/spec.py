@@ -1,4 +1,4 @@
-"""Edits of a robot's ``mujoco.MjSpec`` shared by the training scene (``envs.scene``) and the deployment
+"""The robot's ``mujoco.MjSpec`` and its edits, shared by the training scene (``envs.scene``) and the deployment
 simulation (``deploy.sim_loop``), so that both simulate the robot the policy was trained on."""
 
 from __future__ import annotations
@@ -6,6 +6,17 @@ from __future__ import annotations
 import mujoco
 
 from .anymal_d_arm import RobotDescription
+
+
+def robot_spec(robot: RobotDescription, fixed_base: bool, fixed_base_height: float,
+               arm_gravity_compensation: float) -> mujoco.MjSpec:
+    """The robot's MJCF as a spec, edited as the task's ``env.robot`` says (fixed base, arm weight)."""
+    spec = mujoco.MjSpec.from_file(robot.xml_path)
+    if fixed_base:
+        fix_base(spec, robot, fixed_base_height)
+    if arm_gravity_compensation:
+        compensate_arm_gravity(spec, robot, arm_gravity_compensation)
+    return spec
 
 
 def fix_base(spec: mujoco.MjSpec, robot: RobotDescription, height: float) -> None:
