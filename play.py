@@ -84,8 +84,10 @@ def load_config(task: str, checkpoint_dir: str, overrides):
 
 
 def checkpoint_task(path: str) -> tuple[str | None, int]:
+    from multicritic_ppo import completed_iterations
+
     loaded = torch.load(path, weights_only=False, map_location="cpu")
-    return (loaded.get("meta") or {}).get("task"), int(loaded.get("iter", 0))
+    return (loaded.get("meta") or {}).get("task"), completed_iterations(loaded)
 
 
 def make_env(task_cfg, num_envs: int, device: str, iteration: int):

@@ -170,7 +170,7 @@ def main(argv=None) -> str | None:
     runner = build_runner(args, task_cfg, run_dir)
     if resume:
         runner.load(resume)
-        print(f"resumed {resume} at iteration {runner.current_learning_iteration}")
+        print(f"resumed {resume} after {runner.completed_iterations} iterations")
     if args.distill:
         teacher = latest_checkpoint(resolve_run(args.teacher, args.log_root, args.task))
         runner.load_teacher(teacher)

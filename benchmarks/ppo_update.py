@@ -38,7 +38,7 @@ def observations(n: int) -> TensorDict:
 
 def make(variant: str, n: int, t: int):
     obs = observations(n)
-    actor = MLPModel(obs, GROUPS, "actor", ACT, HIDDEN, "elu", True, GAUSS)
+    actor = MLPModel(obs, GROUPS, "actor", ACT, HIDDEN, "elu", True, distribution_cfg=GAUSS)
     kw = dict(num_learning_epochs=8, num_mini_batches=4, learning_rate=3e-4, entropy_coef=0.002)
     if variant == "single":
         critic = MLPModel(obs, GROUPS, "critic", 1, HIDDEN, "elu", True)

@@ -14,7 +14,6 @@ import argparse
 import os
 import statistics
 import sys
-import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -28,28 +27,22 @@ SETTINGS = {"collect 1 / learn all": (1, 0), "collect all / learn all": (0, 0)}
 
 
 def measure(runner: Runner, iterations: int, collect_threads: int, learn_threads: int) -> tuple[float, float]:
-    """Seconds per iteration spent collecting and learning (means over ``iterations``)."""
+    """Seconds per iteration spent collecting and learning (means over ``iterations``), as rsl-rl's learn()
+    times them and hands them to its logger."""
     runner.cfg["collect_torch_threads"], runner.cfg["torch_threads"] = collect_threads, learn_threads
     times = {"collect": 0.0, "learn": 0.0}
-    rollout, update = runner._rollout, runner.alg.update
+    log = runner.logger.log
 
-    def timed_rollout(obs):
-        start = time.perf_counter()
-        out = rollout(obs)
-        times["collect"] += time.perf_counter() - start
-        return out
+    def timed_log(**kw):
+        times["collect"] += kw["collect_time"]
+        times["learn"] += kw["learn_time"]
+        return log(**kw)
 
-    def timed_update():
-        start = time.perf_counter()
-        out = update()
-        times["learn"] += time.perf_counter() - start
-        return out
-
-    runner._rollout, runner.alg.update = timed_rollout, timed_update
+    runner.logger.log = timed_log
     try:
         runner.learn(iterations)
     finally:
-        runner._rollout, runner.alg.update = rollout, update
+        runner.logger.log = log
     return times["collect"] / iterations, times["learn"] / iterations
 
 

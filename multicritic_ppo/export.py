@@ -24,7 +24,7 @@ def export_onnx(policy: MLPModel, path: str, batch_check: int = 64, metadata: di
     """Write ``policy`` as ONNX (opset 18, dynamic batch) and check it with onnxruntime. ``metadata``
     (string key/values, e.g. the deployment card of ``deploy.controller``) goes into the file's
     ``metadata_props``."""
-    module = policy.as_onnx(verbose=False).to("cpu").eval()
+    module = policy.as_onnx().to("cpu").eval()
     dummy = torch.zeros(2, module.input_size)
     tmp = _atomic_path(path)
     torch.onnx.export(

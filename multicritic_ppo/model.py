@@ -9,6 +9,9 @@ return of reward group g. Two layouts of the same function:
     its own parameters (slice g of every stacked tensor); checkpoint keys are ``critics.weights.<l>``
     (G, in, out) and ``critics.biases.<l>`` (G, 1, out).
 Both layouts initialise each critic like ``rsl_rl.modules.MLP`` (PyTorch's default Linear init).
+
+The design's ``MultiCriticActorCritic`` (SPEC 5) is, in rsl-rl 5/6 terms, two models: the actor, a stock
+``MLPModel`` with a Gaussian output distribution, and this critic model; ``MultiCriticPPO`` holds both.
 """
 
 from __future__ import annotations
@@ -65,7 +68,8 @@ class MultiCriticModel(MLPModel):
     ) -> None:
         if output_dim != 1:
             raise ValueError(f"each critic outputs one value (output_dim=1), got {output_dim}")
-        super().__init__(obs, obs_groups, obs_set, 1, hidden_dims, activation, obs_normalization, None)
+        super().__init__(obs, obs_groups, obs_set, 1, hidden_dims=hidden_dims, activation=activation,
+                         obs_normalization=obs_normalization, network_cfg=None, distribution_cfg=None)
         del self.mlp  # the single head of MLPModel is replaced by G critics
         self.num_critics, self.batched = num_critics, batched
         latent = self._get_latent_dim()

@@ -1,4 +1,4 @@
-"""Multi-critic PPO (SPEC 5, paper sec. 3.4) as a subclass of rsl-rl's ``PPO``.
+"""Multi-critic PPO (SPEC 5, paper sec. 3.4) as a subclass of rsl-rl's ``PPO`` (rsl-rl-lib 6.1).
 
 Rewards come in G groups (the env's ``extras["reward_groups"]``, (N, G)); critic g estimates V_g. Per
 group g, with d_t = 1 if the episode ended at t:
@@ -11,17 +11,29 @@ group g, with d_t = 1 if the episode ended at t:
 Policy loss: the clipped surrogate on A_t. Value loss: the SUM over critics of each critic's clipped value
 loss, L_V = sum_g mean_b max((V_g - R_g)^2, (V_g,old + clip(V_g - V_g,old, +-eps) - R_g)^2).
 Loss = L_surrogate + value_loss_coef * L_V - entropy_coef * entropy. With one group this is exactly
-rsl-rl's PPO (tests/multicritic_ppo/test_ppo.py checks the losses are identical).
+rsl-rl's PPO (tests/multicritic_ppo/test_ppo.py checks the losses and parameters are identical).
+
+What is overridden, and why (the rest -- ``act``, ``update``, the adaptive learning rate, mixed precision,
+gradient clipping and all-reduce, ``save`` / ``load``, ``construct_algorithm`` -- is rsl-rl's own code):
+  * ``process_env_step``: records the (N, G) group rewards and bootstraps each group with its own critic;
+  * ``compute_returns``: per-group GAE and the summed per-group normalised advantage;
+  * ``update``: calls ``PPO.update`` unchanged. Its value term is the mean of the clipped squared error over
+    the (B, G) values, i.e. (1/G) sum_g L_g, so the coefficient it uses is ``value_loss_coef * G``, which
+    makes the term value_loss_coef * L_V. Each critic's own L_g is recorded for logging by a forward hook
+    on the critic during the update (the values of the very forward pass the loss is computed from) and the
+    storage's current mini-batch (``MultiCriticRolloutStorage.current_batch``);
+  * ``construct_algorithm``: puts the env's reward group names into the config and calls
+    ``PPO.construct_algorithm``; ``__init__`` replaces its single-value storage with the multi-critic one.
+``tests/multicritic_ppo/test_upstream.py`` fails when one of the upstream methods these rely on changes.
 """
 
 from __future__ import annotations
 
 import torch
-import torch.nn as nn
 from rsl_rl.algorithms import PPO
 from rsl_rl.env import VecEnv
 from rsl_rl.models import MLPModel
-from rsl_rl.utils import resolve_class, resolve_obs_groups
+from rsl_rl.storage import RolloutStorage
 from tensordict import TensorDict
 
 from .model import MultiCriticModel
@@ -30,9 +42,10 @@ from .storage import MultiCriticRolloutStorage
 
 class MultiCriticPPO(PPO):
     critic: MultiCriticModel
+    storage: MultiCriticRolloutStorage
 
-    def __init__(self, actor: MLPModel, critic: MultiCriticModel, storage: MultiCriticRolloutStorage,
-                 group_names: tuple[str, ...] | list[str] = (), **kwargs) -> None:
+    def __init__(self, actor: MLPModel, critic: MultiCriticModel, storage: RolloutStorage,
+                 group_names: tuple[str, ...] | list[str] = (), value_loss_coef: float = 1.0, **kwargs) -> None:
         for unsupported in ("rnd_cfg", "symmetry_cfg"):
             if kwargs.get(unsupported):
                 raise ValueError(f"MultiCriticPPO does not support '{unsupported}'")
@@ -41,22 +54,34 @@ class MultiCriticPPO(PPO):
                              "set normalize_advantage_per_mini_batch: false")
         if actor.is_recurrent or critic.is_recurrent:
             raise ValueError("MultiCriticPPO supports feed-forward models only")
-        super().__init__(actor, critic, storage, **kwargs)
-        self.transition = MultiCriticRolloutStorage.Transition()
         self.num_groups = critic.num_critics
+        super().__init__(actor, critic, storage, value_loss_coef=value_loss_coef * self.num_groups, **kwargs)
+        self.critic_value_loss_coef = value_loss_coef  # the coefficient of L_V = sum_g L_g
+        if not isinstance(storage, MultiCriticRolloutStorage):  # built by PPO.construct_algorithm
+            storage = MultiCriticRolloutStorage.like(storage, self.num_groups)
+        if storage.num_groups != self.num_groups:
+            raise ValueError(f"the storage holds {storage.num_groups} groups, the model has {self.num_groups} critics")
+        self.storage = storage
+        self.transition = MultiCriticRolloutStorage.Transition()
         self.group_names = list(group_names) or [f"group_{g}" for g in range(self.num_groups)]
         if len(self.group_names) != self.num_groups:
             raise ValueError(f"{len(self.group_names)} group names for {self.num_groups} critics")
+        self._value_loss_sums: torch.Tensor | None = None  # (G,) while update() runs
 
-    def process_env_step(self, obs: TensorDict, rewards: torch.Tensor, dones: torch.Tensor, extras: dict) -> None:
-        """Record a step with its group rewards; time-outs bootstrap every critic with its own value."""
+    def process_env_step(self, obs: TensorDict, rewards: torch.Tensor, dones: torch.Tensor,
+                         extras: dict) -> dict[str, torch.Tensor]:
+        """Record a step with its group rewards; time-outs bootstrap every critic with its own value. Returns
+        the per-env values the rsl-rl logger sums over each episode (total and per-group reward)."""
         if "reward_groups" not in extras:
             raise KeyError("MultiCriticPPO needs extras['reward_groups'] (N, G) from the environment")
-        t = self.transition
-        t.group_rewards = extras["reward_groups"].to(self.device).clone()
-        if t.group_rewards.shape[-1] != self.num_groups:
-            raise ValueError(f"the env reports {t.group_rewards.shape[-1]} reward groups, the model has "
+        groups = extras["reward_groups"].to(self.device)
+        if groups.shape[-1] != self.num_groups:
+            raise ValueError(f"the env reports {groups.shape[-1]} reward groups, the model has "
                              f"{self.num_groups} critics")
+        step_dict = {"Training/mean_reward": rewards}
+        step_dict.update({f"Groups/{name}/episode_reward": groups[:, g] for g, name in enumerate(self.group_names)})
+        t = self.transition
+        t.group_rewards = groups.clone()
         if "time_outs" in extras:
             # r_t,g += gamma V_g(s_t) where the episode was truncated
             t.group_rewards += self.gamma * t.values * extras["time_outs"].unsqueeze(1).to(self.device)
@@ -66,6 +91,7 @@ class MultiCriticPPO(PPO):
         t.clear()
         self.actor.reset(dones)
         self.critic.reset(dones)
+        return step_dict
 
     def compute_returns(self, obs: TensorDict) -> None:
         """Per-group GAE, per-group normalisation over the batch, summed advantage."""
@@ -86,52 +112,37 @@ class MultiCriticPPO(PPO):
         normalised = (st.group_advantages - flat.mean(dim=0)) / (flat.std(dim=0) + 1e-8)
         st.advantages = normalised.sum(dim=-1, keepdim=True)  # A_t = sum_g A~_t,g
 
-    def update(self) -> dict[str, float]:
-        """PPO epochs over mini-batches: clipped surrogate on A, summed per-critic clipped value losses."""
-        sums = {"surrogate": 0.0, "entropy": 0.0, "value": 0.0}
-        value_sums = torch.zeros(self.num_groups)
-        batches = self.storage.mini_batch_generator(self.num_mini_batches, self.num_learning_epochs)
-        for batch in batches:
-            with torch.amp.autocast(device_type=torch.device(self.device).type, enabled=self.use_mixed_precision,
-                                    dtype=torch.bfloat16):
-                self.actor(batch.observations, stochastic_output=True)
-                log_prob = self.actor.get_output_log_prob(batch.actions)
-                values = self.critic(batch.observations)  # (B, G)
-                entropy = self.actor.output_entropy
-                self._adapt_learning_rate(batch.old_distribution_params, self.actor.output_distribution_params)
-                surrogate = self._surrogate_loss(log_prob, batch.old_actions_log_prob, batch.advantages)
-                per_critic = self._value_losses(values, batch.values, batch.returns)  # (G,)
-                value_loss = per_critic.sum()
-                loss = surrogate + self.value_loss_coef * value_loss - self.entropy_coef * entropy.mean()
-            self.optimizer.zero_grad()
-            loss.backward()
-            if self.is_multi_gpu:
-                self.reduce_parameters()
-            nn.utils.clip_grad_norm_(self.actor.parameters(), self.max_grad_norm)
-            nn.utils.clip_grad_norm_(self.critic.parameters(), self.max_grad_norm)
-            self.optimizer.step()
-            sums["surrogate"] += surrogate.item()
-            sums["entropy"] += entropy.mean().item()
-            sums["value"] += value_loss.item()
-            value_sums += per_critic.detach().float().cpu()
-        obs = self.storage.observations.flatten(0, 1)
-        self.actor.update_normalization(obs)
-        self.critic.update_normalization(obs)
-        n = self.num_learning_epochs * self.num_mini_batches
-        losses = {k: v / n for k, v in sums.items()}
-        losses.update({f"value_{name}": float(value_sums[g]) / n for g, name in enumerate(self.group_names)})
-        self.storage.clear()
-        return losses
+    def update(self) -> tuple[dict[str, float], dict[str, float]]:
+        """rsl-rl's PPO update; the losses add each critic's value loss and report L_V = sum_g L_g, the stats
+        add each group's mean step reward, return and advantage spread over the rollout."""
+        stats = self.group_stats()  # before PPO.update clears the storage
+        self._value_loss_sums = torch.zeros(self.num_groups)
+        hook = self._raw_critic.register_forward_hook(self._record_value_losses)  # only while updating
+        try:
+            losses, upstream_stats = super().update()
+            per_critic = self._value_loss_sums / (self.num_learning_epochs * self.num_mini_batches)
+        finally:
+            hook.remove()
+            self._value_loss_sums = None
+            self.storage.current_batch = None
+        losses["value"] = float(per_critic.sum())
+        losses.update({f"value_{name}": float(per_critic[g]) for g, name in enumerate(self.group_names)})
+        return losses, {**upstream_stats, **stats}
 
-    def _surrogate_loss(self, log_prob, old_log_prob, advantages) -> torch.Tensor:
-        """E[max(-A r, -A clip(r, 1 +- eps))], r = pi / pi_old."""
-        ratio = torch.exp(log_prob - torch.squeeze(old_log_prob))
-        adv = torch.squeeze(advantages)
-        clipped = torch.clamp(ratio, 1.0 - self.clip_param, 1.0 + self.clip_param)
-        return torch.max(-adv * ratio, -adv * clipped).mean()
+    def group_stats(self) -> dict[str, float]:
+        """Mean step reward, return and advantage std of every reward group over the stored rollout."""
+        st = self.storage
+        rewards, returns = st.group_rewards.mean(dim=(0, 1)), st.returns.mean(dim=(0, 1))
+        adv_std = st.group_advantages.flatten(0, 1).std(dim=0)
+        stats = {}
+        for g, name in enumerate(self.group_names):
+            stats[f"Groups/{name}/step_reward"] = rewards[g].item()
+            stats[f"Groups/{name}/return"] = returns[g].item()
+            stats[f"Groups/{name}/advantage_std"] = adv_std[g].item()
+        return stats
 
-    def _value_losses(self, values, old_values, returns) -> torch.Tensor:
-        """Each critic's (clipped) value loss, (G,)."""
+    def value_losses(self, values: torch.Tensor, old_values: torch.Tensor, returns: torch.Tensor) -> torch.Tensor:
+        """Each critic's value loss over a mini-batch, (G,): PPO.update's formula without the mean over G."""
         if self.use_clipped_value_loss:
             clipped = old_values + (values - old_values).clamp(-self.clip_param, self.clip_param)
             per_sample = torch.max((values - returns).pow(2), (clipped - returns).pow(2))
@@ -139,42 +150,22 @@ class MultiCriticPPO(PPO):
             per_sample = (returns - values).pow(2)
         return per_sample.mean(dim=0)
 
-    def _adapt_learning_rate(self, old_params, new_params) -> None:
-        """rsl-rl's adaptive schedule: lr / 1.5 if KL > 2 kl*, lr * 1.5 if KL < kl* / 2 (rank 0 decides)."""
-        if self.desired_kl is None or self.schedule != "adaptive":
+    def _record_value_losses(self, module, args, values: torch.Tensor) -> None:
+        """Forward hook of the critic, registered by ``update`` for its duration: for a forward pass with
+        gradients on a mini-batch (the one the loss is computed from), add each critic's loss on it to the
+        running sums."""
+        batch = self.storage.current_batch
+        if self._value_loss_sums is None or batch is None or not torch.is_grad_enabled():
             return
-        with torch.inference_mode():
-            kl = self.actor.get_kl_divergence(old_params, new_params).mean()
-            if self.is_multi_gpu:
-                torch.distributed.all_reduce(kl, op=torch.distributed.ReduceOp.SUM)
-                kl /= self.gpu_world_size
-            if self.gpu_global_rank == 0:
-                if kl > self.desired_kl * 2.0:
-                    self.learning_rate = max(1e-5, self.learning_rate / 1.5)
-                elif self.desired_kl / 2.0 > kl > 0.0:
-                    self.learning_rate = min(1e-2, self.learning_rate * 1.5)
-            if self.is_multi_gpu:
-                lr = torch.tensor(self.learning_rate, device=self.device)
-                torch.distributed.broadcast(lr, src=0)
-                self.learning_rate = lr.item()
-            for group in self.optimizer.param_groups:
-                group["lr"] = self.learning_rate
+        with torch.no_grad():
+            self._value_loss_sums += self.value_losses(values.float(), batch.values, batch.returns).cpu()
 
     @staticmethod
     def construct_algorithm(obs: TensorDict, env: VecEnv, cfg: dict, device: str) -> "MultiCriticPPO":
-        """Like ``PPO.construct_algorithm``, with G critics (G = the env's reward groups) and their storage."""
-        alg_class, alg_cfg = resolve_class(cfg["algorithm"])
-        actor_class, actor_cfg = resolve_class(cfg["actor"])
-        critic_class, critic_cfg = resolve_class(cfg["critic"])
-        cfg["obs_groups"] = resolve_obs_groups(obs, cfg["obs_groups"], ["actor", "critic"])
-        names = list(getattr(env, "reward_group_names", [])) or [f"group_{g}" for g in range(critic_cfg.get(
-            "num_critics", 1))]
-        critic_cfg["num_critics"] = len(names)
-        actor = actor_class(obs, cfg["obs_groups"], "actor", env.num_actions, **actor_cfg).to(device)
-        critic = critic_class(obs, cfg["obs_groups"], "critic", 1, **critic_cfg).to(device)
-        storage = MultiCriticRolloutStorage(env.num_envs, cfg["num_steps_per_env"], obs, [env.num_actions],
-                                            len(names), device)
-        alg = alg_class(actor, critic, storage, group_names=names, device=device, **alg_cfg,
-                        multi_gpu_cfg=cfg["multi_gpu"])
-        alg.compile(cfg.get("torch_compile_mode"))
-        return alg
+        """``PPO.construct_algorithm`` with G critics, G = the env's reward groups (``reward_group_names``)."""
+        names = list(getattr(env, "reward_group_names", [])) or list(cfg["algorithm"].get("group_names", []))
+        if not names:
+            raise ValueError("MultiCriticPPO needs the env's reward_group_names (or algorithm.group_names)")
+        cfg["algorithm"] = {**cfg["algorithm"], "group_names": names}
+        cfg["critic"] = {**cfg["critic"], "num_critics": len(names)}
+        return PPO.construct_algorithm(obs, env, cfg, device)

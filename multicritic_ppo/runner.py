@@ -1,13 +1,16 @@
-"""The training runner: rsl-rl's ``OnPolicyRunner`` with what this codebase needs on top (SPEC 5-6).
+"""The training runner: rsl-rl's ``OnPolicyRunner`` (rsl-rl-lib 6.1) with what this codebase needs on top
+(SPEC 5-6). ``learn`` is rsl-rl's own loop; this class adds, through its hooks:
 
-  * tells the env the learning iteration before each iteration (``set_learning_iteration``: curricula);
-  * logs per-group step rewards, returns and critic value losses (TensorBoard ``Groups/<name>/...``,
-    ``Loss/value_<name>``) beside rsl-rl's usual logs; the env's curriculum state comes through its
-    ``extras["log"]``;
+  * the env is told the learning iteration before each iteration (``set_learning_iteration``: curricula),
+    first in ``learn`` and then from an rsl-rl iteration callback;
+  * per-group logs come from ``MultiCriticPPO``: ``Groups/<name>/{step_reward,return,advantage_std,
+    episode_reward}`` and ``Loss/value_<name>`` beside rsl-rl's usual logs; the env's curriculum state
+    comes through its ``extras["log"]``; ``Perf/rss_mb`` is the resident memory of the process;
   * an interrupted run (Ctrl-C, SIGINT) saves its last completed iteration before it stops;
   * checkpoints are written atomically (temp file + rename) with metadata (task, observation sizes,
     actions, reward groups, networks); loading a checkpoint that does not fit says what differs;
-    ``iter`` in a checkpoint is the number of completed iterations, so a resumed run continues the count;
+    ``iterations`` in a checkpoint is the number of completed iterations (rsl-rl's ``iter`` is the last
+    one's index), so a resumed run continues the count; checkpoints of the rsl-rl 5 runner still load;
   * exports the policy to ONNX and TorchScript with a dynamic batch axis (``multicritic_ppo.export``);
   * multi-process training (torchrun) on CPUs with gloo, on GPUs with NCCL as in rsl-rl;
   * torch threads per phase: ``collect_torch_threads`` (default 1) while the env steps, ``torch_threads``
@@ -20,17 +23,22 @@ from __future__ import annotations
 
 import json
 import os
-import time
 
 import torch
 from rsl_rl.algorithms import Distillation
 from rsl_rl.runners import OnPolicyRunner
-from rsl_rl.utils import check_nan
 
 from cfg.loader import ABSENT, dict_diff
 
 from .export import export_policy
-from .ppo import MultiCriticPPO
+
+
+def _num_cpus() -> int:
+    """The CPUs this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
 
 
 def _rss_mb() -> float:
@@ -43,6 +51,14 @@ def _rss_mb() -> float:
     except OSError:
         pass
     return 0.0
+
+
+def completed_iterations(checkpoint: dict) -> int:
+    """The number of learning iterations a checkpoint (a loaded dict) was trained for. Checkpoints written on
+    rsl-rl 6 carry it as ``iterations``; those of the rsl-rl 5 runner (no ``iterations``) stored it in ``iter``."""
+    if "iterations" in checkpoint:
+        return int(checkpoint["iterations"])
+    return int(checkpoint.get("iter") or 0)
 
 
 class CheckpointMismatch(ValueError):
@@ -74,90 +90,54 @@ class Runner(OnPolicyRunner):
             "obs_groups": train_cfg["obs_groups"],
             "reward_groups": list(getattr(self.env, "reward_group_names", [])),
         })
+        self.iteration_callbacks.append(Runner._after_iteration)
+        self.alg.update = self._update_on_threads(self.alg.update)
 
     # ------------------------------------------------------------------------------------- learning
+    @property
+    def completed_iterations(self) -> int:
+        """Learning iterations done so far (rsl-rl's ``current_learning_iteration`` is the last one's index)."""
+        return 0 if self.current_learning_iteration is None else self.current_learning_iteration + 1
+
     def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
+        """rsl-rl's ``OnPolicyRunner.learn``, with the env told the iteration before each one, torch threads set
+        per phase, and Ctrl-C (SIGINT) saving the last completed iteration."""
         if isinstance(self.alg, Distillation) and not self.alg.teacher_loaded:
             raise ValueError("no teacher loaded: pass --teacher <run dir or checkpoint> to distil a student")
-        if init_at_random_ep_len:
-            self.env.episode_length_buf = torch.randint_like(
-                self.env.episode_length_buf, high=int(self.env.max_episode_length))
-        obs = self.env.get_observations().to(self.device)
-        self.alg.train_mode()
-        if self.is_distributed:
-            self.alg.broadcast_parameters()
-        self.logger.init_logging_writer()
-        start_it = self.current_learning_iteration
-        total_it = start_it + num_learning_iterations
+        start = self.completed_iterations
+        self._set_env_iteration(start)
+        torch.set_num_threads(self._threads("collect_torch_threads", 1))
         try:
-            self._loop(obs, start_it, total_it)
-        except KeyboardInterrupt:  # Ctrl-C / SIGINT: keep what was learned
-            if self.logger.writer is not None and self.current_learning_iteration > start_it:
-                path = os.path.join(self.logger.log_dir, f"model_{self.current_learning_iteration - 1}.pt")
+            super().learn(num_learning_iterations, init_at_random_ep_len)
+        except KeyboardInterrupt:  # keep what was learned
+            if self.logger.writer is not None and self.completed_iterations > start:
+                path = os.path.join(self.logger.log_dir, f"model_{self.current_learning_iteration}.pt")
                 self.save(path)
                 print(f"\ninterrupted: saved {path}")
         finally:
-            if self.logger.writer is not None:
-                self.logger.stop_logging_writer()
-
-    def _loop(self, obs, start_it: int, total_it: int) -> None:
-        for it in range(start_it, total_it):
-            self._set_env_iteration(it)
-            torch.set_num_threads(self._threads("collect_torch_threads", 1))
-            obs, collect_time, stats = self._rollout(obs)
             torch.set_num_threads(self._threads("torch_threads", 0))
-            start = time.time()
-            loss_dict = self.alg.update()
-            learn_time = time.time() - start
-            self.current_learning_iteration = it + 1
-            self.logger.log(it=it, start_it=start_it, total_it=total_it, collect_time=collect_time,
-                            learn_time=learn_time, loss_dict=loss_dict, learning_rate=self.alg.learning_rate,
-                            action_std=self.alg.get_policy().output_std, rnd_weight=None)
-            self._log_groups(it, stats)
-            if self.logger.writer is not None and (it % self.cfg["save_interval"] == 0 or it == total_it - 1):
-                self.save(os.path.join(self.logger.log_dir, f"model_{it}.pt"))
 
-    def _rollout(self, obs):
-        """Collect ``num_steps_per_env`` steps and compute the returns; (obs, seconds, group stats)."""
-        start = time.time()
-        with torch.inference_mode():
-            for _ in range(self.cfg["num_steps_per_env"]):
-                actions = self.alg.act(obs)
-                obs, rewards, dones, extras = self.env.step(actions.to(self.env.device))
-                if self.cfg.get("check_for_nan", True):
-                    check_nan(obs, rewards, dones)
-                obs, rewards, dones = obs.to(self.device), rewards.to(self.device), dones.to(self.device)
-                self.alg.process_env_step(obs, rewards, dones, extras)
-                self.logger.process_env_step(rewards, dones, extras, None)
-            collect_time = time.time() - start
-            self.alg.compute_returns(obs)
-        return obs, collect_time, self._group_stats()
+    @staticmethod
+    def _after_iteration(runner: "Runner", it: int, loss_dict: dict, stats_dict: dict) -> None:
+        """rsl-rl iteration callback (after the update, before the log): the curricula move to the next
+        iteration; the resident memory of the process goes into the logged stats (``Perf/rss_mb``)."""
+        runner._set_env_iteration(it + 1)
+        stats_dict["Perf/rss_mb"] = _rss_mb()
 
-    def _group_stats(self) -> dict[str, float]:
-        """Mean step reward and return of every reward group over the rollout (multi-critic only)."""
-        if not isinstance(self.alg, MultiCriticPPO):
-            return {}
-        st, stats = self.alg.storage, {}
-        rewards, returns = st.group_rewards.mean(dim=(0, 1)), st.returns.mean(dim=(0, 1))
-        adv_std = st.group_advantages.flatten(0, 1).std(dim=0)
-        for g, name in enumerate(self.alg.group_names):
-            stats[f"Groups/{name}/step_reward"] = rewards[g].item()
-            stats[f"Groups/{name}/return"] = returns[g].item()
-            stats[f"Groups/{name}/advantage_std"] = adv_std[g].item()
-        return stats
+    def _update_on_threads(self, update):
+        """``alg.update`` run on ``torch_threads`` threads, the rollout afterwards on ``collect_torch_threads``:
+        rsl-rl's learn() has no hook between collection and update, so the runner wraps the update."""
+        def update_on_threads():
+            torch.set_num_threads(self._threads("torch_threads", 0))
+            try:
+                return update()
+            finally:
+                torch.set_num_threads(self._threads("collect_torch_threads", 1))
 
-    def _log_groups(self, it: int, stats: dict[str, float]) -> None:
-        """Per-group statistics and the resident memory of the process (``Perf/rss_mb``)."""
-        if self.logger.writer is None:
-            return
-        for key, value in stats.items():
-            self.logger.writer.add_scalar(key, value, it)
-        self.logger.writer.add_scalar("Perf/rss_mb", _rss_mb(), it)
+        return update_on_threads
 
     def _threads(self, key: str, default: int) -> int:
-        from envs.physics import default_num_threads
-
-        return int(self.cfg.get(key, default)) or default_num_threads()
+        return int(self.cfg.get(key, default)) or _num_cpus()
 
     def _set_env_iteration(self, it: int) -> None:
         setter = getattr(self.env, "set_learning_iteration", None)
@@ -166,12 +146,15 @@ class Runner(OnPolicyRunner):
 
     # --------------------------------------------------------------------------------- checkpoints
     def save(self, path: str, infos: dict | None = None) -> None:
-        """Write the checkpoint atomically: a crash mid-write never leaves a truncated file."""
+        """Write the checkpoint atomically: a crash mid-write never leaves a truncated file. Beside rsl-rl's
+        ``iter`` (the last completed iteration's index) it holds ``iterations``, the number completed."""
         saved = self.alg.save()
-        saved.update({"iter": self.current_learning_iteration, "infos": infos, "meta": self.meta})
+        saved.update({"iter": self.current_learning_iteration, "iterations": self.completed_iterations,
+                      "infos": infos, "meta": self.meta})
         tmp = f"{path}.tmp"
         torch.save(saved, tmp)
         os.replace(tmp, path)
+        self.logger.save_model(path, self.current_learning_iteration)  # uploads where W&B / Neptune log
 
     def check_checkpoint(self, loaded: dict, path: str, allow_other_task: bool = False) -> None:
         """Raise ``CheckpointMismatch`` naming every difference between the checkpoint and this run."""
@@ -192,7 +175,8 @@ class Runner(OnPolicyRunner):
         loaded = torch.load(path, weights_only=False, map_location=map_location or self.device)
         self.check_checkpoint(loaded, path, allow_other_task)
         if self.alg.load(loaded, load_cfg, strict):
-            self.current_learning_iteration = loaded["iter"]
+            done = completed_iterations(loaded)
+            self.current_learning_iteration = done - 1 if done > 0 else None
         return loaded["infos"]
 
     def load_teacher(self, path: str) -> None:
@@ -212,9 +196,10 @@ class Runner(OnPolicyRunner):
         """Export the policy (actor or student) with its observation normaliser; the ONNX file carries the
         deployment card (env config, observation groups, command frame) that ``deploy`` reads."""
         policy = self.alg.get_policy()
-        frame = getattr(self.env, "control_frame_at", lambda it: True)(self.current_learning_iteration)
+        done = self.completed_iterations
+        frame = getattr(self.env, "control_frame_at", lambda it: True)(done)
         card = {"env_cfg": json.dumps(getattr(self.env, "cfg", {})), "obs_groups": json.dumps(list(policy.obs_groups)),
-                "use_control_frame": "true" if frame else "false", "iteration": str(self.current_learning_iteration)}
+                "use_control_frame": "true" if frame else "false", "iteration": str(done)}
         return export_policy(policy, out_dir, formats, metadata=card)
 
     # ------------------------------------------------------------------------------ multi-process

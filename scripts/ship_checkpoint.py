@@ -38,10 +38,11 @@ def main(argv=None) -> None:
     os.replace(tmp, os.path.join(args.dest, "model.pt"))
     shutil.copy(run_config(run_dir), os.path.join(args.dest, "config.yaml"))
     import play
+    from multicritic_ppo import completed_iterations
 
     play.main(["--checkpoint", os.path.join(args.dest, "model.pt"), "--export", "onnx,jit", "--out", args.dest,
                "--no-progress"])
-    print(f"shipped {src} (iteration {loaded['iter']}) to {args.dest}")
+    print(f"shipped {src} (iteration {completed_iterations(loaded)}) to {args.dest}")
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ def obs_batch(n=N, seed=0):
 def make_mc(num_groups=G, batched=False, **alg):
     torch.manual_seed(0)
     obs = obs_batch()
-    actor = MLPModel(obs, GROUPS, "actor", ACT, [16, 16], "elu", True, GAUSS)
+    actor = MLPModel(obs, GROUPS, "actor", ACT, [16, 16], "elu", True, distribution_cfg=GAUSS)
     critic = MultiCriticModel(obs, GROUPS, "critic", 1, [16, 16], "elu", True, num_critics=num_groups,
                               batched=batched)
     storage = MultiCriticRolloutStorage(N, T, obs, [ACT], num_groups)

@@ -89,7 +89,7 @@ def test_shipped_default_policy_evaluates_and_its_onnx_matches(tmp_path):
     runner = Runner(envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env)), to_rsl_rl(cfg.train), log_dir=None,
                     meta={"task": "anymal_d_arm_stand_cpu", "mode": "rl"})
     runner.load(play.DEFAULT_CHECKPOINT, load_cfg={"actor": True, "critic": True, "iteration": True})
-    module = runner.alg.get_policy().as_onnx(verbose=False).eval()
+    module = runner.alg.get_policy().as_onnx().eval()
     x = torch.randn(64, module.input_size, generator=torch.Generator().manual_seed(0))
     session = ort.InferenceSession(os.path.join(os.path.dirname(play.DEFAULT_CHECKPOINT), "exports", "policy.onnx"))
     with torch.inference_mode():

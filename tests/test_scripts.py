@@ -71,11 +71,11 @@ def test_ship_checkpoint_drops_the_optimizer_and_exports(tmp_path):
 
     run, dest = random_run(tmp_path / "run"), tmp_path / "shipped"
     later = torch.load(run / "model_7.pt", weights_only=False)
-    torch.save({**later, "iter": 10}, run / "model_9.pt")  # the run's latest; a checkpoint given by name wins
+    torch.save({**later, "iter": 9, "iterations": 10}, run / "model_9.pt")  # the run's latest; a checkpoint given by name wins
     ship_checkpoint.main([str(run / "model_7.pt"), str(dest)])
     full, small = torch.load(run / "model_7.pt", weights_only=False), torch.load(dest / "model.pt", weights_only=False)
     assert any("optimizer" in k for k in full) and not any("optimizer" in k for k in small)
-    assert small["iter"] == full["iter"] != 10
+    assert small["iterations"] == full["iterations"] == 0 and small["iter"] is None
     for key in ("actor_state_dict", "critic_state_dict"):
         for name, tensor in full[key].items():
             assert torch.equal(small[key][name], tensor)

@@ -80,7 +80,7 @@ def test_time_out_bootstrap_only_for_timed_out_envs(synthetic):
 def make_stock():
     torch.manual_seed(0)
     obs = obs_batch()
-    actor = MLPModel(obs, GROUPS, "actor", ACT, [16, 16], "elu", True, GAUSS)
+    actor = MLPModel(obs, GROUPS, "actor", ACT, [16, 16], "elu", True, distribution_cfg=GAUSS)
     critic = MLPModel(obs, GROUPS, "critic", 1, [16, 16], "elu", True)
     storage = RolloutStorage("rl", N, T, obs, [ACT])
     return PPO(actor, critic, storage, num_learning_epochs=2, num_mini_batches=2)
@@ -101,7 +101,7 @@ def test_one_group_equals_stock_ppo(synthetic):
             alg.process_env_step(obs[t + 1], rewards[t, :, 0], dones[t],
                                  {"reward_groups": rewards[t, :, :1], "time_outs": time_outs[t].float()})
         alg.compute_returns(obs[T])
-        losses.append(alg.update())
+        losses.append(alg.update()[0])
     for key in ("value", "surrogate", "entropy"):
         assert losses[1][key] == pytest.approx(losses[0][key], rel=1e-6, abs=1e-7), key
     for a, b in zip(stock.actor.parameters(), mc.actor.parameters()):
@@ -109,13 +109,60 @@ def test_one_group_equals_stock_ppo(synthetic):
     torch.testing.assert_close(stock.critic.mlp[0].weight, mc.critic.critics[0][0].weight)
 
 
-def test_value_loss_is_the_sum_of_the_critics_losses(synthetic):
+def test_value_term_is_coef_times_the_sum_of_the_critics_losses(synthetic):
+    """One epoch, one mini-batch, SGD, fixed lr, no clipping of the gradient: the loss is evaluated at the
+    parameters of the rollout, where V = V_old, so L_g = mean_b (V_g - R_g)^2 = mean_b A_g^2, and the critic
+    moves by exactly -lr * coef * grad(sum_g L_g) (the surrogate and the entropy do not reach the critic)."""
+    coef, lr = 0.7, 1e-3
+    alg = make_mc(value_loss_coef=coef, learning_rate=lr, optimizer="sgd", schedule="fixed", max_grad_norm=1e9)
+    alg.num_learning_epochs, alg.num_mini_batches = 1, 1
+    last = fill(alg, synthetic)
+    alg.compute_returns(last)
+    st = alg.storage
+    expected_g = st.group_advantages.pow(2).mean(dim=(0, 1))  # (G,)
+    critic0 = copy.deepcopy(alg.critic)
+    returns, obs = st.returns.flatten(0, 1).clone(), st.observations.flatten(0, 1).clone()
+    loss_v = (critic0(obs) - returns).pow(2).mean(dim=0).sum()
+    grads = torch.autograd.grad(loss_v, list(critic0.parameters()))
+    losses, stats = alg.update()
+    for g in range(G):
+        assert losses[f"value_g{g}"] == pytest.approx(expected_g[g].item(), rel=1e-5)
+    assert losses["value"] == pytest.approx(expected_g.sum().item(), rel=1e-5)
+    for p0, grad, p1 in zip(critic0.parameters(), grads, alg.critic.parameters()):
+        torch.testing.assert_close(p1, p0 - lr * coef * grad, rtol=1e-5, atol=1e-7)
+    # the group statistics of the rollout: mean step reward of group 1 over (T, N) as filled
+    rewards = synthetic[0].clone()
+    rewards[3, 2] += GAMMA * st.values[3, 2]  # the time-out bootstrap
+    assert stats["Groups/g1/step_reward"] == pytest.approx(rewards[..., 1].mean().item(), rel=1e-5)
+    assert stats["Optimizer/learning_rate"] == lr  # rsl-rl's own stats come through
+
+
+def test_per_critic_losses_average_the_mini_batches(synthetic):
+    """Two epochs x two mini-batches: the recorded per-critic losses are the means over the 4 steps; each is
+    checked against the loss of the same mini-batch recomputed from the critic before that step."""
     alg = make_mc()
     last = fill(alg, synthetic)
     alg.compute_returns(last)
-    losses = alg.update()
-    assert losses["value"] == pytest.approx(sum(losses[f"value_g{g}"] for g in range(G)), rel=1e-5)
+    seen = []
+    step = alg.optimizer.step
+
+    def step_and_record(*a, **k):
+        batch = alg.storage.current_batch
+        with torch.no_grad():
+            seen.append(alg.value_losses(alg.critic(batch.observations), batch.values, batch.returns))
+        return step(*a, **k)
+
+    alg.optimizer.step = step_and_record
+    losses, _ = alg.update()
+    assert len(seen) == 4
+    mean = torch.stack(seen).mean(0)
+    for g in range(G):
+        assert losses[f"value_g{g}"] == pytest.approx(mean[g].item(), rel=1e-5)
     assert all(losses[f"value_g{g}"] > 0 for g in range(G))
+    assert alg.storage.current_batch is None  # nothing recorded outside the update
+    with torch.no_grad():
+        alg.critic(last)  # a forward pass outside update() adds nothing
+    assert alg._value_loss_sums is None
 
 
 def test_batched_critics_are_the_same_function():

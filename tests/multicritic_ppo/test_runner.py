@@ -32,13 +32,13 @@ def test_save_load_resume_round_trip(tmp_path):
     torch.manual_seed(0)
     runner = make_runner(tmp_path)
     runner.learn(2)
-    assert runner.current_learning_iteration == 2
+    assert runner.completed_iterations == 2 and runner.current_learning_iteration == 1  # rsl-rl: last index
     files = sorted(os.listdir(tmp_path))
     assert "model_0.pt" in files and "model_1.pt" in files and not any(f.endswith(".tmp") for f in files)
     saved = state(runner)
     other = make_runner(tmp_path / "other")
     other.load(str(tmp_path / "model_1.pt"))
-    assert other.current_learning_iteration == 2
+    assert other.completed_iterations == 2
     loaded = state(other)
     for part in ("actor", "critic"):
         for k, v in saved[part].items():
@@ -48,8 +48,28 @@ def test_save_load_resume_round_trip(tmp_path):
     for k, s in saved["optim"].items():
         torch.testing.assert_close(loaded["optim"][k]["exp_avg"], s["exp_avg"])
     assert other.alg.learning_rate == runner.alg.learning_rate
-    other.learn(1)  # resume continues the count: the next checkpoint is model_2.pt
-    assert other.current_learning_iteration == 3 and os.path.exists(tmp_path / "other" / "model_2.pt")
+    seen = []
+    other.env.set_learning_iteration = seen.append  # the curricula hear the iteration before each one
+    other.learn(2)  # resume continues the count: the next checkpoints are model_2.pt and model_3.pt
+    assert other.completed_iterations == 4 and os.path.exists(tmp_path / "other" / "model_3.pt")
+    assert seen == [2, 3, 4]
+    assert torch.load(tmp_path / "other" / "model_3.pt", weights_only=False)["iterations"] == 4
+
+
+def test_checkpoint_of_the_rsl_rl_5_runner_loads_with_its_iteration_count(tmp_path):
+    """The rsl-rl 5 runner stored the number of completed iterations in 'iter' and no 'iterations'."""
+    runner = make_runner(tmp_path, log=False)
+    runner.save(str(tmp_path / "new.pt"))
+    legacy = torch.load(tmp_path / "new.pt", weights_only=False)
+    del legacy["iterations"]
+    legacy["iter"] = 651
+    torch.save(legacy, tmp_path / "legacy.pt")
+    other = make_runner(tmp_path, log=False)
+    other.load(str(tmp_path / "legacy.pt"))
+    assert other.completed_iterations == 651 and other.current_learning_iteration == 650
+    fresh = make_runner(tmp_path, log=False)
+    fresh.load(str(tmp_path / "new.pt"))
+    assert fresh.completed_iterations == 0 and fresh.current_learning_iteration is None
 
 
 def test_checkpoint_of_another_task_or_network_says_what_differs(tmp_path):
