@@ -8,9 +8,11 @@
     python play.py --run <run> --viewer                       # MuJoCo's viewer where a display exists
     python play.py --onnx policy.onnx --task anymal_d_arm_stand --eval linear   # torch-free deployment loop
 
-Evaluation runs one env per run (``envs.eval.suites``) on flat ground without randomization, with the
-command frame the policy was trained with at its iteration; results go to ``--out`` (default
-``<run>/eval``): ``metrics.json``, ``tables.md`` and one PNG per run.
+Evaluation runs every run of the suites (``envs.eval.suites``) from ``--starts`` random initial states
+(32 by default; one env each, batched) on flat ground without randomization, with the command frame the
+policy was trained with at its iteration, and counts falls by one fixed definition (``deploy.fall``);
+results go to ``--out`` (default ``<run>/eval``): ``metrics.json`` (a record per run and start),
+``tables.md`` (mean ± std over starts, falls/starts, torso height) and one PNG per run (start 0).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from cfg import ConfigError, load_task
 DEFAULT_CHECKPOINT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "checkpoints", "anymal_d_arm_stand_cpu",
                                   "model.pt")
 EVAL_OVERRIDES = ["env.randomization.enabled=false", "env.terrain.type=plane", "env.sim.episode_length_s=1000.0"]
+DEFAULT_STARTS = 32  # random initial states per run: a 5 % fall rate shows as ~1.6 falls per path
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -41,7 +44,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--export", help="comma list of onnx, jit")
     p.add_argument("--eval", help="comma list of suites, or 'all' (default: linear,circle,semicircle)")
     p.add_argument("--states", default="standing", help="comma list of standing, walking")
-    p.add_argument("--out", help="output folder (default: <run>/eval)")
+    p.add_argument("--starts", type=int, default=DEFAULT_STARTS,
+                   help=f"random initial states per run (reset noise and yaw as in training; default {DEFAULT_STARTS})")
+    p.add_argument("--out", help="output folder (default: <run>/eval; with --onnx: <onnx folder>/eval)")
     p.add_argument("--max-duration", type=float, help="cut every evaluation batch after this many seconds")
     p.add_argument("--video", help="write an mp4 of the first evaluation run")
     p.add_argument("--viewer", action="store_true", help="interactive MuJoCo viewer")
@@ -91,11 +96,15 @@ def checkpoint_task(path: str) -> tuple[str | None, int]:
 
 
 def make_env(task_cfg, num_envs: int, device: str, iteration: int):
+    """The evaluation env: flat, no randomization, and terminations that are the evaluation's fall
+    (``deploy.fall``: fixed, not the checkpoint's curriculum values)."""
     from cfg.loader import apply_overrides, from_dict, to_dict
     from cfg.schema import TaskCfg
+    from deploy import fall
     from envs import LocoManipEnv
 
-    full = apply_overrides(to_dict(task_cfg), [*EVAL_OVERRIDES, f"env.sim.num_envs={num_envs}"])
+    overrides = [*EVAL_OVERRIDES, *fall.env_overrides(), f"env.sim.num_envs={num_envs}"]
+    full = apply_overrides(to_dict(task_cfg), overrides)
     env = LocoManipEnv(from_dict(TaskCfg, full).env, device=device)
     env.set_iteration(iteration)
     return env
@@ -130,30 +139,44 @@ def load_checkpoint(args):
 
 
 def evaluate(args, policy, task_cfg, iteration: int, out_dir: str, video_cb=None) -> list[dict]:
-    from envs.eval import SUITES, build_runs, rollout, write_outputs
+    from envs.eval import rollout, with_starts, write_outputs
 
-    suites = list(SUITES) if args.eval == "all" else [s for s in (args.eval or "linear,circle,semicircle").split(",")]
-    runs = build_runs(suites, [s for s in args.states.split(",") if s])
+    runs = with_starts(eval_runs(args), args.starts)
     recs = None
     for gait in sorted({r.gait for r in runs}, key=str):
         batch = [r for r in runs if r.gait == gait]
         env = make_env(task_cfg, len(batch), args.device, iteration)
         gait = gait or f"{task_cfg.env.commands.gait.gait}, the task's"
-        print(f"evaluating {len(batch)} runs (gait {gait}) for up to {max(r.total_duration for r in batch):.0f} s")
+        print(f"evaluating {len(batch) // args.starts} runs x {args.starts} starts (gait {gait}) for up to "
+              f"{max(r.total_duration for r in batch):.0f} s")
         trace = rollout(env, policy, batch, args.max_duration, progress=not args.no_progress,
-                        on_step=video_cb(env) if video_cb else None)
+                        on_step=video_cb(env) if video_cb else None, seed=task_cfg.env.sim.seed)
         recs = write_outputs(trace, out_dir, recs)
         video_cb = None  # the video shows the first batch only
     print(open(os.path.join(out_dir, "tables.md")).read())
-    print(f"wrote {out_dir}/metrics.json, tables.md and {len(runs)} plots")
+    print(f"wrote {out_dir}/metrics.json ({len(recs)} records), tables.md and {len(runs) // args.starts} plots")
     return recs
+
+
+def eval_runs(args):
+    """The runs of ``--eval`` and ``--states`` (a clear error for unknown names)."""
+    from envs.eval import SUITES, build_runs
+
+    suites = list(SUITES) if args.eval == "all" else [s for s in (args.eval or "linear,circle,semicircle").split(",")]
+    try:
+        return build_runs(suites, [s for s in args.states.split(",") if s])
+    except ValueError as err:
+        sys.exit(f"error: {err}")
 
 
 def main(argv=None) -> None:
     args = parse_args(argv)
+    if args.starts < 1:
+        sys.exit(f"error: --starts must be >= 1, got {args.starts}")
     if args.onnx:
         from deploy.sim_loop import main_from_play
 
+        args.out = args.out or os.path.join(os.path.dirname(os.path.abspath(args.onnx)), "eval")
         return main_from_play(args)
     checkpoint, task, task_cfg, (policy, runner, iteration) = load_checkpoint(args)
     print(f"policy: {checkpoint} (task {task}, iteration {iteration})")

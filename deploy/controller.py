@@ -21,7 +21,7 @@ import onnxruntime as ort
 
 import robots
 
-from . import se3
+from . import fall, se3
 
 GAITS = {  # (offsets LF, LH, RF, RH; swing fraction), as envs.mdp.commands.gait
     "static_walk": ((0.0, 0.75, 0.5, 0.25), 0.25),
@@ -84,6 +84,8 @@ class Controller:
         self.foot_geoms = [m.geom(g).id for g in r.foot_geoms]
         self.payload = m.body(r.ee_payload_body).id
         self.foot_contact = [m.sensor(s).adr[0] for s in r.foot_contact_sensors]
+        torso_sensor = r.robot_contact_sensors[r.robot_contact_bodies.index(r.base_body)]
+        self.torso_contact = m.sensor(torso_sensor).adr[0]  # found (1) + force (3)
 
     def set_gait(self, name: str) -> None:
         offsets, self.swing_fraction = GAITS[name]
@@ -117,6 +119,14 @@ class Controller:
         ee_w = data.site_xpos[self.ee_site]
         q_w = se3.quat_from_matrix(data.site_xmat[self.ee_site].reshape(3, 3))
         return se3.quat_apply_inv(yaw, ee_w - origin), se3.quat_mul(se3.quat_conj(yaw), q_w)
+
+    def fell(self, data: mujoco.MjData) -> bool:
+        """The evaluation's fall (``deploy.fall``) on flat ground at z = 0; a fixed base never falls."""
+        if not self.floating:
+            return False
+        roll, pitch = se3.roll_pitch(se3.normalize(data.qpos[3:7]))
+        force = float(np.linalg.norm(data.sensordata[self.torso_contact + 1:self.torso_contact + 4]))
+        return bool(fall.is_fall(float(data.qpos[2]), roll, pitch, force))
 
     # -------------------------------------------------------------------------------------- commands
     def set_commands(self, base_velocity, waypoint_pos, waypoint_quat, goal_pos, goal_quat) -> None:

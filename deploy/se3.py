@@ -61,6 +61,14 @@ def slerp(q0: np.ndarray, q1: np.ndarray, alpha) -> np.ndarray:
     return quat_mul(so3_exp(np.asarray(alpha)[..., None] * boxminus(q1, q0)), q0)
 
 
+def roll_pitch(q: np.ndarray) -> np.ndarray:
+    """Roll and pitch [rad] (..., 2) of the ZYX Euler decomposition q = Rz(yaw) Ry(pitch) Rx(roll)."""
+    w, x, y, z = np.moveaxis(np.asarray(q, dtype=np.float64), -1, 0)
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    return np.stack((roll, pitch), axis=-1)
+
+
 def yaw_quat(q: np.ndarray) -> np.ndarray:
     w, x, y, z = np.moveaxis(q, -1, 0)
     yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))

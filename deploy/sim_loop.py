@@ -4,9 +4,9 @@ sim-to-sim check: the same runs at the training settings (400 Hz, Newton) and at
 
     python play.py --onnx exports/policy.onnx --eval linear,circle [--timestep 0.001 --solver cg]
 
-Each run: the robot starts at its default pose on flat ground, the EE follows the approach (3 s), settle
+Each run: the robot starts at its default pose on flat ground, the EE follows the approach (6 s), settle
 (1 s) and the path (``deploy.trajectories``) at the run's speed; metrics over the path phase as in
-``envs.eval.metrics``. A run ends early (and is counted as a fall) when the torso drops below 0.25 m.
+``envs.eval.metrics``. A run ends early (and is counted as a fall) at the evaluation's fall (``deploy.fall``).
 """
 
 from __future__ import annotations
@@ -30,7 +30,6 @@ from .controller import Card, Controller
 PATHS = {"linear": [tr.linear(a) for a in range(3)], "circle": [tr.circle()], "semicircle": [tr.semicircle()],
          "workspace_sweep": [tr.workspace_sweep()]}
 SPEEDS = {"linear": (0.05, 0.1), "circle": (0.05, 0.1, 0.2), "semicircle": (0.1, 0.2), "workspace_sweep": (0.2,)}
-FALL_HEIGHT = 0.25  # [m]
 
 
 @dataclass
@@ -105,7 +104,7 @@ def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base
         for _ in range(decimation):
             mujoco.mj_step(model, data)
         ctrl.update_contacts(data)
-        if ctrl.floating and data.qpos[2] < FALL_HEIGHT:
+        if ctrl.fell(data):
             fell = True
             break
         if t_next >= tr.APPROACH_S + tr.SETTLE_S:

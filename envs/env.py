@@ -55,6 +55,7 @@ class LocoManipEnv:
             raise ValueError(f"unknown robot '{cfg.robot.name}'; valid: {sorted(robot_models.ROBOTS)}")
         self.robot_desc = robot_models.ROBOTS[cfg.robot.name]
         self.gen = torch.Generator(device=self.device).manual_seed(cfg.sim.seed)
+        self._initial_override: tuple[torch.Tensor, torch.Tensor] | None = None  # set by reset(initial_state)
         self.terrain = make_terrain(cfg.terrain, cfg.sim.seed)
         self.scene = Scene(cfg, self.robot_desc, self.terrain, self.device)
         nthread = cfg.sim.nthread or None
@@ -108,10 +109,21 @@ class LocoManipEnv:
         self.rewards.apply(self.curriculum.active_reward_changes())
 
     @torch.inference_mode()
-    def reset(self) -> TensorDict:
-        """Reset every env; returns the observations."""
-        self._reset_envs(torch.arange(self.num_envs, device=self.device), episode_ended=False)
+    def reset(self, initial_state: tuple[torch.Tensor, torch.Tensor] | None = None) -> TensorDict:
+        """Reset every env; returns the observations. ``initial_state`` = (qpos (N, nq), qvel (N, nv)) replaces
+        the random initial state of this reset (an evaluation's chosen starts, ``sample_initial_states``)."""
+        self._initial_override = initial_state
+        try:
+            self._reset_envs(torch.arange(self.num_envs, device=self.device), episode_ended=False)
+        finally:
+            self._initial_override = None
         return self.refresh_commands()
+
+    @torch.inference_mode()
+    def sample_initial_states(self, n: int, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+        """``n`` draws (qpos, qvel) of the reset distribution (default pose + joint noise, random yaw, on the
+        tiles of envs 0..n-1 modulo N) from ``generator``: the same generator state gives the same states."""
+        return self._initial_state(torch.arange(n, device=self.device) % self.num_envs, generator)
 
     @torch.inference_mode()
     def refresh_commands(self) -> TensorDict:
@@ -196,7 +208,8 @@ class LocoManipEnv:
         else:
             self.rewards.reset(ids)
         self.randomizer.reset(ids)
-        qpos, qvel = self._initial_state(ids)
+        override = self._initial_override
+        qpos, qvel = self._initial_state(ids) if override is None else (override[0][ids], override[1][ids])
         self.backend.reset(ids, qpos, qvel)
         self.robot = self.scene.read(self.backend.state)
         self.buffers.reset(ids, self.robot)
@@ -208,9 +221,10 @@ class LocoManipEnv:
         self._ee_orient_error_sum[ids] = 0.0
         return log
 
-    def _initial_state(self, ids: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    def _initial_state(self, ids: torch.Tensor, gen: torch.Generator | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """Default pose with U(+-init_joint_noise) joint offsets; base on its terrain tile, random yaw."""
-        n, cfg, gen, dev, m = len(ids), self.cfg.robot, self.gen, self.device, self.scene.model
+        n, cfg, dev, m = len(ids), self.cfg.robot, self.device, self.scene.model
+        gen = self.gen if gen is None else gen
         qpos = torch.zeros(n, m.nq, device=dev)
         joints = self.scene.default_joint_pos + uniform((n, self.num_actions), -cfg.init_joint_noise,
                                                         cfg.init_joint_noise, gen, dev)

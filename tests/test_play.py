@@ -31,17 +31,19 @@ def checkpoint(tmp_path_factory):
 def test_every_suite_writes_json_table_and_plots(checkpoint, tmp_path):
     out = tmp_path / "eval"
     play.main(["--run", str(checkpoint), "--eval", "all", "--states", "standing,walking", "--max-duration", "7.5",
-               "--out", str(out), "--no-progress"])
+               "--starts", "2", "--out", str(out), "--no-progress"])
     recs = json.load(open(out / "metrics.json"))
     assert {r["suite"] for r in recs} == set(SUITES)
-    keys = {"suite", "state", "speed", "dr", "dtheta", "dr_dot", "dtheta_dot", "dr_rmse", "dtheta_rmse", "falls",
-            "duration_s"}
+    keys = {"suite", "state", "speed", "start", "dr", "dtheta", "dr_dot", "dtheta_dot", "dr_rmse", "dtheta_rmse",
+            "height_mean", "height_min", "falls", "approach_falls", "duration_s"}
     assert all(keys <= set(r) for r in recs)
     assert {r["state"] for r in recs} == {"standing", "walking"}
+    assert sorted(r["start"] for r in recs) == sorted([0, 1] * (len(recs) // 2))  # one record per run and start
     table = open(out / "tables.md").read()
     assert "| Linear | standing | 0.05 |" in table and "| Workspace sweep | walking |" in table
+    assert "falls/starts (approach)" in table and "/12 (" in table  # linear standing: 6 paths x 2 starts
     pngs = [f for f in os.listdir(out) if f.endswith(".png")]
-    assert len(pngs) >= len(recs) and "gait_transfer_walking_0.2_feet.png" in pngs
+    assert len(pngs) >= len(recs) // 2 and "gait_transfer_walking_0.2_feet.png" in pngs
 
 
 def test_export_and_deployment_loop(checkpoint, tmp_path):
@@ -51,12 +53,14 @@ def test_export_and_deployment_loop(checkpoint, tmp_path):
     play.main(["--onnx", str(onnx), "--eval", "linear", "--max-duration", "1.0", "--out", str(tmp_path / "s2s")])
     res = json.load(open(tmp_path / "s2s" / "sim_to_sim.json"))
     assert list(res) == ["400 Hz newton", "1000 Hz newton"] and len(res["400 Hz newton"]) == 6
+    play.main(["--onnx", str(onnx), "--eval", "linear", "--max-duration", "0.1"])  # no --out: next to the ONNX
+    assert (tmp_path / "exports" / "eval" / "sim_to_sim.json").exists()
 
 
 def test_video_is_written(checkpoint, tmp_path):
     video = tmp_path / "run.mp4"
     play.main(["--run", str(checkpoint), "--eval", "linear", "--max-duration", "0.6", "--video", str(video),
-               "--out", str(tmp_path / "e"), "--no-progress"])
+               "--starts", "1", "--out", str(tmp_path / "e"), "--no-progress"])
     import imageio.v2 as imageio
     frames = imageio.get_reader(str(video)).count_frames()
     assert video.stat().st_size > 1000 and frames >= 10
@@ -67,6 +71,34 @@ def test_viewer_without_display_says_so(checkpoint, capsys, monkeypatch):
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     play.main(["--run", str(checkpoint), "--viewer", "--no-progress"])
     assert "needs a display" in capsys.readouterr().out
+
+
+def test_same_starts_give_the_same_records_across_invocations(tmp_path):
+    """The shipped policy, two invocations, and a third whose batch holds other runs too: start k is the same
+    initial state, and the records are the same (bit for bit; in another batch to float32 rounding, which the
+    finite-difference velocities amplify to ~1e-4 relative: kernels round differently for other batch sizes)."""
+    args = ["--max-duration", "7.2", "--starts", "2", "--no-progress"]
+    outs = []
+    for k, suites in enumerate(("circle", "circle", "semicircle,circle")):
+        play.main([*args, "--eval", suites, "--out", str(tmp_path / str(k))])
+        recs = json.load(open(tmp_path / str(k) / "metrics.json"))
+        outs.append({(r["name"], r["start"]): r for r in recs})
+    assert outs[0] == outs[1]
+    assert len(outs[0]) == 6
+    for key, rec in outs[0].items():
+        numbers = {k for k, v in rec.items() if isinstance(v, float)}
+        assert {k: outs[2][key][k] for k in numbers} == pytest.approx({k: rec[k] for k in numbers}, rel=1e-3), key
+        assert {k: v for k, v in outs[2][key].items() if k not in numbers} == {
+            k: v for k, v in rec.items() if k not in numbers}
+    first, second = outs[0][("circle_standing_0.1", 0)], outs[0][("circle_standing_0.1", 1)]
+    assert first["falls"] == second["falls"] == 0 and first["dr"] != second["dr"]  # two different starts
+
+
+def test_bad_states_and_starts_are_clear_errors(checkpoint, capsys):
+    with pytest.raises(SystemExit, match=r"unknown evaluation state\(s\) \['standng'\] \(did you mean standing\?\)"):
+        play.main(["--run", str(checkpoint), "--states", "standng"])
+    with pytest.raises(SystemExit, match="--starts must be >= 1"):
+        play.main(["--run", str(checkpoint), "--starts", "0"])
 
 
 def test_missing_checkpoint_is_a_clear_error(tmp_path):
@@ -80,9 +112,9 @@ def test_shipped_default_policy_evaluates_and_its_onnx_matches(tmp_path):
     import onnxruntime as ort
 
     out = tmp_path / "default"
-    play.main(["--eval", "linear", "--max-duration", "7.5", "--out", str(out), "--no-progress"])
+    play.main(["--eval", "linear", "--max-duration", "7.5", "--starts", "3", "--out", str(out), "--no-progress"])
     recs = json.load(open(out / "metrics.json"))
-    assert len(recs) == 6 and all(r["falls"] == 0 and r["dr"] < 0.05 for r in recs)  # 0.5 s of each line
+    assert len(recs) == 18 and all(r["falls"] == 0 and r["dr"] < 0.05 for r in recs)  # 0.5 s of each line
     ckpt = torch.load(play.DEFAULT_CHECKPOINT, weights_only=False, map_location="cpu")
     assert not any("optimizer" in k for k in ckpt) and ckpt["meta"]["task"] == "anymal_d_arm_stand_cpu"
     cfg = load_task("anymal_d_arm_stand_cpu", ["env.sim.num_envs=1"])

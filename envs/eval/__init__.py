@@ -3,7 +3,7 @@
 from .metrics import tracking_metrics
 from .report import markdown_tables, records, write_outputs
 from .rollout import Trace, rollout
-from .suites import STATES, SUITES, Commander, Run, build_runs
+from .suites import STATES, SUITES, Commander, Run, build_runs, with_starts
 
 __all__ = ["STATES", "SUITES", "Commander", "Run", "Trace", "build_runs", "markdown_tables", "records", "rollout",
-           "tracking_metrics", "write_outputs"]
+           "tracking_metrics", "with_starts", "write_outputs"]

@@ -17,22 +17,30 @@ import torch  # noqa: E402
 from .metrics import _velocities, tracking_metrics  # noqa: E402
 from .rollout import Trace  # noqa: E402
 
-RECORD_KEYS = ("suite", "state", "speed", "dr", "dtheta", "dr_dot", "dtheta_dot", "dr_rmse", "dtheta_rmse", "falls",
-               "duration_s")
+RECORD_KEYS = ("suite", "state", "speed", "start", "dr", "dtheta", "dr_dot", "dtheta_dot", "dr_rmse", "dtheta_rmse",
+               "height_mean", "height_min", "falls", "approach_falls", "duration_s")
 PAPER_ROWS = (("linear", "Linear"), ("circle", "Circular"), ("semicircle", "Semicircular"),
               ("workspace_sweep", "Workspace sweep"), ("chicken_head", "Chicken head"),
               ("gait_transfer", "Gait transfer (trot)"))
 
 
 def records(trace: Trace) -> list[dict]:
-    """One record per run in SPEC 7's format (plus name, RMSE of the velocities and dr_max)."""
+    """One record per run and start in SPEC 7's format, plus the name, the start, the RMSE of the velocities,
+    dr_max, the torso height (mean and minimum over the scored steps [m]) and whether a fall came during
+    the approach (``approach_falls``; such a run has no scored steps and no errors)."""
     metrics = tracking_metrics(trace.pos, trace.quat, trace.pos_des, trace.quat_des, trace.scored, trace.dt)
     out = []
     for b, (run, m) in enumerate(zip(trace.runs, metrics)):
-        scored_s = float(trace.scored[:, b].sum()) * trace.dt
+        scored = trace.scored[:, b]
+        scored_s = float(scored.sum()) * trace.dt
+        height = {"height_mean": None, "height_min": None}
         if scored_s == 0:  # fell (or was cut) before the scored phase: no errors to report
             m = {k: None for k in m}
-        rec = {"suite": run.suite, "state": run.state, "speed": run.speed, **m, "falls": int(trace.fell[b]),
+        else:
+            h = trace.height[scored, b]
+            height = {"height_mean": float(h.mean()), "height_min": float(h.min())}
+        rec = {"suite": run.suite, "state": run.state, "speed": run.speed, "start": run.start, **m, **height,
+               "falls": int(trace.fell[b]), "approach_falls": int(trace.fell_in_approach[b]),
                "duration_s": round(scored_s, 3), "name": run.name}
         out.append(rec)
     return out
@@ -45,36 +53,59 @@ def write_json(recs: list[dict], path: str) -> None:
     os.replace(tmp, path)
 
 
+def _values(recs, key) -> list[float]:
+    return [r[key] for r in recs if r.get(key) is not None]
+
+
 def _mean(recs, key, spec: str) -> str:
-    """Mean over the runs that were scored, formatted; "-" when every run fell before its scored phase."""
-    vals = [r[key] for r in recs if r[key] is not None]
+    """Mean over the scored runs, formatted; "-" when every run fell before its scored phase."""
+    vals = _values(recs, key)
     return format(sum(vals) / len(vals), spec) if vals else "-"
 
 
+def _spread(recs, key, spec: str) -> str:
+    """"mean +- std" over the scored runs and starts (std 0 for one run)."""
+    vals = _values(recs, key)
+    if not vals:
+        return "-"
+    return f"{format(float(np.mean(vals)), spec)} ± {format(float(np.std(vals)), spec)}"
+
+
+def _height(recs) -> str:
+    """Torso height over the scored paths: mean of the runs' means / lowest point [m]."""
+    means, mins = _values(recs, "height_mean"), _values(recs, "height_min")
+    return f"{np.mean(means):.3f} / {min(mins):.3f}" if means else "-"
+
+
 def _falls(recs) -> str:
-    return f"{sum(r['falls'] for r in recs)}/{len(recs)}"
+    """falls/starts (of which during the approach)."""
+    approach = sum(r.get("approach_falls", 0) for r in recs)
+    return f"{sum(r['falls'] for r in recs)}/{len(recs)} ({approach})"
 
 
 def markdown_tables(recs: list[dict]) -> str:
-    """Table A (paper table 1): RMSE per motion and speed. Table B (paper table 3): mean errors per
-    motion, standing and walking (averaged over speeds and axes)."""
-    lines = ["| Motion | State | v_EE [m/s] | dr RMSE [m] | dr_dot RMSE [m/s] | falls/runs |", "|---|---|---|---|---|---|"]
+    """Table A (paper table 1): RMSE per motion and speed. Table B (paper table 3): errors per motion,
+    standing and walking (over speeds, axes and starts). Cells are mean ± std over runs and starts;
+    falls/starts counts every run (in brackets: falls during the approach)."""
+    lines = ["| Motion | State | v_EE [m/s] | dr RMSE [m] | dr_dot RMSE [m/s] | torso h mean / min [m] "
+             "| falls/starts (approach) |", "|---|---|---|---|---|---|---|"]
     groups = defaultdict(list)
     for r in recs:
         groups[(r["suite"], r["state"], r["speed"])].append(r)
     for suite, label in PAPER_ROWS:
         for (s, state, speed), rs in sorted(groups.items(), key=lambda kv: (kv[0][1], kv[0][2])):
             if s == suite:
-                lines.append(f"| {label} | {state} | {speed:g} | {_mean(rs, 'dr_rmse', '.4f')} | "
-                             f"{_mean(rs, 'dr_dot_rmse', '.4f')} | {_falls(rs)} |")
-    lines += ["", "| Type | State | dr [m] | dtheta [deg] | dr_dot [m/s] | dtheta_dot [rad/s] | falls/runs |",
-              "|---|---|---|---|---|---|---|"]
+                lines.append(f"| {label} | {state} | {speed:g} | {_spread(rs, 'dr_rmse', '.4f')} | "
+                             f"{_spread(rs, 'dr_dot_rmse', '.4f')} | {_height(rs)} | {_falls(rs)} |")
+    lines += ["", "| Type | State | dr [m] | dtheta [deg] | dr_dot [m/s] | dtheta_dot [rad/s] | torso h mean / min [m] "
+              "| falls/starts (approach) |", "|---|---|---|---|---|---|---|---|"]
     for suite, label in PAPER_ROWS:
         for state in ("standing", "walking"):
             rs = [r for r in recs if r["suite"] == suite and r["state"] == state]
             if rs:
-                lines.append(f"| {label} | {state} | {_mean(rs, 'dr', '.4f')} | {_mean(rs, 'dtheta', '.3f')} | "
-                             f"{_mean(rs, 'dr_dot', '.4f')} | {_mean(rs, 'dtheta_dot', '.4f')} | {_falls(rs)} |")
+                lines.append(f"| {label} | {state} | {_spread(rs, 'dr', '.4f')} | {_spread(rs, 'dtheta', '.2f')} | "
+                             f"{_spread(rs, 'dr_dot', '.4f')} | {_spread(rs, 'dtheta_dot', '.4f')} | {_height(rs)} | "
+                             f"{_falls(rs)} |")
     return "\n".join(lines) + "\n"
 
 
@@ -128,14 +159,19 @@ def plot_feet(trace: Trace, b: int, path: str) -> None:
 
 
 def write_outputs(trace: Trace, out_dir: str, previous: list[dict] | None = None) -> list[dict]:
-    """metrics.json, tables.md and the plots of a trace (merged with the records of earlier batches)."""
+    """metrics.json, tables.md and the plots (of start 0 of every run) of a trace, merged with the records of
+    earlier batches; each file is written atomically."""
     os.makedirs(out_dir, exist_ok=True)
     recs = (previous or []) + records(trace)
     for b, run in enumerate(trace.runs):
+        if run.start != 0:
+            continue
         plot_run(trace, b, os.path.join(out_dir, f"{run.name}.png"))
         if run.suite in ("gait_transfer", "chicken_head") or run.state == "walking":
             plot_feet(trace, b, os.path.join(out_dir, f"{run.name}_feet.png"))
     write_json(recs, os.path.join(out_dir, "metrics.json"))
-    with open(os.path.join(out_dir, "tables.md"), "w") as f:
+    tmp = os.path.join(out_dir, "tables.md.tmp")
+    with open(tmp, "w") as f:
         f.write(markdown_tables(recs))
+    os.replace(tmp, os.path.join(out_dir, "tables.md"))
     return recs

@@ -26,8 +26,10 @@ class Trace:
     quat_des: torch.Tensor  # (T, B, 4)
     foot_height: torch.Tensor  # (T, B, 4) [m]
     base_vel: torch.Tensor  # (T, B, 3) base linear velocity, base frame
+    height: torch.Tensor  # (T, B) torso height above the ground [m]
     scored: torch.Tensor  # (T, B) steps of the scored phase, before any fall
-    fell: torch.Tensor  # (B,) the run ended in a fall
+    fell: torch.Tensor  # (B,) the run ended in a fall (deploy.fall: the env's terminations in the evaluation)
+    fell_in_approach: torch.Tensor  # (B,) ... before its scored phase began
 
 
 def progress_bar(k: int, total: int, width: int = 40) -> None:
@@ -39,9 +41,11 @@ def progress_bar(k: int, total: int, width: int = 40) -> None:
 
 
 def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: float | None = None,
-            progress: bool = True, on_step: Callable | None = None) -> Trace:
+            progress: bool = True, on_step: Callable | None = None, seed: int = 0) -> Trace:
     """Run ``policy`` (observations -> actions) on ``runs``; env must have one env per run.
 
+    Run r starts from initial state number ``r.start`` of a sequence drawn from the env's reset distribution
+    by a generator seeded with ``seed``: start k is the same state for every run and every batch.
     ``on_step(k, desired_pos_t, desired_quat_t)`` is called after every step (e.g. a video recorder);
     its ``close()``, if any, at the end.
     """
@@ -55,7 +59,10 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
         env.commands.gait.set_gait(gait)
     commander = Commander(runs, env.step_dt, env.device)
     env.commands.ee.external = commander
-    env.reset()
+    gen = torch.Generator(device=env.device).manual_seed(seed)
+    qpos, qvel = env.sample_initial_states(max(r.start for r in runs) + 1, gen)
+    which = torch.tensor([r.start for r in runs], device=env.device)
+    env.reset(initial_state=(qpos[which], qvel[which]))
     commander.begin(env.robot.ee_pos_t, env.robot.ee_quat_t)
     env.commands.base_velocity.fixed = commander.base_commands(env.commands.ee.time)
     obs = env.refresh_commands()
@@ -63,8 +70,9 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
     steps = math.ceil(min(duration, max_duration or duration) / env.step_dt)
     ends = torch.tensor([r.total_duration for r in runs], device=env.device)
     start = APPROACH_S + SETTLE_S
-    rec = {k: [] for k in ("pos", "quat", "pos_des", "quat_des", "foot_height", "base_vel", "scored")}
+    rec = {k: [] for k in ("pos", "quat", "pos_des", "quat_des", "foot_height", "base_vel", "height", "scored")}
     fell = torch.zeros(len(runs), dtype=torch.bool, device=env.device)
+    fell_in_approach = torch.zeros_like(fell)
     held = False
     for k in range(steps):
         with torch.inference_mode():
@@ -72,6 +80,7 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
         time_next = env.commands.ee.time + env.step_dt
         env.commands.base_velocity.fixed = commander.base_commands(time_next)
         obs, _, _, terminated, _, _ = env.step(actions)
+        fell_in_approach |= terminated & ~fell & (time_next < start - 0.5 * env.step_dt)
         fell |= terminated
         t = env.commands.ee.time.clone()  # per env: restarts after a fall (no longer scored then)
         if not held and (k + 1) * env.step_dt >= start:
@@ -80,7 +89,8 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
         pos_des, quat_des = commander.desired(t, env.robot)
         for name, value in (("pos", env.robot.ee_pos_t), ("quat", env.robot.ee_quat_t),
                             ("pos_des", pos_des), ("quat_des", quat_des), ("foot_height", env.robot.foot_height),
-                            ("base_vel", env.robot.base_lin_vel_b), ("scored", (t >= start) & (t <= ends) & ~fell)):
+                            ("base_vel", env.robot.base_lin_vel_b), ("height", env.robot.base_height),
+                            ("scored", (t >= start) & (t <= ends) & ~fell)):
             rec[name].append(value.clone())
         if on_step is not None:
             on_step(k, pos_des, quat_des)
@@ -92,4 +102,5 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
     env.commands.base_velocity.fixed = None
     stacked = {k: torch.stack(v) for k, v in rec.items()}
     time = torch.arange(1, steps + 1, dtype=torch.float32) * env.step_dt
-    return Trace(runs=runs, dt=env.step_dt, time=time, fell=fell, **{k: v for k, v in stacked.items() if k != "time"})
+    return Trace(runs=runs, dt=env.step_dt, time=time, fell=fell, fell_in_approach=fell_in_approach,
+                 **{k: v for k, v in stacked.items() if k != "time"})

@@ -15,8 +15,10 @@ base command ``WALK_COMMAND`` (inside the training range).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import difflib
+from dataclasses import dataclass, replace
 
+import numpy as np
 import torch
 
 from deploy import trajectories as tr
@@ -44,6 +46,7 @@ class Run:
     path: tr.Path | None  # None: the EE holds a pose (world-fixed for chicken_head, T-fixed for the gait)
     duration: float  # [s] scored phase
     gait: str | None = None  # None: the gait the task trains with (cfg env.commands.gait.gait)
+    start: int = 0  # which of the evaluation's random initial states the run starts from
 
     @property
     def name(self) -> str:
@@ -68,11 +71,26 @@ def _path_runs(suite: str, paths, speeds, states) -> list[Run]:
     return [Run(suite, state, v, p, p.length / v) for state in states for v in speeds for p in paths]
 
 
+def _check_names(kind: str, names, valid) -> None:
+    """A ValueError naming the unknown names, the closest valid ones and all valid ones."""
+    unknown = [n for n in names if n not in valid]
+    if unknown or not names:
+        close = sorted({c for n in unknown for c in difflib.get_close_matches(n, valid, n=2)})
+        hint = f" (did you mean {', '.join(close)}?)" if close else ""
+        raise ValueError(f"unknown evaluation {kind}(s) {unknown or list(names)}{hint}; valid: {', '.join(valid)}")
+
+
+def with_starts(runs: list[Run], starts: int) -> list[Run]:
+    """Every run repeated from ``starts`` initial states (start k is the same state for every run)."""
+    if starts < 1:
+        raise ValueError(f"starts must be >= 1, got {starts}")
+    return [replace(r, start=k) for r in runs for k in range(starts)]
+
+
 def build_runs(suites, states=STATES) -> list[Run]:
-    """The runs of the named suites (unknown names are an error naming the valid ones)."""
-    unknown = [s for s in suites if s not in SUITES]
-    if unknown:
-        raise ValueError(f"unknown evaluation suite(s) {unknown}; valid: {', '.join(SUITES)}")
+    """The runs of the named suites and states (unknown names are an error naming the valid ones)."""
+    _check_names("suite", suites, SUITES)
+    _check_names("state", states, STATES)
     runs = []
     for suite in suites:
         if suite == "linear":
@@ -102,6 +120,14 @@ class Commander:
         self.world_quat = torch.zeros(n, 4, device=device)
         self.first_pos = torch.stack([self._first(r) for r in runs]).to(device)
         self.first_quat = reference_orientation(self.first_pos)
+        groups: dict[tuple[int, float], list[int]] = {}
+        for i, run in enumerate(runs):
+            if run.path is not None:
+                groups.setdefault((id(run.path), run.speed), []).append(i)
+        self._path_groups = [(runs[ids[0]].path, speed, torch.tensor(ids, device=device))
+                             for (_, speed), ids in groups.items()]
+        self._chicken = torch.tensor([i for i, r in enumerate(runs) if r.suite == "chicken_head"],
+                                     dtype=torch.long, device=device)
 
     @staticmethod
     def _first(run: Run) -> torch.Tensor:
@@ -119,31 +145,32 @@ class Commander:
         pos = self.start_pos + alpha.unsqueeze(-1) * (self.first_pos - self.start_pos)
         quat = lie.slerp(self.start_quat, self.first_quat, alpha)
         pos, quat = pos.clone(), quat.clone()
-        for i, run in enumerate(self.runs):
-            tr_ = float(t_run[i])
-            if tr_ < 0:
-                continue
-            if run.path is not None:
-                p = torch.tensor(run.path.at(run.speed * tr_), dtype=torch.float32, device=self.device)
-                pos[i], quat[i] = p, reference_orientation(p.unsqueeze(0))[0]
-            elif run.suite == "chicken_head" and robot is not None:
-                pos[i], quat[i] = self._world_to_task(i, robot)
+        on_path = t_run >= 0
+        for path, speed, envs in self._path_groups:  # every env of one path and speed at once
+            ids = envs[on_path[envs]]
+            if len(ids):
+                s = speed * t_run[ids].cpu().numpy().astype(np.float64)
+                p = torch.as_tensor(path.at(s), dtype=torch.float32, device=self.device)
+                pos[ids], quat[ids] = p, reference_orientation(p)
+        ids = self._chicken[on_path[self._chicken]]
+        if len(ids) and robot is not None:
+            pos[ids], quat[ids] = self._world_to_task(ids, robot)
         return pos, quat
 
-    def _world_to_task(self, i: int, robot) -> tuple[torch.Tensor, torch.Tensor]:
-        """The held world pose expressed in the env's current task frame."""
-        yaw = robot.yaw_quat_w[i:i + 1]
-        pos = lie.quat_apply_inv(yaw, self.world_pos[i:i + 1] - robot.task_origin_w[i:i + 1])[0]
-        return pos, lie.quat_mul(lie.quat_conj(yaw), self.world_quat[i:i + 1])[0]
+    def _world_to_task(self, ids: torch.Tensor, robot) -> tuple[torch.Tensor, torch.Tensor]:
+        """The held world poses of envs ``ids`` expressed in their current task frames."""
+        yaw = robot.yaw_quat_w[ids]
+        pos = lie.quat_apply_inv(yaw, self.world_pos[ids] - robot.task_origin_w[ids])
+        return pos, lie.quat_mul(lie.quat_conj(yaw), self.world_quat[ids])
 
     def hold_world_pose(self, robot) -> None:
         """Freeze the world pose of the chicken-head runs: their desired pose in T (the hold point) where
         the robot stands when the scored phase starts."""
-        for i, run in enumerate(self.runs):
-            if run.suite == "chicken_head":
-                yaw = robot.yaw_quat_w[i:i + 1]
-                self.world_pos[i] = robot.task_origin_w[i] + lie.quat_apply(yaw, self.first_pos[i:i + 1])[0]
-                self.world_quat[i] = lie.quat_mul(yaw, self.first_quat[i:i + 1])[0]
+        ids = self._chicken
+        if len(ids):
+            yaw = robot.yaw_quat_w[ids]
+            self.world_pos[ids] = robot.task_origin_w[ids] + lie.quat_apply(yaw, self.first_pos[ids])
+            self.world_quat[ids] = lie.quat_mul(yaw, self.first_quat[ids])
 
     def __call__(self, time: torch.Tensor, robot=None):
         """The env's ``external`` trajectory: next waypoint and goal pose, in T."""
