@@ -24,8 +24,6 @@ import sys
 if not os.environ.get("DISPLAY"):
     os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering; must be set before MuJoCo is imported
 
-import torch
-
 from cfg import ConfigError, load_task
 
 DEFAULT_CHECKPOINT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "checkpoints", "anymal_d_arm_stand_cpu",
@@ -89,9 +87,9 @@ def load_config(task: str, checkpoint_dir: str, overrides):
 
 
 def checkpoint_task(path: str) -> tuple[str | None, int]:
-    from multicritic_ppo import completed_iterations
+    from multicritic_ppo.runner import completed_iterations, read_checkpoint
 
-    loaded = torch.load(path, weights_only=False, map_location="cpu")
+    loaded = read_checkpoint(path)
     return (loaded.get("meta") or {}).get("task"), completed_iterations(loaded)
 
 
@@ -201,4 +199,6 @@ def main(argv=None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from cfg.cli import run_cli
+
+    run_cli(main)

@@ -16,10 +16,12 @@ iteration count, optimizer and normaliser state in its own folder.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import datetime
 import glob
 import os
 import re
+import signal
 import sys
 
 import numpy as np
@@ -29,6 +31,7 @@ from cfg import ConfigError, config_diff, dump_yaml, load_task, to_dict
 from cfg.loader import yaml_load
 
 LOG_ROOT = "logs"
+PER_INVOCATION = ("train.max_iterations",)  # settings of one invocation, not of the run: not a resume change
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -85,10 +88,19 @@ def resolve_run(arg: str, log_root: str, task: str) -> str:
 
 
 def new_run_dir(log_root: str, task: str, run_name: str) -> str:
+    """Create a new run folder ``<log_root>/<task>/<timestamp>[_<run_name>]`` exclusively: a folder that
+    exists already (another run started in the same second) gets a suffix ``-1``, ``-2``, ..."""
     stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
-    path = os.path.join(log_root, task, f"{stamp}_{run_name}" if run_name else stamp)
-    os.makedirs(path, exist_ok=True)
-    return path
+    base = os.path.join(log_root, task, f"{stamp}_{run_name}" if run_name else stamp)
+    os.makedirs(os.path.dirname(base), exist_ok=True)
+    for k in range(1000):
+        path = base if k == 0 else f"{base}-{k}"
+        try:
+            os.mkdir(path)  # atomic: exactly one process creates a given folder
+            return path
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free run folder name after 1000 tries at {base}")
 
 
 def run_config(run_dir: str) -> str:
@@ -109,9 +121,13 @@ def report_resume_changes(run_dir: str, task_cfg) -> list[str]:
     with open(path) as f:
         old = yaml_load(f) or {}
     changes = config_diff(old, to_dict(task_cfg))
+    per_invocation = [c for c in changes if c.split(":", 1)[0] in PER_INVOCATION]
+    changes = [c for c in changes if c not in per_invocation]
     if changes:
         print(f"resuming with {len(changes)} setting(s) changed from {os.path.basename(path)}:")
         print("\n".join(f"  {line}" for line in changes))
+    if per_invocation:
+        print("this invocation: " + "; ".join(per_invocation))
     return changes
 
 
@@ -120,6 +136,27 @@ def write_config(run_dir: str, task_cfg, name: str = "config.yaml") -> None:
     with open(tmp, "w") as f:
         f.write(dump_yaml(task_cfg))
     os.replace(tmp, os.path.join(run_dir, name))
+
+
+@contextlib.contextmanager
+def signals_interrupt():
+    """SIGTERM (a plain ``kill``, a scheduler's preemption) and SIGINT (Ctrl-C) both stop training the way
+    Ctrl-C does: the runner saves its last completed iteration and ``main`` writes the exports. A second
+    signal exits at once (status 128 + signal)."""
+    received = []
+
+    def handler(signum, frame):
+        if received:
+            os._exit(128 + signum)
+        received.append(signum)
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        yield
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
 
 
 def distributed_overrides(args) -> list[str]:
@@ -156,18 +193,17 @@ def main(argv=None) -> str | None:
     if args.print_config:
         print(dump_yaml(task_cfg), end="")
         return None
+    if task_cfg.train.max_iterations < 0:
+        sys.exit(f"error: max_iterations must be >= 0 (0: export the loaded policy only), got "
+                 f"{task_cfg.train.max_iterations}")
     seed = task_cfg.train.seed
     torch.manual_seed(seed)
     np.random.seed(seed)
     resume = latest_checkpoint(resolve_run(args.resume, args.log_root, args.task)) if args.resume else None
     main_rank = int(os.environ.get("RANK", "0")) == 0  # under torchrun only rank 0 writes the run folder
-    run_dir = None
-    if main_rank:
-        run_dir = os.path.dirname(resume) if resume else new_run_dir(args.log_root, args.task, args.run_name)
-        if resume:
-            report_resume_changes(run_dir, task_cfg)
-        write_config(run_dir, task_cfg, "config.yaml" if not resume else "config_resumed.yaml")
-    runner = build_runner(args, task_cfg, run_dir)
+    # everything the run depends on (task, config, device, checkpoint, teacher) is checked before anything is
+    # written: a failed start creates no folder, a failed resume leaves its folder as it was
+    runner = build_runner(args, task_cfg, None)
     if resume:
         runner.load(resume)
         print(f"resumed {resume} after {runner.completed_iterations} iterations")
@@ -175,8 +211,16 @@ def main(argv=None) -> str | None:
         teacher = latest_checkpoint(resolve_run(args.teacher, args.log_root, args.task))
         runner.load_teacher(teacher)
         print(f"teacher: {teacher}")
+    run_dir = None
+    if main_rank:
+        run_dir = os.path.dirname(resume) if resume else new_run_dir(args.log_root, args.task, args.run_name)
+        if resume:
+            report_resume_changes(run_dir, task_cfg)
+        write_config(run_dir, task_cfg, "config.yaml" if not resume else "config_resumed.yaml")
+        runner.logger.log_dir = run_dir  # the runner was built before its folder existed
     print(f"run folder: {run_dir}")
-    runner.learn(task_cfg.train.max_iterations, init_at_random_ep_len=not resume)
+    with signals_interrupt():
+        runner.learn(task_cfg.train.max_iterations, init_at_random_ep_len=not resume)
     if run_dir is not None:
         paths = runner.export(os.path.join(run_dir, "exports"))
         print("exported: " + ", ".join(paths.values()))
@@ -184,4 +228,6 @@ def main(argv=None) -> str | None:
 
 
 if __name__ == "__main__":
-    main()
+    from cfg.cli import run_cli
+
+    run_cli(main)

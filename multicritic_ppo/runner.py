@@ -62,7 +62,22 @@ def completed_iterations(checkpoint: dict) -> int:
 
 
 class CheckpointMismatch(ValueError):
-    """A checkpoint that does not fit the task or the networks of this run."""
+    """A checkpoint that does not fit the task or the networks of this run, or is no checkpoint at all."""
+
+
+def read_checkpoint(path: str, map_location: str = "cpu") -> dict:
+    """``torch.load`` of a checkpoint; a missing, truncated or foreign file is a ``CheckpointMismatch``
+    (``FileNotFoundError`` for a missing one) that says which."""
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"no checkpoint file '{path}'")
+    try:
+        loaded = torch.load(path, weights_only=False, map_location=map_location)
+    except Exception as err:  # torch raises RuntimeError / UnpicklingError / EOFError for a damaged file
+        raise CheckpointMismatch(f"{path} is not a readable checkpoint (truncated or not written by torch.save): "
+                                 f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}") from err
+    if not isinstance(loaded, dict):
+        raise CheckpointMismatch(f"{path} holds a {type(loaded).__name__}, not a checkpoint dict")
+    return loaded
 
 
 def describe_mismatch(saved: dict, current: dict) -> list[str]:
@@ -172,7 +187,7 @@ class Runner(OnPolicyRunner):
     def load(self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location: str | None = None,
              allow_other_task: bool = False) -> dict:
         """Load a checkpoint of this task and networks (parameters, optimizer, normalisers, iteration)."""
-        loaded = torch.load(path, weights_only=False, map_location=map_location or self.device)
+        loaded = read_checkpoint(path, map_location or self.device)
         self.check_checkpoint(loaded, path, allow_other_task)
         if self.alg.load(loaded, load_cfg, strict):
             done = completed_iterations(loaded)
@@ -181,7 +196,7 @@ class Runner(OnPolicyRunner):
 
     def load_teacher(self, path: str) -> None:
         """Load a trained actor as the distillation teacher; its network must equal the teacher config."""
-        loaded = torch.load(path, weights_only=False, map_location=self.device)
+        loaded = read_checkpoint(path, self.device)
         saved = (loaded.get("meta") or {}).get("networks", {}).get("actor")
         teacher = self.meta["networks"]["teacher"]
         if saved is None:

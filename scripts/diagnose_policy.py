@@ -131,4 +131,6 @@ def main(argv=None) -> list[str]:
 
 
 if __name__ == "__main__":
-    main()
+    from cfg.cli import run_cli
+
+    run_cli(main)

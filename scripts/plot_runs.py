@@ -78,4 +78,6 @@ def main(argv=None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from cfg.cli import run_cli
+
+    run_cli(main)

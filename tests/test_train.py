@@ -42,10 +42,10 @@ def test_train_resume_and_distill(tmp_path, capsys):
     again = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
                         "--resume", os.path.basename(run), *TINY, "env.terminations.min_base_height=0.3"])
     assert again == run and os.path.exists(os.path.join(run, "model_2.pt"))
-    # the resume names every setting that differs from the run's config (the new override, the iterations)
+    # the resume names every setting that differs from the run's config; the iterations of this invocation apart
     out = capsys.readouterr().out
-    assert "resuming with 2 setting(s) changed from config.yaml:" in out
-    assert "env.terminations.min_base_height: 0.25 -> 0.3" in out and "train.max_iterations: 2 -> 1" in out
+    assert "resuming with 1 setting(s) changed from config.yaml:\n  env.terminations.min_base_height: 0.25 -> 0.3" in out
+    assert "this invocation: train.max_iterations: 2 -> 1" in out
     # the resumed config (with its new override) is the one the run's latest checkpoints belong to
     import play
 
@@ -72,3 +72,67 @@ def test_sweep_grid_and_names(capsys):
     assert sweep.main(["--task", "anymal_d_arm", "--dry-run", "rewards.mani.scale=1,5", "--", "--num_envs", "8"]) == 0
     out = capsys.readouterr().out
     assert "[2/2]" in out and "--run_name sweep_mani-5" in out and "--num_envs 8" in out
+
+
+def snapshot(folder) -> dict[str, bytes]:
+    return {f: open(os.path.join(folder, f), "rb").read() for f in sorted(os.listdir(folder))
+            if os.path.isfile(os.path.join(folder, f))}
+
+
+def test_failed_resume_leaves_the_run_folder_byte_identical(tmp_path):
+    from multicritic_ppo import CheckpointMismatch
+
+    run = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path), *TINY])
+    before = snapshot(run)
+    with pytest.raises(CheckpointMismatch, match="hidden_dims"):  # a forgotten override: other networks
+        train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
+                    "--resume", run, "--num_envs", "4", "train.num_steps_per_env=8"])
+    assert snapshot(run) == before and "config_resumed.yaml" not in before
+
+
+def test_bad_iterations_is_an_error_and_writes_nothing(tmp_path):
+    with pytest.raises(SystemExit, match="max_iterations must be >= 0"):
+        train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "-1", "--log_root", str(tmp_path), *TINY])
+    assert not os.path.exists(tmp_path / "anymal_d_arm_fixed")
+
+
+def test_run_folders_started_in_the_same_second_are_distinct(tmp_path, monkeypatch):
+    import datetime
+
+    class Frozen(datetime.datetime):
+        @classmethod
+        def now(cls, tz=None):
+            return cls(2026, 12, 16, 1, 2, 3)
+
+    monkeypatch.setattr(train.datetime, "datetime", Frozen)
+    paths = [train.new_run_dir(str(tmp_path), "task", "x") for _ in range(3)]
+    assert [os.path.basename(p) for p in paths] == ["2026-12-16_01-02-03_x", "2026-12-16_01-02-03_x-1",
+                                                     "2026-12-16_01-02-03_x-2"]
+
+
+def test_sigterm_saves_the_last_iteration_and_the_exports(tmp_path):
+    """A plain kill during training: exit 0, the last completed iteration saved, the exports written."""
+    import signal
+    import subprocess
+    import time
+
+    cmd = [sys.executable, train.__file__, "--task", "anymal_d_arm_fixed", "--max_iterations", "10000",
+           "--log_root", str(tmp_path), *TINY, "train.save_interval=100000"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    folder = tmp_path / "anymal_d_arm_fixed"
+    deadline = time.time() + 240
+    while time.time() < deadline and not list(folder.glob("*/model_0.pt")):  # model_0 is saved after iteration 0
+        time.sleep(0.2)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGTERM)
+    out, _ = proc.communicate(timeout=240)
+    assert proc.returncode == 0, out[-2000:]
+    (run,) = folder.iterdir()
+    saved = sorted(run.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+    assert "interrupted: saved" in out
+    import torch
+
+    last = torch.load(saved[-1], weights_only=False)  # the last completed iteration, loadable
+    assert last["iterations"] == int(saved[-1].stem.split("_")[1]) + 1
+    assert sorted(os.listdir(run / "exports")) == ["policy.onnx", "policy.pt"]
+    assert not list(run.glob("*.tmp"))
