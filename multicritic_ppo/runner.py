@@ -6,7 +6,8 @@
   * per-group logs come from ``MultiCriticPPO``: ``Groups/<name>/{step_reward,return,advantage_std,
     episode_reward}`` and ``Loss/value_<name>`` beside rsl-rl's usual logs; the env's curriculum state
     comes through its ``extras["log"]``; ``Perf/rss_mb`` is the resident memory of the process;
-  * an interrupted run (Ctrl-C, SIGINT) saves its last completed iteration before it stops;
+  * an interrupted run (Ctrl-C / SIGINT; ``train.py`` turns SIGTERM into the same) saves its last completed
+    iteration before it stops;
   * checkpoints are written atomically (temp file + rename) with metadata (task, observation sizes,
     actions, reward groups, networks); loading a checkpoint that does not fit says what differs;
     ``iterations`` in a checkpoint is the number of completed iterations (rsl-rl's ``iter`` is the last

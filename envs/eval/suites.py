@@ -1,6 +1,7 @@
 """The evaluation suites of SPEC 7 as lists of runs, and the commander that drives them in the env.
 
-Every run is one env of a batch. A run starts with an approach: the EE moves from its pose after the
+Every run is one env of a batch; ``with_starts`` repeats each run from K initial states (``Run.start``),
+one env each. A run starts with an approach: the EE moves from its pose after the
 reset to the run's first pose in ``APPROACH_S`` (lerp / slerp), holds it for ``SETTLE_S``, then follows
 the run; only that last phase is scored. Standing runs command zero base velocity; walking runs the
 base command ``WALK_COMMAND`` (inside the training range).
