@@ -41,6 +41,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     src.add_argument("--onnx", help="an exported policy.onnx, run by the torch-free deployment loop")
     p.add_argument("--export", help="comma list of onnx, jit")
     p.add_argument("--eval", help="comma list of suites, or 'all' (default: linear,circle,semicircle)")
+    p.add_argument("--path", action="append", default=[], metavar="FILE",
+                   help="an own EE path (YAML / CSV / npz of times, xyz, quaternions in the task frame; "
+                        "deploy.trajectories.load_path), repeatable; alone it replaces the default suites")
     p.add_argument("--states", default="standing", help="comma list of standing, walking")
     p.add_argument("--starts", type=int, default=DEFAULT_STARTS,
                    help=f"random initial states per run (reset noise and yaw as in training; default {DEFAULT_STARTS})")
@@ -157,13 +160,16 @@ def evaluate(args, policy, task_cfg, iteration: int, out_dir: str, video_cb=None
 
 
 def eval_runs(args):
-    """The runs of ``--eval`` and ``--states`` (a clear error for unknown names)."""
+    """The runs of ``--eval``, ``--path`` and ``--states`` (a clear error for unknown names or bad files)."""
+    from deploy.trajectories import load_path
     from envs.eval import SUITES, build_runs
 
-    suites = list(SUITES) if args.eval == "all" else [s for s in (args.eval or "linear,circle,semicircle").split(",")]
+    default = "" if args.path else "linear,circle,semicircle"
+    suites = list(SUITES) if args.eval == "all" else [s for s in (args.eval or default).split(",") if s]
     try:
-        return build_runs(suites, [s for s in args.states.split(",") if s])
-    except ValueError as err:
+        paths = [load_path(f) for f in args.path]
+        return build_runs(suites, [s for s in args.states.split(",") if s], paths)
+    except (ValueError, OSError) as err:
         sys.exit(f"error: {err}")
 
 

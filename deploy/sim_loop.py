@@ -28,8 +28,10 @@ from . import trajectories as tr
 from .controller import Card, Controller
 
 PATHS = {"linear": [tr.linear(a) for a in range(3)], "circle": [tr.circle()], "semicircle": [tr.semicircle()],
-         "workspace_sweep": [tr.workspace_sweep()]}
-SPEEDS = {"linear": (0.05, 0.1), "circle": (0.05, 0.1, 0.2), "semicircle": (0.1, 0.2), "workspace_sweep": (0.2,)}
+         "workspace_sweep": [tr.workspace_sweep()], "rotation": [tr.rotation(a) for a in range(3)],
+         "turning_line": [tr.turning_line()]}
+SPEEDS = {"linear": (0.05, 0.1), "circle": (0.05, 0.1, 0.2), "semicircle": (0.1, 0.2), "workspace_sweep": (0.2,),
+          "rotation": (1.0,), "turning_line": (1.0,)}
 
 
 @dataclass
@@ -90,9 +92,8 @@ def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base
     ctrl = Controller(onnx_path, model, dt=dt)
     ctrl.reset_state(data)
     start_pos, start_quat = ctrl.ee_pose_t(data)
-    first = path.at(0.0)
-    first_quat = se3.reference_orientation(first)
-    total = tr.APPROACH_S + tr.SETTLE_S + path.length / speed
+    first, first_quat = path.pose(0.0, speed)
+    total = tr.APPROACH_S + tr.SETTLE_S + path.duration(speed)
     steps = math.ceil(min(total, max_duration or total) / dt)
     samples, fell = [], False
     for k in range(steps):
@@ -110,7 +111,8 @@ def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base
         if t_next >= tr.APPROACH_S + tr.SETTLE_S:
             ee_pos, ee_quat = ctrl.ee_pose_t(data)
             samples.append((ee_pos, ee_quat, pos_des, quat_des))
-    record = {"suite": path.name.split("_")[0] if path.name.startswith("linear") else path.name,
+    suite = next((k for k, paths in PATHS.items() if any(p is path for p in paths)), "path")
+    record = {"suite": suite,
               "state": "walking" if any(base_command) else "standing", "speed": speed, "falls": int(fell),
               "duration_s": round(len(samples) * dt, 3), "name": f"{path.name}_{speed:g}", "physics": physics.label}
     if len(samples) > 2:
@@ -124,33 +126,31 @@ def _desired(t, path, speed, start_pos, start_quat, first, first_quat):
     if t < tr.APPROACH_S + tr.SETTLE_S:
         a = min(t / tr.APPROACH_S, 1.0)
         return start_pos + a * (first - start_pos), se3.slerp(start_quat, first_quat, a)
-    p = path.at(speed * (t - tr.APPROACH_S - tr.SETTLE_S))
-    return p, se3.reference_orientation(p)
+    return path.pose(t - tr.APPROACH_S - tr.SETTLE_S, speed)
 
 
 def run_suites(onnx_path: str, suites, physics: Physics, max_runs: int | None = None,
-               max_duration: float | None = None) -> list[dict]:
+               max_duration: float | None = None, paths=()) -> list[dict]:
+    """The runs of the path ``suites`` and of own ``paths`` (``PosePath``s, played as timed)."""
+    unknown = [s for s in suites if s not in PATHS]
+    if unknown:
+        raise ValueError(f"the deployment loop runs the path suites {sorted(PATHS)}; got {unknown}")
+    runs = [(path, speed) for suite in suites for speed in SPEEDS[suite] for path in PATHS[suite]]
+    runs += [(path, 1.0) for path in paths]
     recs = []
-    for suite in suites:
-        if suite not in PATHS:
-            raise ValueError(f"the deployment loop runs the path suites {sorted(PATHS)}; got '{suite}'")
-        for speed in SPEEDS[suite]:
-            for path in PATHS[suite]:
-                if max_runs is not None and len(recs) >= max_runs:
-                    return recs
-                recs.append(run_path(onnx_path, path, speed, physics, max_duration=max_duration))
-                r = recs[-1]
-                print(f"  [{physics.label}] {r['name']}: dr {r.get('dr', float('nan')):.4f} m, "
-                      f"falls {r['falls']}", flush=True)
+    for path, speed in runs[:max_runs]:
+        recs.append(run_path(onnx_path, path, speed, physics, max_duration=max_duration))
+        r = recs[-1]
+        print(f"  [{physics.label}] {r['name']}: dr {r.get('dr', float('nan')):.4f} m, falls {r['falls']}", flush=True)
     return recs
 
 
 def sim_to_sim(onnx_path: str, suites, other: Physics, out_dir: str | None = None, max_runs: int | None = None,
-               max_duration: float | None = None) -> dict[str, list[dict]]:
+               max_duration: float | None = None, paths=()) -> dict[str, list[dict]]:
     """The runs at the training physics and at ``other``; a side-by-side table."""
     results = {}
     for physics in (Physics(), other):
-        results[physics.label] = run_suites(onnx_path, suites, physics, max_runs, max_duration)
+        results[physics.label] = run_suites(onnx_path, suites, physics, max_runs, max_duration, paths)
     labels = list(results)
     lines = [f"| run | dr [m] {labels[0]} | dr [m] {labels[1]} | dtheta [deg] {labels[0]} | dtheta [deg] {labels[1]} |",
              "|---|---|---|---|---|"]
@@ -170,6 +170,7 @@ def sim_to_sim(onnx_path: str, suites, other: Physics, out_dir: str | None = Non
 
 def main_from_play(args) -> None:
     """``play.py --onnx``: the deployment loop at the training physics and at 1 kHz (sim-to-sim)."""
-    suites = (args.eval or "linear").split(",")
+    paths = [tr.load_path(f) for f in getattr(args, "path", [])]
+    suites = [s for s in (args.eval or ("" if paths else "linear")).split(",") if s]
     other = Physics(timestep=args.timestep, solver=args.solver)
-    sim_to_sim(args.onnx, suites, other, args.out, max_duration=args.max_duration)
+    sim_to_sim(args.onnx, suites, other, args.out, max_duration=args.max_duration, paths=paths)

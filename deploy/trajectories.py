@@ -9,14 +9,21 @@ the torch-free deployment loop (``deploy.sim_loop``) share these paths.
     circle      radius 0.2 m in the YZ plane 0.65 m in front of the robot, one turn
     semicircle  radius 0.6 m around the robot at shoulder height, from its right to its left
     sweep       semicircles over several radii and heights, alternating direction, joined by lines
+    rotation    the EE held still while it turns +-45 deg about the x, y or z axis of T (a ``PosePath``)
+    turning_line a line along y while the EE turns about x (a ``PosePath``)
+A ``PosePath`` is a timed sequence of poses with its own orientations; ``load_path`` reads a user's from
+YAML / CSV / npz. Both kinds answer ``pose(t, speed)`` and ``duration(speed)``.
 """
 
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from . import se3
 
 APPROACH_S = 6.0  # [s] every evaluation run first moves the EE from its pose after the reset to the path start
 #                  (about 0.8 m from the reset pose: ~0.13 m/s, inside the training commands)
@@ -46,6 +53,17 @@ class Path:
     def length(self) -> float:
         return float(self.cum[-1])
 
+    def duration(self, speed: float) -> float:
+        """[s] to traverse the path at ``speed`` [m/s]."""
+        return self.length / speed
+
+    def pose(self, t, speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (..., 3) and reference orientations (..., 4) at times t (...,) [s] at ``speed`` [m/s]."""
+        pos = self.at(speed * np.asarray(t, dtype=np.float64))
+        flat = pos.reshape(-1, 3)
+        quat = np.stack([se3.reference_orientation(p) for p in flat]).reshape(*pos.shape[:-1], 4)
+        return pos, quat
+
     def at(self, s) -> np.ndarray:
         """Positions (..., 3) at arc lengths s (...,), clamped to [0, length]."""
         s = np.clip(np.asarray(s, dtype=np.float64), 0.0, self.length)
@@ -53,6 +71,123 @@ class Path:
         s0, s1 = self.cum[i - 1], self.cum[i]
         w = ((s - s0) / np.maximum(s1 - s0, 1e-12))[..., None]
         return self.points[i - 1] + w * (self.points[i] - self.points[i - 1])
+
+
+@dataclass
+class PosePath:
+    """A timed sequence of EE poses in the task frame T (a user's motion, or a built-in orientation path):
+    positions interpolated linearly and orientations by slerp between the samples, held after the last.
+    ``speed`` is the playback rate (1: as timed)."""
+
+    name: str
+    times: np.ndarray  # (K,) [s], strictly rising, from 0
+    points: np.ndarray  # (K, 3) [m] in T
+    quats: np.ndarray  # (K, 4) (w, x, y, z), in T
+
+    def __post_init__(self) -> None:
+        self.times = np.asarray(self.times, dtype=np.float64)
+        self.points = np.asarray(self.points, dtype=np.float64).reshape(-1, 3)
+        self.quats = se3.normalize(np.asarray(self.quats, dtype=np.float64).reshape(-1, 4))
+        k = len(self.times)
+        if k < 2 or self.points.shape[0] != k or self.quats.shape[0] != k:
+            raise ValueError(f"path '{self.name}': need >= 2 samples with one time, xyz and quaternion each "
+                             f"(got {k} times, {self.points.shape[0]} xyz, {self.quats.shape[0]} quaternions)")
+        if abs(self.times[0]) > 1e-9 or np.any(np.diff(self.times) <= 0):
+            raise ValueError(f"path '{self.name}': times must start at 0 and rise strictly")
+        for i in range(1, k):  # the shorter way round between consecutive samples
+            if np.dot(self.quats[i - 1], self.quats[i]) < 0:
+                self.quats[i] = -self.quats[i]
+
+    @property
+    def length(self) -> float:
+        return float(np.linalg.norm(np.diff(self.points, axis=0), axis=-1).sum())
+
+    def duration(self, speed: float = 1.0) -> float:
+        return float(self.times[-1]) / speed
+
+    def pose(self, t, speed: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (..., 3) and orientations (..., 4) at times t (...,) [s] (clamped to the path's span)."""
+        t = np.clip(np.asarray(t, dtype=np.float64) * speed, 0.0, self.times[-1])
+        i = np.clip(np.searchsorted(self.times, t, side="right"), 1, len(self.times) - 1)
+        t0, t1 = self.times[i - 1], self.times[i]
+        w = (t - t0) / (t1 - t0)
+        pos = self.points[i - 1] + w[..., None] * (self.points[i] - self.points[i - 1])
+        q0, q1 = self.quats[i - 1], self.quats[i]
+        return pos, se3.slerp(q0, q1, w)  # exp(w log(q1 q0^-1)) q0
+
+
+def load_path(file: str) -> PosePath:
+    """A timed EE path from YAML (``{name, frame, times, xyz, quat}``), CSV (columns t, x, y, z, qw, qx, qy, qz;
+    a header line is skipped) or npz (arrays times, xyz, quat). Quaternions are (w, x, y, z); positions and
+    orientations in the task frame T (``frame: task``, the only frame supported so far)."""
+    ext = os.path.splitext(file)[1].lower()
+    name = os.path.splitext(os.path.basename(file))[0]
+    if ext in (".yaml", ".yml"):
+        import yaml
+
+        with open(file) as f:
+            doc = yaml.safe_load(f) or {}
+        if doc.get("frame", "task") != "task":
+            raise ValueError(f"{file}: frame '{doc.get('frame')}' is not supported; give the poses in the task frame")
+        missing = [k for k in ("times", "xyz", "quat") if k not in doc]
+        if missing:
+            raise ValueError(f"{file}: missing {missing}; a path file has times, xyz and quat")
+        return PosePath(str(doc.get("name", name)), doc["times"], doc["xyz"], doc["quat"])
+    if ext == ".csv":
+        rows = np.loadtxt(file, delimiter=",", skiprows=_header_lines(file), ndmin=2)
+        if rows.shape[1] != 8:
+            raise ValueError(f"{file}: a CSV path has 8 columns t, x, y, z, qw, qx, qy, qz; got {rows.shape[1]}")
+        return PosePath(name, rows[:, 0], rows[:, 1:4], rows[:, 4:8])
+    if ext == ".npz":
+        data = np.load(file)
+        return PosePath(name, data["times"], data["xyz"], data["quat"])
+    raise ValueError(f"{file}: unknown path format '{ext}'; use .yaml, .csv or .npz")
+
+
+def _header_lines(file: str) -> int:
+    with open(file) as f:
+        first = f.readline()
+    try:
+        [float(x) for x in first.split(",")]
+        return 0
+    except ValueError:
+        return 1
+
+
+ROTATION_POINT = (0.6, 0.0, 0.3)  # [m] in T: where the pure-rotation paths hold the EE
+ROTATION_ANGLE = math.pi / 4  # [rad] +-45 deg
+ROTATION_RATE = 0.5  # [rad/s]
+
+
+def _about(axis: int, angle: float) -> np.ndarray:
+    q = np.zeros(4)
+    q[0], q[1 + axis] = math.cos(angle / 2), math.sin(angle / 2)
+    return q
+
+
+def rotation(axis: int, point=ROTATION_POINT, angle: float = ROTATION_ANGLE, rate: float = ROTATION_RATE) -> PosePath:
+    """The EE held at ``point`` while its orientation turns about task axis ``axis`` (0 x, 1 y, 2 z) from the
+    reference orientation to +angle, to -angle and back, at ``rate``: zero linear velocity throughout."""
+    p = np.array(point, dtype=np.float64)
+    ref = se3.reference_orientation(p)
+    knots = np.array([0.0, angle, -angle, 0.0])
+    knot_t = np.concatenate(([0.0], np.cumsum(np.abs(np.diff(knots)) / rate)))
+    times = np.linspace(0.0, knot_t[-1], int(knot_t[-1] * 50) + 1)
+    theta = np.interp(times, knot_t, knots)
+    quats = np.stack([se3.quat_mul(_about(axis, th), ref) for th in theta])  # about the axis of T: left product
+    return PosePath(f"rotation_{'xyz'[axis]}", times, np.repeat(p[None], len(times), 0), quats)
+
+
+def turning_line(length: float = 0.3, angle: float = math.pi / 6, speed: float = 0.05) -> PosePath:
+    """A line along y of T at shoulder height while the EE turns about the x axis of T from -angle to +angle
+    (relative to the reference orientation of the line's midpoint): an orientation that changes along the path."""
+    start = np.array(LINEAR_START) + np.array([0.0, 0.0, 0.1])
+    duration = length / speed
+    times = np.linspace(0.0, duration, int(duration * 50) + 1)
+    points = start + (times / duration)[:, None] * np.array([0.0, length, 0.0])
+    ref = se3.reference_orientation(start + np.array([0.0, length / 2, 0.0]))
+    quats = np.stack([se3.quat_mul(_about(0, th), ref) for th in np.linspace(-angle, angle, len(times))])
+    return PosePath("turning_line", times, points, quats)
 
 
 def _n(length: float) -> int:

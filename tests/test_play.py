@@ -94,6 +94,28 @@ def test_same_starts_give_the_same_records_across_invocations(tmp_path):
     assert first["falls"] == second["falls"] == 0 and first["dr"] != second["dr"]  # two different starts
 
 
+def test_own_path_file_runs_in_the_env_suites_and_the_deploy_loop(checkpoint, tmp_path):
+    import yaml
+
+    quat = [[0.7071068, 0.0, 0.7071068, 0.0], [0.6532815, 0.2705981, 0.6532815, 0.2705981]]  # a turn about x of T
+    path = tmp_path / "turn.yaml"
+    path.write_text(yaml.safe_dump({"times": [0.0, 2.0], "xyz": [[0.6, 0.0, 0.3], [0.6, 0.1, 0.3]], "quat": quat}))
+    play.main(["--run", str(checkpoint), "--path", str(path), "--starts", "2", "--max-duration", "7.5",
+               "--out", str(tmp_path / "e"), "--no-progress"])
+    recs = json.load(open(tmp_path / "e" / "metrics.json"))
+    assert [(r["suite"], r["name"], r["start"]) for r in recs] == [("path", "turn_standing_1", 0),
+                                                                     ("path", "turn_standing_1", 1)]
+    assert "| Own path | standing |" in open(tmp_path / "e" / "tables.md").read()
+    play.main(["--run", str(checkpoint), "--export", "onnx", "--out", str(tmp_path), "--no-progress"])
+    play.main(["--onnx", str(tmp_path / "exports" / "policy.onnx"), "--path", str(path), "--max-duration", "1.0",
+               "--out", str(tmp_path / "s2s")])
+    res = json.load(open(tmp_path / "s2s" / "sim_to_sim.json"))
+    assert [r["name"] for r in res["400 Hz newton"]] == ["turn_1"]
+    with pytest.raises(SystemExit, match="times must start at 0"):
+        path.write_text(yaml.safe_dump({"times": [1.0, 2.0], "xyz": [[0, 0, 0]] * 2, "quat": quat}))
+        play.main(["--run", str(checkpoint), "--path", str(path)])
+
+
 def test_bad_states_and_starts_are_clear_errors(checkpoint, capsys):
     with pytest.raises(SystemExit, match=r"unknown evaluation state\(s\) \['standng'\] \(did you mean standing\?\)"):
         play.main(["--run", str(checkpoint), "--states", "standng"])

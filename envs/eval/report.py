@@ -20,7 +20,8 @@ from .rollout import Trace  # noqa: E402
 RECORD_KEYS = ("suite", "state", "speed", "start", "dr", "dtheta", "dr_dot", "dtheta_dot", "dr_rmse", "dtheta_rmse",
                "height_mean", "height_min", "falls", "approach_falls", "duration_s")
 PAPER_ROWS = (("linear", "Linear"), ("circle", "Circular"), ("semicircle", "Semicircular"),
-              ("workspace_sweep", "Workspace sweep"), ("chicken_head", "Chicken head"),
+              ("workspace_sweep", "Workspace sweep"), ("rotation", "Pure rotation"), ("turning_line", "Turning line"),
+              ("path", "Own path"), ("chicken_head", "Chicken head"),
               ("gait_transfer", "Gait transfer (trot)"))
 
 

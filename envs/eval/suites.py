@@ -10,6 +10,9 @@ base command ``WALK_COMMAND`` (inside the training range).
     circle           r 0.2 m in YZ in front of the robot at 0.05, 0.1, 0.2 m/s     standing, walking
     semicircle       r 0.6 m around the robot at 0.1, 0.2 m/s                     standing, walking
     workspace_sweep  semicircles r 0.5 / 0.7 m at heights 0.15 / 0.45 m, 0.2 m/s   standing, walking
+    rotation         the EE held still, turning +-45 deg about x, y and z of T      standing, walking
+    turning_line     30 cm along y of T at 0.05 m/s while turning +-30 deg about x  standing, walking
+    (own paths)      ``PosePath`` files (``play.py --path``): suite "path"          standing, walking
     chicken_head     base command x -> +-0.2 m/s (3 s each) while the EE holds its world pose
     gait_transfer    a trot commanded (to a static-walk policy) at 0.2 m/s, EE held in front
 """
@@ -35,7 +38,8 @@ CHICKEN_DURATION_S = 12.0
 GAIT_DURATION_S = 10.0
 HOLD_POINT = (0.6, 0.0, 0.3)  # [m] in T: the EE pose held by the gait-transfer run
 
-SUITES = ("linear", "circle", "semicircle", "workspace_sweep", "chicken_head", "gait_transfer")
+SUITES = ("linear", "circle", "semicircle", "workspace_sweep", "rotation", "turning_line", "chicken_head",
+          "gait_transfer")
 STATES = ("standing", "walking")
 
 
@@ -43,8 +47,9 @@ STATES = ("standing", "walking")
 class Run:
     suite: str
     state: str  # "standing" | "walking"
-    speed: float  # [m/s] EE speed along the path (base speed for chicken_head)
-    path: tr.Path | None  # None: the EE holds a pose (world-fixed for chicken_head, T-fixed for the gait)
+    speed: float  # [m/s] EE speed along a Path (base speed for chicken_head; a PosePath's playback rate)
+    path: tr.Path | tr.PosePath | None  # None: the EE holds a pose (world-fixed for chicken_head, T-fixed for
+    #                                     the gait)
     duration: float  # [s] scored phase
     gait: str | None = None  # None: the gait the task trains with (cfg env.commands.gait.gait)
     start: int = 0  # which of the evaluation's random initial states the run starts from
@@ -69,7 +74,7 @@ class Run:
 
 
 def _path_runs(suite: str, paths, speeds, states) -> list[Run]:
-    return [Run(suite, state, v, p, p.length / v) for state in states for v in speeds for p in paths]
+    return [Run(suite, state, v, p, p.duration(v)) for state in states for v in speeds for p in paths]
 
 
 def _check_names(kind: str, names, valid) -> None:
@@ -88,9 +93,11 @@ def with_starts(runs: list[Run], starts: int) -> list[Run]:
     return [replace(r, start=k) for r in runs for k in range(starts)]
 
 
-def build_runs(suites, states=STATES) -> list[Run]:
-    """The runs of the named suites and states (unknown names are an error naming the valid ones)."""
-    _check_names("suite", suites, SUITES)
+def build_runs(suites, states=STATES, paths=()) -> list[Run]:
+    """The runs of the named suites and states, and of own ``paths`` (``PosePath``s, suite "path"); unknown
+    names are an error naming the closest valid ones."""
+    if suites or not paths:
+        _check_names("suite", suites, SUITES)
     _check_names("state", states, STATES)
     runs = []
     for suite in suites:
@@ -102,11 +109,15 @@ def build_runs(suites, states=STATES) -> list[Run]:
             runs += _path_runs(suite, [tr.semicircle()], (0.1, 0.2), states)
         elif suite == "workspace_sweep":
             runs += _path_runs(suite, [tr.workspace_sweep()], (0.2,), states)
+        elif suite == "rotation":
+            runs += _path_runs(suite, [tr.rotation(a) for a in range(3)], (1.0,), states)
+        elif suite == "turning_line":
+            runs += _path_runs(suite, [tr.turning_line()], (1.0,), states)
         elif suite == "chicken_head":
             runs.append(Run(suite, "walking", CHICKEN_SPEED, None, CHICKEN_DURATION_S))
         elif suite == "gait_transfer":
             runs.append(Run(suite, "walking", WALK_COMMAND[0], None, GAIT_DURATION_S, gait="trot"))
-    return runs
+    return runs + _path_runs("path", list(paths), (1.0,), states)
 
 
 class Commander:
@@ -121,6 +132,9 @@ class Commander:
         self.world_quat = torch.zeros(n, 4, device=device)
         self.first_pos = torch.stack([self._first(r) for r in runs]).to(device)
         self.first_quat = reference_orientation(self.first_pos)
+        for i, run in enumerate(runs):  # timed pose paths carry their own orientations
+            if isinstance(run.path, tr.PosePath):
+                self.first_quat[i] = torch.as_tensor(run.path.pose(0.0, run.speed)[1], dtype=torch.float32)
         groups: dict[tuple[int, float], list[int]] = {}
         for i, run in enumerate(runs):
             if run.path is not None:
@@ -132,7 +146,7 @@ class Commander:
 
     @staticmethod
     def _first(run: Run) -> torch.Tensor:
-        first = run.path.at(0.0) if run.path is not None else HOLD_POINT
+        first = run.path.pose(0.0, run.speed)[0] if run.path is not None else HOLD_POINT
         return torch.tensor(first, dtype=torch.float32)
 
     def begin(self, ee_pos_t: torch.Tensor, ee_quat_t: torch.Tensor) -> None:
@@ -149,9 +163,14 @@ class Commander:
         on_path = t_run >= 0
         for path, speed, envs in self._path_groups:  # every env of one path and speed at once
             ids = envs[on_path[envs]]
-            if len(ids):
-                s = speed * t_run[ids].cpu().numpy().astype(np.float64)
-                p = torch.as_tensor(path.at(s), dtype=torch.float32, device=self.device)
+            if not len(ids):
+                continue
+            t = t_run[ids].cpu().numpy().astype(np.float64)
+            if isinstance(path, tr.PosePath):
+                p, q = (torch.as_tensor(x, dtype=torch.float32, device=self.device) for x in path.pose(t, speed))
+                pos[ids], quat[ids] = p, q
+            else:  # the reference orientation, in torch (the same function as the training commands)
+                p = torch.as_tensor(path.at(speed * t), dtype=torch.float32, device=self.device)
                 pos[ids], quat[ids] = p, reference_orientation(p)
         ids = self._chicken[on_path[self._chicken]]
         if len(ids) and robot is not None:
