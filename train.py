@@ -79,6 +79,30 @@ def latest_checkpoint(path: str) -> str:
     return max(found, key=lambda f: int(re.search(r"model_(\d+)\.pt$", f).group(1)))
 
 
+def resume_checkpoint(path: str) -> str:
+    """The checkpoint a ``--resume`` continues: ``path`` itself if it is a file; in a run folder the newest
+    checkpoint that loads -- a truncated or damaged newer one (a crash mid-write of an old version, a full
+    disk) is named and skipped."""
+    from multicritic_ppo.runner import CheckpointMismatch, read_checkpoint
+
+    if os.path.isfile(path):
+        return path
+    found = sorted(glob.glob(os.path.join(path, "model_*.pt")),
+                   key=lambda f: int(re.search(r"model_(\d+)\.pt$", f).group(1)), reverse=True)
+    if not found:
+        raise FileNotFoundError(f"no checkpoint model_<it>.pt in '{path}'")
+    for i, candidate in enumerate(found):
+        try:
+            read_checkpoint(candidate)
+        except CheckpointMismatch as err:
+            if i == len(found) - 1:
+                raise
+            print(f"warning: {err}\n  skipping it: resuming from the next older checkpoint")
+            continue
+        return candidate
+    raise AssertionError("unreachable")
+
+
 def resolve_run(arg: str, log_root: str, task: str) -> str:
     """A run given as a path, or as a folder name under ``<log_root>/<task>/``."""
     for candidate in (arg, os.path.join(log_root, task, arg)):
@@ -199,7 +223,7 @@ def main(argv=None) -> str | None:
     seed = task_cfg.train.seed
     torch.manual_seed(seed)
     np.random.seed(seed)
-    resume = latest_checkpoint(resolve_run(args.resume, args.log_root, args.task)) if args.resume else None
+    resume = resume_checkpoint(resolve_run(args.resume, args.log_root, args.task)) if args.resume else None
     main_rank = int(os.environ.get("RANK", "0")) == 0  # under torchrun only rank 0 writes the run folder
     # everything the run depends on (task, config, device, checkpoint, teacher) is checked before anything is
     # written: a failed start creates no folder, a failed resume leaves its folder as it was

@@ -23,8 +23,13 @@ class SimCfg:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        if self.num_envs < 1 or self.decimation < 1 or self.episode_length_s <= 0:
-            raise ValueError("num_envs and decimation must be >= 1 and episode_length_s > 0")
+        bad = [f"{name} must be {rule}, got {value}" for name, value, ok, rule in (
+            ("env.sim.num_envs", self.num_envs, self.num_envs >= 1, ">= 1"),
+            ("env.sim.decimation", self.decimation, self.decimation >= 1, ">= 1"),
+            ("env.sim.episode_length_s", self.episode_length_s, self.episode_length_s > 0, "> 0"),
+            ("env.sim.nthread", self.nthread, self.nthread >= 0, ">= 0 (0: every CPU)")) if not ok]
+        if bad:
+            raise ValueError("; ".join(bad))
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,8 @@ def test_bad_task_and_key_exit_with_a_clear_message():
         train.main(["--task", "anymal_d_arm_stnd", "--print-config"])
     with pytest.raises(SystemExit, match="did you mean 'learning_rate'"):
         train.main(["--task", "anymal_d_arm", "--print-config", "algorithm.learning_rat=1.0"])
+    with pytest.raises(SystemExit, match=r"env.sim.decimation must be >= 1, got 0; env.sim.episode_length_s must be > 0"):
+        train.main(["--task", "anymal_d_arm", "--print-config", "env.sim.decimation=0", "env.sim.episode_length_s=0"])
 
 
 def test_train_resume_and_distill(tmp_path, capsys):
@@ -88,6 +90,20 @@ def test_failed_resume_leaves_the_run_folder_byte_identical(tmp_path):
         train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
                     "--resume", run, "--num_envs", "4", "train.num_steps_per_env=8"])
     assert snapshot(run) == before and "config_resumed.yaml" not in before
+
+
+def test_resume_skips_a_damaged_latest_checkpoint_and_says_so(tmp_path, capsys):
+    run = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "2", "--log_root", str(tmp_path), *TINY])
+    latest = os.path.join(run, "model_1.pt")
+    with open(latest, "r+b") as f:
+        f.truncate(1000)
+    train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
+                "--resume", run, *TINY])
+    out = capsys.readouterr().out
+    assert "model_1.pt is not a readable checkpoint" in out and f"resumed {os.path.join(run, 'model_0.pt')}" in out
+    import torch
+
+    assert torch.load(latest, weights_only=False)["iterations"] == 2  # iteration 1 trained again, saved whole
 
 
 def test_bad_iterations_is_an_error_and_writes_nothing(tmp_path):
