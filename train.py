@@ -69,14 +69,17 @@ def flag_overrides(args: argparse.Namespace) -> list[str]:
     return out
 
 
-def latest_checkpoint(path: str) -> str:
-    """``path`` itself if it is a file, else the checkpoint with the highest iteration in the folder."""
-    if os.path.isfile(path):
-        return path
+def checkpoints_newest_first(path: str) -> list[str]:
+    """The ``model_<it>.pt`` files of a run folder, highest iteration first (an error if there are none)."""
     found = glob.glob(os.path.join(path, "model_*.pt"))
     if not found:
         raise FileNotFoundError(f"no checkpoint model_<it>.pt in '{path}'")
-    return max(found, key=lambda f: int(re.search(r"model_(\d+)\.pt$", f).group(1)))
+    return sorted(found, key=lambda f: int(re.search(r"model_(\d+)\.pt$", f).group(1)), reverse=True)
+
+
+def latest_checkpoint(path: str) -> str:
+    """``path`` itself if it is a file, else the checkpoint with the highest iteration in the folder."""
+    return path if os.path.isfile(path) else checkpoints_newest_first(path)[0]
 
 
 def resume_checkpoint(path: str) -> str:
@@ -87,20 +90,15 @@ def resume_checkpoint(path: str) -> str:
 
     if os.path.isfile(path):
         return path
-    found = sorted(glob.glob(os.path.join(path, "model_*.pt")),
-                   key=lambda f: int(re.search(r"model_(\d+)\.pt$", f).group(1)), reverse=True)
-    if not found:
-        raise FileNotFoundError(f"no checkpoint model_<it>.pt in '{path}'")
-    for i, candidate in enumerate(found):
+    *newer, oldest = checkpoints_newest_first(path)
+    for candidate in newer:
         try:
             read_checkpoint(candidate)
+            return candidate
         except CheckpointMismatch as err:
-            if i == len(found) - 1:
-                raise
             print(f"warning: {err}\n  skipping it: resuming from the next older checkpoint")
-            continue
-        return candidate
-    raise AssertionError("unreachable")
+    read_checkpoint(oldest)  # none newer loads: the oldest's error, if any, is the answer
+    return oldest
 
 
 def resolve_run(arg: str, log_root: str, task: str) -> str:

@@ -160,9 +160,8 @@ ROTATION_RATE = 0.5  # [rad/s]
 
 
 def _about(axis: int, angle: float) -> np.ndarray:
-    q = np.zeros(4)
-    q[0], q[1 + axis] = math.cos(angle / 2), math.sin(angle / 2)
-    return q
+    """The rotation by ``angle`` about axis 0 (x), 1 (y) or 2 (z): exp(angle e_axis)."""
+    return se3.so3_exp(angle * np.eye(3)[axis])
 
 
 def rotation(axis: int, point=ROTATION_POINT, angle: float = ROTATION_ANGLE, rate: float = ROTATION_RATE) -> PosePath:
