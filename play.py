@@ -7,12 +7,17 @@
     python play.py --run <run> --video out.mp4                # headless (MUJOCO_GL=egl or osmesa)
     python play.py --run <run> --viewer                       # MuJoCo's viewer where a display exists
     python play.py --onnx policy.onnx --task anymal_d_arm_stand --eval linear   # torch-free deployment loop
+    python play.py --run <run> --eval circle --perturb push=0.5,every=3          # one perturbation
+    python play.py --run <run> --robustness                                      # the standard robustness table
 
 Evaluation runs every run of the suites (``envs.eval.suites``) from ``--starts`` random initial states
 (32 by default; one env each, batched) on flat ground without randomization, with the command frame the
 policy was trained with at its iteration, and counts falls by one fixed definition (``deploy.fall``);
 results go to ``--out`` (default ``<run>/eval``): ``metrics.json`` (a record per run and start),
 ``tables.md`` (mean ± std over starts, falls/starts, torso height) and one PNG per run (start 0).
+``--perturb`` runs them under a perturbation (``envs.eval.perturb``); ``--robustness`` (on by default when no
+suite, path, perturbation, export or video is asked for) writes ``robustness.md`` / ``robustness.json``: the
+lines at 0.1 m/s under each perturbation of a standard set and unperturbed, from the same starts.
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ DEFAULT_CHECKPOINT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "c
                                   "model.pt")
 EVAL_OVERRIDES = ["env.randomization.enabled=false", "env.terrain.type=plane", "env.sim.episode_length_s=1000.0"]
 DEFAULT_STARTS = 32  # random initial states per run: a 5 % fall rate shows as ~1.6 falls per path
+DEFAULT_DEPLOY_STARTS = 4  # the deployment loop: one env at a time, at two physics settings
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -45,8 +51,14 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help="an own EE path (YAML / CSV / npz of times, xyz, quaternions in the task frame; "
                         "deploy.trajectories.load_path), repeatable; alone it replaces the default suites")
     p.add_argument("--states", default="standing", help="comma list of standing, walking")
-    p.add_argument("--starts", type=int, default=DEFAULT_STARTS,
-                   help=f"random initial states per run (reset noise and yaw as in training; default {DEFAULT_STARTS})")
+    p.add_argument("--starts", type=int,
+                   help=f"random initial states per run (reset noise and yaw as in training; default {DEFAULT_STARTS}, "
+                        f"with --onnx {DEFAULT_DEPLOY_STARTS})")
+    p.add_argument("--perturb", metavar="SPEC", help="evaluate under a perturbation, e.g. push=0.5,every=3 or "
+                   "friction=0.4,latency=1 (keys: " + ", ".join(perturb_keys()) + "; envs.eval.perturb)")
+    p.add_argument("--robustness", nargs="?", const="standard", metavar="SPEC;SPEC",
+                   help="the robustness table: the standard perturbations (or these, ';'-separated) against none")
+    p.add_argument("--no-robustness", action="store_true", help="skip the robustness table of a plain `play.py`")
     p.add_argument("--out", help="output folder (default: <run>/eval; with --onnx: <onnx folder>/eval)")
     p.add_argument("--max-duration", type=float, help="cut every evaluation batch after this many seconds")
     p.add_argument("--video", help="write an mp4 of the first evaluation run")
@@ -58,6 +70,12 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("overrides", nargs="*", help="dotted overrides of the task config")
     return p.parse_args(argv)
+
+
+def perturb_keys():
+    from envs.eval.perturb import KEYS
+
+    return KEYS
 
 
 def resolve_checkpoint(args) -> str:
@@ -96,15 +114,17 @@ def checkpoint_task(path: str) -> tuple[str | None, int]:
     return (loaded.get("meta") or {}).get("task"), completed_iterations(loaded)
 
 
-def make_env(task_cfg, num_envs: int, device: str, iteration: int):
-    """The evaluation env: flat, no randomization, and terminations that are the evaluation's fall
-    (``deploy.fall``: fixed, not the checkpoint's curriculum values)."""
+def make_env(task_cfg, num_envs: int, device: str, iteration: int, perturbation=None):
+    """The evaluation env: flat, no randomization (but ``perturbation``'s, an ``envs.eval.perturb``
+    Perturbation), and terminations that are the evaluation's fall (``deploy.fall``: fixed, not the
+    checkpoint's curriculum values)."""
     from cfg.loader import apply_overrides, from_dict, to_dict
     from cfg.schema import TaskCfg
     from deploy import fall
     from envs import LocoManipEnv
 
-    overrides = [*EVAL_OVERRIDES, *fall.env_overrides(), f"env.sim.num_envs={num_envs}"]
+    overrides = [*EVAL_OVERRIDES, *fall.env_overrides(), f"env.sim.num_envs={num_envs}",
+                 *(perturbation.overrides() if perturbation is not None else [])]
     full = apply_overrides(to_dict(task_cfg), overrides)
     env = LocoManipEnv(from_dict(TaskCfg, full).env, device=device)
     env.set_iteration(iteration)
@@ -139,23 +159,52 @@ def load_checkpoint(args):
     return checkpoint, task, task_cfg, load_policy(args, task, task_cfg, checkpoint, args.device)
 
 
+def traces(args, policy, task_cfg, iteration: int, runs, perturbation, video_cb=None):
+    """The rollout traces of ``runs`` (one batch per gait) under ``perturbation``."""
+    from envs.eval import rollout
+
+    for gait in sorted({r.gait for r in runs}, key=str):
+        batch = [r for r in runs if r.gait == gait]
+        env = make_env(task_cfg, len(batch), args.device, iteration, perturbation)
+        gait = gait or f"{task_cfg.env.commands.gait.gait}, the task's"
+        print(f"evaluating {len(batch) // args.starts} runs x {args.starts} starts (gait {gait}, perturbation "
+              f"{perturbation.name}) for up to {max(r.total_duration for r in batch):.0f} s")
+        yield rollout(env, policy, batch, args.max_duration, progress=not args.no_progress,
+                      on_step=video_cb(env) if video_cb else None, seed=task_cfg.env.sim.seed)
+        video_cb = None  # the video shows the first batch only
+
+
 def evaluate(args, policy, task_cfg, iteration: int, out_dir: str, video_cb=None) -> list[dict]:
-    from envs.eval import rollout, with_starts, write_outputs
+    from envs.eval import with_starts, write_outputs
 
     runs = with_starts(eval_runs(args), args.starts)
     recs = None
-    for gait in sorted({r.gait for r in runs}, key=str):
-        batch = [r for r in runs if r.gait == gait]
-        env = make_env(task_cfg, len(batch), args.device, iteration)
-        gait = gait or f"{task_cfg.env.commands.gait.gait}, the task's"
-        print(f"evaluating {len(batch) // args.starts} runs x {args.starts} starts (gait {gait}) for up to "
-              f"{max(r.total_duration for r in batch):.0f} s")
-        trace = rollout(env, policy, batch, args.max_duration, progress=not args.no_progress,
-                        on_step=video_cb(env) if video_cb else None, seed=task_cfg.env.sim.seed)
-        recs = write_outputs(trace, out_dir, recs)
-        video_cb = None  # the video shows the first batch only
+    for trace in traces(args, policy, task_cfg, iteration, runs, args.perturbation, video_cb):
+        recs = write_outputs(trace, out_dir, recs, extra={"perturbation": args.perturbation.name})
     print(open(os.path.join(out_dir, "tables.md")).read())
     print(f"wrote {out_dir}/metrics.json ({len(recs)} records), tables.md and {len(runs) // args.starts} plots")
+    return recs
+
+
+def robustness(args, policy, task_cfg, iteration: int, out_dir: str) -> list[dict]:
+    """The robustness table: ``envs.eval.perturb.ROBUSTNESS_SUITE`` under none and each of ``args.robustness_set``,
+    every condition from the same starts."""
+    from envs.eval import records, with_starts
+    from envs.eval.perturb import Perturbation, robustness_runs, robustness_table
+    from cfg.files import write_text
+    from envs.eval.report import write_json
+
+    runs = with_starts(robustness_runs([s for s in args.states.split(",") if s]), args.starts)
+    recs = []
+    for perturbation in (Perturbation(), *args.robustness_set):
+        for trace in traces(args, policy, task_cfg, iteration, runs, perturbation):
+            recs += records(trace, extra={"perturbation": perturbation.name})
+    table = robustness_table(recs)
+    os.makedirs(out_dir, exist_ok=True)
+    write_json(recs, os.path.join(out_dir, "robustness.json"))
+    write_text(os.path.join(out_dir, "robustness.md"), table)
+    print(table)
+    print(f"wrote {out_dir}/robustness.json ({len(recs)} records) and robustness.md")
     return recs
 
 
@@ -173,10 +222,37 @@ def eval_runs(args):
         sys.exit(f"error: {err}")
 
 
-def main(argv=None) -> None:
-    args = parse_args(argv)
+def check_args(args) -> None:
+    """Validate the options that need no policy (a clear error before anything loads): files, device, starts
+    and perturbations; decide whether the robustness table runs."""
+    from envs.eval.perturb import STANDARD, parse
+
+    for flag, path in (("--onnx", args.onnx), ("--checkpoint", args.checkpoint)):
+        if path and not os.path.isfile(path):
+            raise FileNotFoundError(f"{flag} {path}: no such file")
+    if args.starts is None:
+        args.starts = DEFAULT_DEPLOY_STARTS if args.onnx else DEFAULT_STARTS
+    if not args.onnx:
+        from multicritic_ppo import check_device
+
+        check_device(args.device)
     if args.starts < 1:
         sys.exit(f"error: --starts must be >= 1, got {args.starts}")
+    specs = STANDARD if args.robustness in (None, "standard") else [s for s in args.robustness.split(";") if s]
+    try:
+        args.perturbation = parse(args.perturb or "")
+        args.robustness_set = [parse(s) for s in specs]
+    except ValueError as err:
+        sys.exit(f"error: {err}")
+    plain = not (args.eval or args.path or args.perturb or args.export or args.video or args.viewer or args.onnx)
+    args.run_robustness = not args.no_robustness and (args.robustness is not None or plain)
+    if args.onnx and (args.perturb or args.robustness):
+        sys.exit("error: --perturb and --robustness evaluate in the env (--run / --checkpoint), not the --onnx loop")
+
+
+def main(argv=None) -> None:
+    args = parse_args(argv)
+    check_args(args)
     if args.onnx:
         from deploy.sim_loop import main_from_play
 
@@ -192,7 +268,7 @@ def main(argv=None) -> None:
         from envs.eval.render import view
 
         return view(make_env(task_cfg, 1, args.device, iteration), policy)
-    if args.eval or args.video or not args.export:
+    if args.eval or args.path or args.video or args.perturb or not (args.export or args.robustness):
         out_dir = args.out or os.path.join(base, "eval")
         video_cb = None
         if args.video:
@@ -202,6 +278,8 @@ def main(argv=None) -> None:
         evaluate(args, policy, task_cfg, iteration, out_dir, video_cb)
         if args.video:
             print(f"wrote {args.video}")
+    if args.run_robustness:
+        robustness(args, policy, task_cfg, iteration, args.out or os.path.join(base, "eval"))
 
 
 if __name__ == "__main__":

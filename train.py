@@ -114,14 +114,18 @@ def new_run_dir(log_root: str, task: str, run_name: str) -> str:
     exists already (another run started in the same second) gets a suffix ``-1``, ``-2``, ..."""
     stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
     base = os.path.join(log_root, task, f"{stamp}_{run_name}" if run_name else stamp)
-    os.makedirs(os.path.dirname(base), exist_ok=True)
+    from cfg.files import WriteFailed, cause
+
     for k in range(1000):
         path = base if k == 0 else f"{base}-{k}"
         try:
+            os.makedirs(os.path.dirname(base), exist_ok=True)
             os.mkdir(path)  # atomic: exactly one process creates a given folder
             return path
         except FileExistsError:
             continue
+        except OSError as err:
+            raise WriteFailed(f"cannot create the run folder {path}: {cause(err)}") from err
     raise FileExistsError(f"no free run folder name after 1000 tries at {base}")
 
 
@@ -153,11 +157,24 @@ def report_resume_changes(run_dir: str, task_cfg) -> list[str]:
     return changes
 
 
+def remove_unfinished_files(run_dir: str) -> list[str]:
+    """Remove the temporary files (``cfg.files``: ``.<name>.tmp``) a killed run left in its folder; every
+    finished file was renamed into place whole, so these are all that a kill -9 can leave behind."""
+    import glob
+
+    left = sorted(glob.glob(os.path.join(run_dir, ".*.tmp")) + glob.glob(os.path.join(run_dir, "*", ".*.tmp")))
+    for path in left:
+        os.remove(path)
+    if left:
+        print(f"removed {len(left)} unfinished file(s) of an interrupted run: "
+              + ", ".join(os.path.relpath(p, run_dir) for p in left))
+    return left
+
+
 def write_config(run_dir: str, task_cfg, name: str = "config.yaml") -> None:
-    tmp = os.path.join(run_dir, f".{name}.tmp")
-    with open(tmp, "w") as f:
-        f.write(dump_yaml(task_cfg))
-    os.replace(tmp, os.path.join(run_dir, name))
+    from cfg.files import write_text
+
+    write_text(os.path.join(run_dir, name), dump_yaml(task_cfg))
 
 
 @contextlib.contextmanager
@@ -215,6 +232,9 @@ def main(argv=None) -> str | None:
     if args.print_config:
         print(dump_yaml(task_cfg), end="")
         return None
+    from multicritic_ppo import check_device
+
+    check_device(task_cfg.train.device)
     if task_cfg.train.max_iterations < 0:
         sys.exit(f"error: max_iterations must be >= 0 (0: export the loaded policy only), got "
                  f"{task_cfg.train.max_iterations}")
@@ -238,6 +258,7 @@ def main(argv=None) -> str | None:
         run_dir = os.path.dirname(resume) if resume else new_run_dir(args.log_root, args.task, args.run_name)
         if resume:
             report_resume_changes(run_dir, task_cfg)
+            remove_unfinished_files(run_dir)
         write_config(run_dir, task_cfg, "config.yaml" if not resume else "config_resumed.yaml")
         runner.logger.log_dir = run_dir  # the runner was built before its folder existed
     print(f"run folder: {run_dir}")

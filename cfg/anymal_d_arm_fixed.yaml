@@ -16,6 +16,10 @@ env:
     fixed_base: true
     fixed_base_height: 1.0
     arm_gravity_compensation: 1.0
+  randomization:
+    # no EE payload: the sanity task compensates the arm's weight, and a payload's weight is never compensated
+    # (robots/spec.py); up to 1.8 kg at the EE fold an untrained arm much as its own weight would
+    ee_mass: [0.0, 0.0]
   terrain:
     type: plane
   commands:

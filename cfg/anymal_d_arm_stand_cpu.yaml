@@ -1,8 +1,10 @@
 # The CPU recipe for anymal_d_arm_stand (issue 7): the standing task with settings that make a 90-minute
 # run on a 2-core machine learn something. Differences from anymal_d_arm_stand, each because the CPU
 # budget is ~0.1 % of the paper's 4096 envs x 50000 iterations:
-#   * the arm's weight is compensated by its drives (MuJoCo gravcomp): with offset actions an untrained
-#     policy otherwise folds the arm onto the torso within 0.5 s and spends its episodes there;
+#   * the arm's weight is compensated (MuJoCo gravcomp): with offset actions an untrained policy otherwise
+#     folds the arm onto the torso within 0.5 s and spends its episodes there. MuJoCo's gravcomp lifts each
+#     arm body, so the whole robot is ~10 kg lighter on its feet (505 N instead of 605 N); an EE payload keeps
+#     its weight (robots/spec.py);
 #   * EE goals within 0.5 m of the EE, at most 0.25 m/s: the evaluation's speeds, not the whole 1 m ball;
 #   * smaller networks [256, 128] and initial action noise 0.5 (offset actions at these PD gains turn
 #     noise 1.0 into arm flailing that hides the tracking rewards);

@@ -19,7 +19,7 @@ def describe(err: BaseException) -> str:
     """``<message>`` of a typed error, ``<ErrorType>: <message>`` of anything else (e.g. torch's or
     onnxruntime's)."""
     message = str(err).strip() or repr(err)
-    own = ("ConfigError", "CheckpointMismatch", "FileNotFoundError", "RunNotFound")
+    own = ("ConfigError", "CheckpointMismatch", "FileNotFoundError", "RunNotFound", "DeviceUnavailable", "WriteFailed")
     return message if type(err).__name__ in own else f"{type(err).__name__}: {message}"
 
 

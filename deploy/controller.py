@@ -23,6 +23,8 @@ import robots
 
 from . import fall, se3
 
+CONTACT_THRESHOLD = 1.0  # [N] a foot is in contact above this vertical force (env.terminations.contact_force)
+ACTION_LIMIT = 100.0  # [sigma_a] a larger action is a broken output (envs.mdp.actions.ACTION_LIMIT, tested equal)
 GAITS = {  # (offsets LF, LH, RF, RH; swing fraction), as envs.mdp.commands.gait
     "static_walk": ((0.0, 0.75, 0.5, 0.25), 0.25),
     "trot": ((0.0, 0.5, 0.5, 0.0), 0.5),
@@ -58,6 +60,7 @@ class Controller:
         env = card.env
         self.robot = robots.ROBOTS[env["robot"]["name"]]
         self.model, self.dt = model, dt
+        self.bad_actions = 0  # non-finite or huge policy outputs, replaced by holding the joints
         r = self.robot
         self.default = np.array(r.default_pose(env["robot"].get("default_arm_pos")))
         self.lower, self.upper = np.array(r.joint_limits).T
@@ -99,6 +102,8 @@ class Controller:
         self.phase = 0.0
         self.base_command = np.zeros(3)
         self.air_time, self.in_contact = np.zeros(4), np.zeros(4, dtype=bool)
+        if data is not None:  # the feet loaded at the reset state are in contact (as envs.mdp.buffers.reset)
+            self.in_contact = self._foot_force_z(data) > CONTACT_THRESHOLD
         ee_pos, ee_quat = (self.ee_pose_t(data) if data is not None else (np.zeros(3), np.array([1.0, 0, 0, 0])))
         self.waypoint_pos, self.waypoint_quat = ee_pos, ee_quat
         self.goal_pos, self.goal_quat = ee_pos, ee_quat
@@ -188,6 +193,9 @@ class Controller:
         """One control tick: joint position targets (18,) for the current state."""
         obs = self.observation(data)
         action = self.session.run(["actions"], {"obs": obs[None]})[0][0].astype(np.float64)
+        if not (np.isfinite(action) & (np.abs(action) <= ACTION_LIMIT * self.sigma)).all():
+            self.bad_actions += 1  # a broken policy output (as envs.mdp.actions.bad_actions): hold the joints
+            action = np.zeros_like(action)
         q = data.qpos[self.qadr].copy()
         targets = np.clip(q + self.scale * np.clip(action / self.sigma, -1.0, 1.0), self.lower, self.upper)
         self.history = np.roll(self.history, 1, axis=0)
@@ -196,10 +204,13 @@ class Controller:
         self.phase = float(np.mod(self.phase + self.gait_freq * self.dt, 1.0))
         return targets
 
-    def update_contacts(self, data: mujoco.MjData, threshold: float = 1.0) -> None:
+    def _foot_force_z(self, data: mujoco.MjData) -> np.ndarray:
+        """Vertical contact force on each foot [N] (world z, from the contact sensors)."""
+        return -np.array([data.sensordata[a + 3] for a in self.foot_contact])
+
+    def update_contacts(self, data: mujoco.MjData, threshold: float = CONTACT_THRESHOLD) -> None:
         """Foot contact state and air time after a tick (for teachers that observe them)."""
-        fz = -np.array([data.sensordata[a + 3] for a in self.foot_contact])
-        contact = fz > threshold
+        contact = self._foot_force_z(data) > threshold
         self.air_time = np.where(contact, 0.0, self.air_time + self.dt)
         self.in_contact = contact
 

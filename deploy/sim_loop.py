@@ -4,9 +4,13 @@ sim-to-sim check: the same runs at the training settings (400 Hz, Newton) and at
 
     python play.py --onnx exports/policy.onnx --eval linear,circle [--timestep 0.001 --solver cg]
 
-Each run: the robot starts at its default pose on flat ground, the EE follows the approach (6 s), settle
-(1 s) and the path (``deploy.trajectories``) at the run's speed; metrics over the path phase as in
-``envs.eval.metrics``. A run ends early (and is counted as a fall) at the evaluation's fall (``deploy.fall``).
+Each run starts from random start k (``initial_state``: the training reset distribution, the default pose
+with U(+-init_joint_noise) joint offsets and a U(+-init_yaw_range) heading, drawn by numpy from (seed, k), so
+the two physics settings of a sim-to-sim check start alike; not the env suites' torch draws), on flat ground;
+the EE follows the approach (6 s), settle (1 s) and the path (``deploy.trajectories``) at the run's speed;
+metrics and torso height over the path phase as in ``envs.eval``. A run ends early (and is counted as a fall,
+during the approach or not) at the evaluation's fall (``deploy.fall``). World-frame paths are anchored at the
+task frame where the scored phase starts.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ import numpy as np
 import onnxruntime as ort
 
 import robots
+from cfg.files import write_text
 from robots.spec import robot_spec
 
 from . import se3
@@ -72,35 +77,48 @@ def _metrics(pos, quat, pos_des, quat_des, dt) -> dict:
     return out
 
 
+def initial_state(model: mujoco.MjModel, robot, robot_cfg: dict, seed: int, start: int) -> tuple[np.ndarray, np.ndarray]:
+    """(qpos, ctrl) of random start ``start``: default joints + U(+-init_joint_noise) (clipped to the joint
+    limits), base at the spawn height with a U(+-init_yaw_range) heading."""
+    rng = np.random.default_rng([seed, start])
+    default = robot.default_pose(robot_cfg.get("default_arm_pos"))
+    noise = robot_cfg.get("init_joint_noise", 0.0)
+    joints = default + rng.uniform(-noise, noise, len(default))
+    lo, hi = model.jnt_range[model.actuator_trnid[:, 0]].T
+    joints = np.clip(joints, lo, hi)
+    if robot_cfg["fixed_base"]:
+        return joints, joints
+    yaw = rng.uniform(-robot_cfg.get("init_yaw_range", 0.0), robot_cfg.get("init_yaw_range", 0.0))
+    base = [0.0, 0.0, robot.spawn_base_height, math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
+    return np.concatenate((base, joints)), joints
+
+
 def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base_command=(0.0, 0.0, 0.0),
-             max_duration: float | None = None) -> dict:
-    """One evaluation run in a fresh simulation (cut after ``max_duration`` s); the record of SPEC 7."""
+             max_duration: float | None = None, start: int = 0) -> dict:
+    """One evaluation run from random start ``start`` in a fresh simulation (cut after ``max_duration`` s);
+    the record of SPEC 7 with the torso height."""
     card = Card.from_session(ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"]))
     robot = robots.ROBOTS[card.env["robot"]["name"]]
     model = build_model(robot, physics, card.env["robot"])
     data = mujoco.MjData(model)
-    default = robot.default_pose(card.env["robot"].get("default_arm_pos"))
-    if card.env["robot"]["fixed_base"]:
-        data.qpos[:] = default
-    else:
-        data.qpos[:7] = [0.0, 0.0, robot.spawn_base_height, 1.0, 0.0, 0.0, 0.0]
-        data.qpos[7:] = default
-    data.ctrl[:] = default
+    data.qpos[:], data.ctrl[:] = initial_state(model, robot, card.env["robot"], card.env["sim"].get("seed", 0), start)
     mujoco.mj_forward(model, data)
     dt = card.env["sim"]["decimation"] * 0.0025  # the policy's control period
     decimation = max(1, round(dt / physics.timestep))
     ctrl = Controller(onnx_path, model, dt=dt)
     ctrl.reset_state(data)
-    start_pos, start_quat = ctrl.ee_pose_t(data)
-    first, first_quat = path.pose(0.0, speed)
-    total = tr.APPROACH_S + tr.SETTLE_S + path.duration(speed)
+    start_pose = ctrl.ee_pose_t(data)
+    scored_from = tr.APPROACH_S + tr.SETTLE_S
+    total = scored_from + path.duration(speed)
     steps = math.ceil(min(total, max_duration or total) / dt)
-    samples, fell = [], False
+    samples, fell, anchor = [], False, None
     for k in range(steps):
         t_next = (k + 1) * dt
-        pos_des, quat_des = _desired(t_next, path, speed, start_pos, start_quat, first, first_quat)
-        ctrl.set_commands(base_command if t_next > tr.APPROACH_S + tr.SETTLE_S else (0.0, 0.0, 0.0),
-                          pos_des, quat_des, pos_des, quat_des)
+        if anchor is None and t_next >= scored_from and getattr(path, "frame", "task") == "world":
+            anchor = ctrl.frames(data)[2:]  # (yaw, origin) of T where the scored phase starts
+        pos_des, quat_des = _desired(t_next, path, speed, start_pose, ctrl.frames(data), anchor)
+        ctrl.set_commands(base_command if t_next > scored_from else (0.0, 0.0, 0.0), pos_des, quat_des, pos_des,
+                          quat_des)
         data.ctrl[:] = ctrl.act(data)
         for _ in range(decimation):
             mujoco.mj_step(model, data)
@@ -108,30 +126,40 @@ def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base
         if ctrl.fell(data):
             fell = True
             break
-        if t_next >= tr.APPROACH_S + tr.SETTLE_S:
+        if t_next >= scored_from:
             ee_pos, ee_quat = ctrl.ee_pose_t(data)
-            samples.append((ee_pos, ee_quat, pos_des, quat_des))
+            samples.append((ee_pos, ee_quat, pos_des, quat_des, float(data.qpos[2])))
     suite = next((k for k, paths in PATHS.items() if any(p is path for p in paths)), "path")
-    record = {"suite": suite,
-              "state": "walking" if any(base_command) else "standing", "speed": speed, "falls": int(fell),
+    record = {"suite": suite, "state": "walking" if any(base_command) else "standing", "speed": speed,
+              "start": start, "falls": int(fell), "approach_falls": int(fell and not samples),
               "duration_s": round(len(samples) * dt, 3), "name": f"{path.name}_{speed:g}", "physics": physics.label}
     if len(samples) > 2:
-        pos, quat, pd, qd = (np.array(x) for x in zip(*samples))
+        pos, quat, pd, qd, height = (np.array(x) for x in zip(*samples))
         record.update(_metrics(pos, quat, pd, qd, dt))
+        record.update(height_mean=float(height.mean()), height_min=float(height.min()))
     return record
 
 
-def _desired(t, path, speed, start_pos, start_quat, first, first_quat):
-    """Approach (lerp / slerp), settle, then the path with the reference orientation."""
+def _desired(t, path, speed, start_pose, frames, anchor):
+    """Approach (lerp / slerp from ``start_pose``), settle, then the path; a world-frame path's poses are fixed
+    in T at ``anchor`` = (yaw, origin) and expressed in the current T (``frames``: Controller.frames)."""
+    first, first_quat = path.pose(0.0, speed)
     if t < tr.APPROACH_S + tr.SETTLE_S:
         a = min(t / tr.APPROACH_S, 1.0)
+        start_pos, start_quat = start_pose
         return start_pos + a * (first - start_pos), se3.slerp(start_quat, first_quat, a)
-    return path.pose(t - tr.APPROACH_S - tr.SETTLE_S, speed)
+    pos, quat = path.pose(t - tr.APPROACH_S - tr.SETTLE_S, speed)
+    if anchor is None:
+        return pos, quat
+    (anchor_yaw, anchor_origin), (_, _, yaw, origin) = anchor, frames
+    pos_w, quat_w = anchor_origin + se3.quat_apply(anchor_yaw, pos), se3.quat_mul(anchor_yaw, quat)
+    return se3.quat_apply_inv(yaw, pos_w - origin), se3.quat_mul(se3.quat_conj(yaw), quat_w)
 
 
 def run_suites(onnx_path: str, suites, physics: Physics, max_runs: int | None = None,
-               max_duration: float | None = None, paths=()) -> list[dict]:
-    """The runs of the path ``suites`` and of own ``paths`` (``PosePath``s, played as timed)."""
+               max_duration: float | None = None, paths=(), starts: int = 1) -> list[dict]:
+    """The runs of the path ``suites`` and of own ``paths`` (``PosePath``s, played as timed), each from
+    ``starts`` random starts."""
     unknown = [s for s in suites if s not in PATHS]
     if unknown:
         raise ValueError(f"the deployment loop runs the path suites {sorted(PATHS)}; got {unknown}")
@@ -139,32 +167,42 @@ def run_suites(onnx_path: str, suites, physics: Physics, max_runs: int | None = 
     runs += [(path, 1.0) for path in paths]
     recs = []
     for path, speed in runs[:max_runs]:
-        recs.append(run_path(onnx_path, path, speed, physics, max_duration=max_duration))
-        r = recs[-1]
-        print(f"  [{physics.label}] {r['name']}: dr {r.get('dr', float('nan')):.4f} m, falls {r['falls']}", flush=True)
+        for start in range(starts):
+            recs.append(run_path(onnx_path, path, speed, physics, max_duration=max_duration, start=start))
+            r = recs[-1]
+            print(f"  [{physics.label}] {r['name']} start {start}: dr {r.get('dr', float('nan')):.4f} m, "
+                  f"falls {r['falls']}", flush=True)
     return recs
 
 
+def _cell(recs, key, spec) -> str:
+    vals = [r[key] for r in recs if r.get(key) is not None]
+    return f"{format(float(np.mean(vals)), spec)} ± {format(float(np.std(vals)), spec)}" if vals else "-"
+
+
 def sim_to_sim(onnx_path: str, suites, other: Physics, out_dir: str | None = None, max_runs: int | None = None,
-               max_duration: float | None = None, paths=()) -> dict[str, list[dict]]:
-    """The runs at the training physics and at ``other``; a side-by-side table."""
+               max_duration: float | None = None, paths=(), starts: int = 1) -> dict[str, list[dict]]:
+    """The runs at the training physics and at ``other`` (the same starts); a side-by-side table of mean ± std
+    over the starts and falls/starts per run."""
     results = {}
     for physics in (Physics(), other):
-        results[physics.label] = run_suites(onnx_path, suites, physics, max_runs, max_duration, paths)
-    labels = list(results)
-    lines = [f"| run | dr [m] {labels[0]} | dr [m] {labels[1]} | dtheta [deg] {labels[0]} | dtheta [deg] {labels[1]} |",
-             "|---|---|---|---|---|"]
-    for a, b in zip(*results.values()):
-        lines.append(f"| {a['name']} | {a.get('dr', float('nan')):.4f} | {b.get('dr', float('nan')):.4f} | "
-                     f"{a.get('dtheta', float('nan')):.3f} | {b.get('dtheta', float('nan')):.3f} |")
+        results[physics.label] = run_suites(onnx_path, suites, physics, max_runs, max_duration, paths, starts)
+    a_label, b_label = results
+    lines = [f"| run | dr [m] {a_label} | dr [m] {b_label} | dtheta [deg] {a_label} | dtheta [deg] {b_label} | "
+             f"torso h min [m] {a_label} / {b_label} | falls/starts {a_label} / {b_label} |",
+             "|---|---|---|---|---|---|---|"]
+    for name in dict.fromkeys(r["name"] for r in results[a_label]):
+        a, b = ([r for r in results[label] if r["name"] == name] for label in (a_label, b_label))
+        low = [min((r["height_min"] for r in rs if r.get("height_min") is not None), default=float("nan")) for rs in (a, b)]
+        lines.append(f"| {name} | {_cell(a, 'dr', '.4f')} | {_cell(b, 'dr', '.4f')} | {_cell(a, 'dtheta', '.2f')} | "
+                     f"{_cell(b, 'dtheta', '.2f')} | {low[0]:.3f} / {low[1]:.3f} | "
+                     f"{sum(r['falls'] for r in a)}/{len(a)} / {sum(r['falls'] for r in b)}/{len(b)} |")
     table = "\n".join(lines) + "\n"
     print(table)
     if out_dir:
         os.makedirs(out_dir, exist_ok=True)
-        with open(os.path.join(out_dir, "sim_to_sim.json"), "w") as f:
-            json.dump(results, f, indent=1)
-        with open(os.path.join(out_dir, "sim_to_sim.md"), "w") as f:
-            f.write(table)
+        write_text(os.path.join(out_dir, "sim_to_sim.json"), json.dumps(results, indent=1))
+        write_text(os.path.join(out_dir, "sim_to_sim.md"), table)
     return results
 
 
@@ -173,4 +211,4 @@ def main_from_play(args) -> None:
     paths = [tr.load_path(f) for f in getattr(args, "path", [])]
     suites = [s for s in (args.eval or ("" if paths else "linear")).split(",") if s]
     other = Physics(timestep=args.timestep, solver=args.solver)
-    sim_to_sim(args.onnx, suites, other, args.out, max_duration=args.max_duration, paths=paths)
+    sim_to_sim(args.onnx, suites, other, args.out, max_duration=args.max_duration, paths=paths, starts=args.starts)

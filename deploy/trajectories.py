@@ -12,7 +12,9 @@ the torch-free deployment loop (``deploy.sim_loop``) share these paths.
     rotation    the EE held still while it turns +-45 deg about the x, y or z axis of T (a ``PosePath``)
     turning_line a line along y while the EE turns about x (a ``PosePath``)
 A ``PosePath`` is a timed sequence of poses with its own orientations; ``load_path`` reads a user's from
-YAML / CSV / npz. Both kinds answer ``pose(t, speed)`` and ``duration(speed)``.
+YAML / CSV / npz. Both kinds answer ``pose(t, speed)`` and ``duration(speed)``. A ``PosePath`` in the world
+frame (``frame="world"``) is fixed in the world: its frame is the task frame T where the robot stands when the
+scored phase starts, and the EE is commanded to stay on it while the base moves (e.g. walks) underneath.
 """
 
 from __future__ import annotations
@@ -75,16 +77,19 @@ class Path:
 
 @dataclass
 class PosePath:
-    """A timed sequence of EE poses in the task frame T (a user's motion, or a built-in orientation path):
-    positions interpolated linearly and orientations by slerp between the samples, held after the last.
-    ``speed`` is the playback rate (1: as timed)."""
+    """A timed sequence of EE poses in the task frame T or the world frame (a user's motion, or a built-in
+    orientation path): positions interpolated linearly and orientations by slerp between the samples, held
+    after the last. ``speed`` is the playback rate (1: as timed)."""
 
     name: str
     times: np.ndarray  # (K,) [s], strictly rising, from 0
-    points: np.ndarray  # (K, 3) [m] in T
-    quats: np.ndarray  # (K, 4) (w, x, y, z), in T
+    points: np.ndarray  # (K, 3) [m] in ``frame``
+    quats: np.ndarray  # (K, 4) (w, x, y, z), in ``frame``
+    frame: str = "task"  # "task": T, moving with the robot; "world": T frozen where the scored phase starts
 
     def __post_init__(self) -> None:
+        if self.frame not in FRAMES:
+            raise ValueError(f"path '{self.name}': frame '{self.frame}' is not one of {', '.join(FRAMES)}")
         self.times = np.asarray(self.times, dtype=np.float64)
         self.points = np.asarray(self.points, dtype=np.float64).reshape(-1, 3)
         self.quats = se3.normalize(np.asarray(self.quats, dtype=np.float64).reshape(-1, 4))
@@ -97,6 +102,13 @@ class PosePath:
         for i in range(1, k):  # the shorter way round between consecutive samples
             if np.dot(self.quats[i - 1], self.quats[i]) < 0:
                 self.quats[i] = -self.quats[i]
+
+    @classmethod
+    def from_callable(cls, name: str, pose, duration: float, rate: float = 50.0, frame: str = "task") -> "PosePath":
+        """Sample ``pose(t) -> (xyz (3,), quat (4,))`` every 1 / ``rate`` s over [0, duration] (a Python path)."""
+        times = np.linspace(0.0, duration, max(2, int(round(duration * rate)) + 1))
+        xyz, quat = zip(*(pose(float(t)) for t in times))
+        return cls(name, times, np.array(xyz), np.array(quat), frame)
 
     @property
     def length(self) -> float:
@@ -116,10 +128,13 @@ class PosePath:
         return pos, se3.slerp(q0, q1, w)  # exp(w log(q1 q0^-1)) q0
 
 
+FRAMES = ("task", "world")
+
+
 def load_path(file: str) -> PosePath:
     """A timed EE path from YAML (``{name, frame, times, xyz, quat}``), CSV (columns t, x, y, z, qw, qx, qy, qz;
-    a header line is skipped) or npz (arrays times, xyz, quat). Quaternions are (w, x, y, z); positions and
-    orientations in the task frame T (``frame: task``, the only frame supported so far)."""
+    a header line is skipped; a first line ``# frame: world`` sets the frame) or npz (arrays times, xyz, quat
+    and optionally frame). Quaternions are (w, x, y, z); the frame is ``task`` (default) or ``world``."""
     ext = os.path.splitext(file)[1].lower()
     name = os.path.splitext(os.path.basename(file))[0]
     if ext in (".yaml", ".yml"):
@@ -127,31 +142,44 @@ def load_path(file: str) -> PosePath:
 
         with open(file) as f:
             doc = yaml.safe_load(f) or {}
-        if doc.get("frame", "task") != "task":
-            raise ValueError(f"{file}: frame '{doc.get('frame')}' is not supported; give the poses in the task frame")
         missing = [k for k in ("times", "xyz", "quat") if k not in doc]
         if missing:
             raise ValueError(f"{file}: missing {missing}; a path file has times, xyz and quat")
-        return PosePath(str(doc.get("name", name)), doc["times"], doc["xyz"], doc["quat"])
+        return PosePath(str(doc.get("name", name)), doc["times"], doc["xyz"], doc["quat"], str(doc.get("frame", "task")))
     if ext == ".csv":
         rows = np.loadtxt(file, delimiter=",", skiprows=_header_lines(file), ndmin=2)
         if rows.shape[1] != 8:
             raise ValueError(f"{file}: a CSV path has 8 columns t, x, y, z, qw, qx, qy, qz; got {rows.shape[1]}")
-        return PosePath(name, rows[:, 0], rows[:, 1:4], rows[:, 4:8])
+        return PosePath(name, rows[:, 0], rows[:, 1:4], rows[:, 4:8], _csv_frame(file))
     if ext == ".npz":
         data = np.load(file)
-        return PosePath(name, data["times"], data["xyz"], data["quat"])
+        frame = str(data["frame"]) if "frame" in data else "task"
+        return PosePath(name, data["times"], data["xyz"], data["quat"], frame)
     raise ValueError(f"{file}: unknown path format '{ext}'; use .yaml, .csv or .npz")
 
 
-def _header_lines(file: str) -> int:
+def _csv_lines(file: str) -> list[str]:
     with open(file) as f:
-        first = f.readline()
+        return [f.readline() for _ in range(2)]
+
+
+def _csv_frame(file: str) -> str:
+    """The frame of a CSV path: ``# frame: <name>`` on its first line, else the task frame."""
+    first = _csv_lines(file)[0].strip()
+    if first.startswith("#") and first[1:].strip().startswith("frame:"):
+        return first[1:].strip()[len("frame:"):].strip()
+    return "task"
+
+
+def _header_lines(file: str) -> int:
+    """Lines before the numbers: an optional ``# frame:`` line, then an optional column header."""
+    lines = _csv_lines(file)
+    skip = 1 if lines[0].lstrip().startswith("#") else 0
     try:
-        [float(x) for x in first.split(",")]
-        return 0
+        [float(x) for x in lines[skip].split(",")]
+        return skip
     except ValueError:
-        return 1
+        return skip + 1
 
 
 ROTATION_POINT = (0.6, 0.0, 0.3)  # [m] in T: where the pure-rotation paths hold the EE

@@ -2,7 +2,8 @@
 
 ``LocoManipEnv.step`` runs one 50 Hz control step for all envs, in this order, each stage in one place:
   1. actions -> joint position targets; interval disturbances and pushes     (mdp.actions, mdp.randomization)
-  2. physics: ``decimation`` substeps at 400 Hz with the targets held         (physics backend)
+  2. physics: ``decimation`` substeps at 400 Hz with the targets held (after   (physics backend)
+     any configured latency, mdp.actions.TargetDelay)
   3. read the state into named torch tensors                                  (scene.Scene.read)
   4. update what terms read: contact timers, air times, histories             (mdp.buffers)
   5. terminations and time-outs                                               (mdp.terminations)
@@ -27,7 +28,7 @@ import robots as robot_models
 from . import lie
 from .env_cfg import EnvCfg
 from .mdp import terminations
-from .mdp.actions import JointOffsetAction
+from .mdp.actions import JointOffsetAction, TargetDelay, bad_actions
 from .mdp.buffers import MdpBuffers
 from .mdp.commands import CommandManager
 from .mdp.curriculum import CurriculumManager
@@ -46,7 +47,8 @@ SPAWN_XY_JITTER = 1.0  # [m] U(+-) around the tile centre
 class LocoManipEnv:
     """N envs of one task. Outputs of ``step``: observations, reward (N,), group rewards (N, G),
     terminated (N,), time-outs (N,), info (``log``: scalars for the logger; ``diverged``: (N,) envs reset
-    after a simulation divergence, neither terminated nor timed out). Done envs are already reset."""
+    after a simulation divergence or a non-finite action, neither terminated nor timed out). Done envs are
+    already reset."""
 
     def __init__(self, cfg: EnvCfg, device: str = "cpu"):
         self.cfg, self.device = cfg, torch.device(device)
@@ -79,6 +81,8 @@ class LocoManipEnv:
         desc = self.robot_desc
         self.action = JointOffsetAction(cfg.actions, desc.num_arm_joints, desc.num_joints, scene.joint_lower,
                                         scene.joint_upper)
+        self.target_delay = TargetDelay(cfg.actions.latency_steps, cfg.actions.latency_substeps, cfg.sim.decimation,
+                                        n, desc.num_joints, dev)
         self.buffers = MdpBuffers(n, desc.num_joints, cfg.observations.history_length,
                                   cfg.terminations.contact_force, dev)
         self.commands = CommandManager(cfg.commands, n, scene.shoulder_b, scene.task_frame_height, self.step_dt, gen)
@@ -136,13 +140,19 @@ class LocoManipEnv:
 
     @torch.inference_mode()
     def step(self, actions: torch.Tensor):
+        # 1. actions -> targets; disturbances. A broken action (non-finite or huge, mdp.actions.bad_actions) is a
+        # divergence of its env: it is replaced by 0 for this step and the env is reset like a diverged one.
         actions = actions.to(self.device)
-        # 1. actions -> targets; disturbances
+        bad_action = bad_actions(actions, self.cfg.actions.sigma)
+        actions = torch.where(bad_action.unsqueeze(-1), 0.0, actions)
         self.buffers.record_actions(actions)
         targets = self.action.targets(actions, self.robot.joint_pos)
         self.randomizer.step(self.robot.base_quat_w)
-        # 2. physics
-        diverged = self.backend.step(targets, self.decimation)
+        # 2. physics (the targets that reach the drives this step: mdp.actions.TargetDelay)
+        diverged = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
+        for held, substeps in self.target_delay.push(targets):
+            diverged |= self.backend.step(held, substeps)
+        diverged |= bad_action
         # 3. state
         self.robot = self.scene.read(_finite(self.backend.state, diverged))
         # 4. buffers
@@ -212,6 +222,7 @@ class LocoManipEnv:
         qpos, qvel = self._initial_state(ids) if override is None else (override[0][ids], override[1][ids])
         self.backend.reset(ids, qpos, qvel)
         self.robot = self.scene.read(self.backend.state)
+        self.target_delay.reset(ids, self.robot.joint_pos[ids])
         self.buffers.reset(ids, self.robot)
         self.curriculum.reset_frames(ids)
         self.commands.reset(ids, self.robot)

@@ -54,6 +54,15 @@ class ActionsCfg:
     sigma: float = 1.0  # sigma_a, fixed normalisation of the Gaussian actions
     arm_scale: float = 0.5  # [rad] largest arm offset per step (50 N m static torque at kp 100)
     leg_scale: float = 0.75  # [rad] largest leg offset per step (60 N m static torque at kp 80)
+    # Action latency (mdp.actions.TargetDelay): the targets computed at control step t reach the drives
+    # latency_steps control steps and latency_substeps physics substeps later (0, 0: at once, the paper's)
+    latency_steps: int = 0
+    latency_substeps: int = 0  # < sim.decimation
+
+    def __post_init__(self) -> None:
+        if self.latency_steps < 0 or self.latency_substeps < 0:
+            raise ValueError(f"env.actions.latency_steps and latency_substeps must be >= 0, got "
+                             f"{self.latency_steps}, {self.latency_substeps}")
 
 
 @dataclass(frozen=True)
@@ -120,7 +129,9 @@ class ObservationsCfg:
             "joint_vel": 0.2,
         }
     )
+    noise_scale: float = 1.0  # multiplies every noise range (robustness evaluations)
     push_report_s: float = 0.5  # [s] the privileged push velocity is reported this long after a push
+    #                              (0: never, the evaluation's pushes without the privileged observation)
 
 
 @dataclass(frozen=True)
@@ -152,10 +163,13 @@ class RandomizationCfg:
     """Domain randomization (SPEC 4.8); ranges are U(low, high), symmetric ones U(-x, x) per axis."""
 
     enabled: bool = True
-    foot_friction: Range = (0.5, 1.2)  # static friction, per foot, at reset (MuJoCo's one sliding friction)
-    foot_dynamic_friction: Range = (0.3, 1.2)  # recorded only: MuJoCo has no separate dynamic friction
+    # static friction, per foot, at reset (MuJoCo's one sliding friction; the feet have contact priority, so it
+    # is the foot-ground friction); null keeps the model's (0.8)
+    foot_friction: Range | None = (0.5, 1.2)
+    foot_dynamic_friction: Range | None = (0.3, 1.2)  # recorded only (MuJoCo has no separate dynamic
+    #                                                    friction); null: equal to the static one
     torso_mass_delta: Range = (-10.0, 10.0)  # [kg] added to the torso at reset
-    ee_mass: Range = (0.0, 1.8)  # [kg] payload at the EE at reset
+    ee_mass: Range = (0.0, 1.8)  # [kg] payload at the EE at reset (its weight is never gravity-compensated)
     torso_force: float = 50.0  # [N] per axis, world frame, during "on" intervals
     torso_torque: float = 20.0  # [N m] per axis
     ee_force: float = 3.0  # [N] per axis
@@ -163,6 +177,9 @@ class RandomizationCfg:
     wrench_off_range: Range = (1.0, 5.0)  # [s] then pauses this long
     push_lin_vel: float = 0.2  # [m/s] per axis, a velocity change of the torso
     push_ang_vel: float = 0.2  # [rad/s] per axis
+    # [m/s] when set, every push is a horizontal velocity change of exactly this size in a uniformly random
+    # direction (instead of U(+-push_lin_vel) per axis): the evaluation's pushes of a given size
+    push_lin_speed: float | None = None
     push_interval_range: Range = (4.0, 8.0)  # [s] between pushes
 
 

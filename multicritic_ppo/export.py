@@ -12,12 +12,9 @@ import numpy as np
 import torch
 from rsl_rl.models import MLPModel
 
+from cfg.files import atomic_path
+
 EXPORT_TOLERANCE = 1e-5
-
-
-def _atomic_path(path: str) -> str:
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    return path + ".tmp"
 
 
 def export_onnx(policy: MLPModel, path: str, batch_check: int = 64, metadata: dict[str, str] | None = None) -> str:
@@ -26,21 +23,20 @@ def export_onnx(policy: MLPModel, path: str, batch_check: int = 64, metadata: di
     ``metadata_props``."""
     module = policy.as_onnx().to("cpu").eval()
     dummy = torch.zeros(2, module.input_size)
-    tmp = _atomic_path(path)
-    torch.onnx.export(
-        module, (dummy,), tmp, export_params=True, opset_version=18, input_names=["obs"], output_names=["actions"],
-        dynamic_axes={"obs": {0: "batch"}, "actions": {0: "batch"}}, dynamo=False,
-    )
-    if metadata:
-        import onnx
+    with atomic_path(path) as tmp:
+        torch.onnx.export(
+            module, (dummy,), tmp, export_params=True, opset_version=18, input_names=["obs"], output_names=["actions"],
+            dynamic_axes={"obs": {0: "batch"}, "actions": {0: "batch"}}, dynamo=False,
+        )
+        if metadata:
+            import onnx
 
-        model = onnx.load(tmp)
-        for key, value in metadata.items():
-            entry = model.metadata_props.add()
-            entry.key, entry.value = key, value
-        onnx.save(model, tmp)
-    check_onnx(module, tmp, batch_check)
-    os.replace(tmp, path)
+            model = onnx.load(tmp)
+            for key, value in metadata.items():
+                entry = model.metadata_props.add()
+                entry.key, entry.value = key, value
+            onnx.save(model, tmp)
+        check_onnx(module, tmp, batch_check)
     return path
 
 
@@ -48,15 +44,14 @@ def export_jit(policy: MLPModel, path: str, batch_check: int = 64) -> str:
     """Write ``policy`` as TorchScript and check it against torch."""
     module = policy.as_jit().to("cpu").eval()
     scripted = torch.jit.script(module)
-    tmp = _atomic_path(path)
-    scripted.save(tmp)
-    loaded = torch.jit.load(tmp)
-    x = torch.randn(batch_check, module.mlp[0].in_features)
-    with torch.no_grad():
-        err = (loaded(x) - module(x)).abs().max().item()
-    if err > EXPORT_TOLERANCE:
-        raise RuntimeError(f"TorchScript export differs from torch by {err:.2e} > {EXPORT_TOLERANCE}")
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        scripted.save(tmp)
+        loaded = torch.jit.load(tmp)
+        x = torch.randn(batch_check, module.mlp[0].in_features)
+        with torch.no_grad():
+            err = (loaded(x) - module(x)).abs().max().item()
+        if err > EXPORT_TOLERANCE:
+            raise RuntimeError(f"TorchScript export differs from torch by {err:.2e} > {EXPORT_TOLERANCE}")
     return path
 
 

@@ -29,6 +29,7 @@ import torch
 from rsl_rl.algorithms import Distillation
 from rsl_rl.runners import OnPolicyRunner
 
+from cfg.files import atomic_path
 from cfg.loader import ABSENT, dict_diff
 
 from .export import export_policy
@@ -64,6 +65,27 @@ def completed_iterations(checkpoint: dict) -> int:
 
 class CheckpointMismatch(ValueError):
     """A checkpoint that does not fit the task or the networks of this run, or is no checkpoint at all."""
+
+
+class DeviceUnavailable(ValueError):
+    """A torch device this machine cannot use (or no device at all)."""
+
+
+def check_device(name: str) -> str:
+    """``name`` when torch can use that device here; else ``DeviceUnavailable`` saying why and what to use."""
+    try:
+        device = torch.device(name)
+    except (RuntimeError, TypeError) as err:
+        raise DeviceUnavailable(f"'{name}' is not a torch device; use cpu, cuda or cuda:<index>") from err
+    if device.type == "cuda":
+        count = torch.cuda.device_count() if torch.cuda.is_available() else 0
+        if count == 0:
+            raise DeviceUnavailable(f"device '{name}': this torch ({torch.__version__}) sees no CUDA GPU; use --device cpu")
+        if device.index is not None and device.index >= count:
+            raise DeviceUnavailable(f"device '{name}': this machine has {count} CUDA GPU(s), cuda:0..cuda:{count - 1}")
+    elif device.type != "cpu":
+        raise DeviceUnavailable(f"device '{name}': only cpu and cuda devices are supported")
+    return name
 
 
 def read_checkpoint(path: str, map_location: str = "cpu") -> dict:
@@ -167,9 +189,8 @@ class Runner(OnPolicyRunner):
         saved = self.alg.save()
         saved.update({"iter": self.current_learning_iteration, "iterations": self.completed_iterations,
                       "infos": infos, "meta": self.meta})
-        tmp = f"{path}.tmp"
-        torch.save(saved, tmp)
-        os.replace(tmp, path)
+        with atomic_path(path) as tmp:
+            torch.save(saved, tmp)
         self.logger.save_model(path, self.current_learning_iteration)  # uploads where W&B / Neptune log
 
     def check_checkpoint(self, loaded: dict, path: str, allow_other_task: bool = False) -> None:

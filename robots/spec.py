@@ -27,9 +27,13 @@ def fix_base(spec: mujoco.MjSpec, robot: RobotDescription, height: float) -> Non
 
 
 def compensate_arm_gravity(spec: mujoco.MjSpec, robot: RobotDescription, fraction: float) -> None:
-    """Cancel ``fraction`` of the weight of every arm body (MuJoCo body gravcomp, applied by the drives)."""
+    """Cancel ``fraction`` of the weight of every arm body except the EE payload (MuJoCo body gravcomp).
+
+    MuJoCo's gravcomp is an upward force at each body's centre of mass, so the arm's weight is cancelled for
+    the whole robot, not only for the arm's drives: with fraction 1 the feet carry 505 N instead of 605 N
+    (``tests/robots/test_model.py``). A payload keeps its weight (its body is left at gravcomp 0)."""
     stack = [spec.body(robot.arm_base_body)]
     while stack:
         body = stack.pop()
-        body.gravcomp = fraction
+        body.gravcomp = 0.0 if body.name == robot.ee_payload_body else fraction
         stack.extend(body.bodies)

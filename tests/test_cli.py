@@ -24,8 +24,14 @@ def bad_files(tmp_path_factory):
     return d
 
 
-@pytest.mark.parametrize("case", ["resume_missing", "truncated", "other_task", "onnx_text", "bad_suite"])
+@pytest.mark.parametrize("case", ["resume_missing", "truncated", "other_task", "onnx_text", "bad_suite", "device_name",
+                                  "device_cuda", "play_device", "log_root_file", "perturb", "run_missing",
+                                  "onnx_missing"])
 def test_user_errors_are_one_message(case, bad_files, tmp_path):
+    import torch
+
+    if case == "device_cuda" and torch.cuda.is_available():
+        pytest.skip("this machine has a GPU")
     args, expected = {
         "resume_missing": (["train.py", "--task", "anymal_d_arm_fixed", "--resume", "no_such_run", "--log_root",
                             str(tmp_path)], "no run 'no_such_run'"),
@@ -34,6 +40,17 @@ def test_user_errors_are_one_message(case, bad_files, tmp_path):
                        "task: checkpoint 'anymal_d_arm_stand_cpu', this run 'anymal_d_arm'"),
         "onnx_text": (["play.py", "--onnx", str(bad_files / "policy.onnx"), "--out", str(tmp_path)], "error: "),
         "bad_suite": (["play.py", "--eval", "circel"], "did you mean circle"),
+        "device_name": (["train.py", "--task", "anymal_d_arm_fixed", "--device", "gpu7", "--log_root", str(tmp_path)],
+                        "error: 'gpu7' is not a torch device; use cpu, cuda or cuda:<index>"),
+        "device_cuda": (["train.py", "--task", "anymal_d_arm_fixed", "--device", "cuda:0", "--log_root", str(tmp_path)],
+                        "sees no CUDA GPU; use --device cpu"),
+        "play_device": (["play.py", "--device", "gpu7", "--out", str(tmp_path)], "'gpu7' is not a torch device"),
+        "log_root_file": (["train.py", "--task", "anymal_d_arm_fixed", "--log_root", str(bad_files / "policy.onnx"),
+                           "--num_envs", "2"], "error: cannot create the run folder"),
+        "perturb": (["play.py", "--perturb", "payload=-1", "--out", str(tmp_path)], "payload (EE payload [kg]) must be"),
+        "run_missing": (["play.py", "--run", str(tmp_path / "no_run"), "--out", str(tmp_path)], "no checkpoint"),
+        "onnx_missing": (["play.py", "--onnx", str(tmp_path / "none.onnx"), "--out", str(tmp_path)],
+                         "none.onnx: no such file"),
     }[case]
     result = run(*args)
     assert result.returncode != 0, result.stdout[-1000:]

@@ -50,10 +50,14 @@ def test_export_and_deployment_loop(checkpoint, tmp_path):
     play.main(["--run", str(checkpoint), "--export", "onnx,jit", "--out", str(tmp_path), "--no-progress"])
     onnx = tmp_path / "exports" / "policy.onnx"
     assert onnx.exists() and (tmp_path / "exports" / "policy.pt").exists()
-    play.main(["--onnx", str(onnx), "--eval", "linear", "--max-duration", "1.0", "--out", str(tmp_path / "s2s")])
+    play.main(["--onnx", str(onnx), "--eval", "linear", "--max-duration", "1.0", "--starts", "2",
+               "--out", str(tmp_path / "s2s")])
     res = json.load(open(tmp_path / "s2s" / "sim_to_sim.json"))
-    assert list(res) == ["400 Hz newton", "1000 Hz newton"] and len(res["400 Hz newton"]) == 6
-    play.main(["--onnx", str(onnx), "--eval", "linear", "--max-duration", "0.1"])  # no --out: next to the ONNX
+    assert list(res) == ["400 Hz newton", "1000 Hz newton"] and len(res["400 Hz newton"]) == 12
+    assert [(r["name"], r["start"]) for r in res["400 Hz newton"]] == [(r["name"], r["start"]) for r in res["1000 Hz newton"]]
+    assert sorted({r["start"] for r in res["400 Hz newton"]}) == [0, 1]
+    assert "| linear_x_0.05 |" in open(tmp_path / "s2s" / "sim_to_sim.md").read()
+    play.main(["--onnx", str(onnx), "--eval", "linear", "--max-duration", "0.1", "--starts", "1"])  # no --out: next to the ONNX
     assert (tmp_path / "exports" / "eval" / "sim_to_sim.json").exists()
 
 
@@ -108,7 +112,7 @@ def test_own_path_file_runs_in_the_env_suites_and_the_deploy_loop(checkpoint, tm
     assert "| Own path | standing |" in open(tmp_path / "e" / "tables.md").read()
     play.main(["--run", str(checkpoint), "--export", "onnx", "--out", str(tmp_path), "--no-progress"])
     play.main(["--onnx", str(tmp_path / "exports" / "policy.onnx"), "--path", str(path), "--max-duration", "1.0",
-               "--out", str(tmp_path / "s2s")])
+               "--starts", "1", "--out", str(tmp_path / "s2s")])
     res = json.load(open(tmp_path / "s2s" / "sim_to_sim.json"))
     assert [r["name"] for r in res["400 Hz newton"]] == ["turn_1"]
     with pytest.raises(SystemExit, match="times must start at 0"):
@@ -149,3 +153,22 @@ def test_shipped_default_policy_evaluates_and_its_onnx_matches(tmp_path):
     with torch.inference_mode():
         expected = module(x).numpy()
     np.testing.assert_allclose(session.run(None, {"obs": x.numpy()})[0], expected, atol=1e-5)
+
+
+def test_perturbed_evaluation_and_robustness_table(checkpoint, tmp_path):
+    out = tmp_path / "e"
+    play.main(["--run", str(checkpoint), "--eval", "linear", "--perturb", "latency=1", "--starts", "1",
+               "--max-duration", "7.2", "--out", str(out), "--no-progress"])
+    assert {r["perturbation"] for r in json.load(open(out / "metrics.json"))} == {"latency=1"}
+    assert open(out / "tables.md").read().startswith("Under the perturbation latency=1.")
+    play.main(["--run", str(checkpoint), "--robustness", "push=0.3,every=1;payload=1", "--starts", "2",
+               "--max-duration", "7.2", "--out", str(out), "--no-progress"])
+    recs = json.load(open(out / "robustness.json"))
+    by = {p: sorted((r["name"], r["start"]) for r in recs if r["perturbation"] == p)
+          for p in ("none", "push=0.3,every=1", "payload=1")}
+    assert len(recs) == 18 and by["none"] == by["push=0.3,every=1"] == by["payload=1"]  # 3 lines x 2 starts each
+    assert {name for name, _ in by["none"]} == {"linear_x_standing_0.1", "linear_y_standing_0.1", "linear_z_standing_0.1"}
+    table = open(out / "robustness.md").read()
+    assert "| none |" in table and "| push=0.3,every=1 |" in table and "| payload=1 |" in table
+    with pytest.raises(SystemExit, match="unknown key 'pusj'"):
+        play.main(["--run", str(checkpoint), "--perturb", "pusj=1"])

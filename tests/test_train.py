@@ -152,3 +152,38 @@ def test_sigterm_saves_the_last_iteration_and_the_exports(tmp_path):
     assert last["iterations"] == int(saved[-1].stem.split("_")[1]) + 1
     assert sorted(os.listdir(run / "exports")) == ["policy.onnx", "policy.pt"]
     assert not list(run.glob("*.tmp"))
+
+
+def test_kill_9_loses_at_most_the_iteration_in_progress_and_no_file_is_corrupt(tmp_path):
+    """save_interval 1, SIGKILL in the middle of training: every checkpoint left loads whole, the newest holds
+    the last completed iteration (or the one before, if the kill came during its save), and a resume goes on
+    from it, removing the temporary file a kill during a save leaves."""
+    import re
+    import signal
+    import subprocess
+    import time
+
+    from multicritic_ppo.runner import completed_iterations, read_checkpoint
+
+    log = tmp_path / "out.txt"
+    cmd = [sys.executable, train.__file__, "--task", "anymal_d_arm_fixed", "--max_iterations", "10000",
+           "--log_root", str(tmp_path), *TINY, "train.save_interval=1"]
+    with open(log, "w") as out:
+        proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env={**os.environ, "PYTHONUNBUFFERED": "1"})
+        folder = tmp_path / "anymal_d_arm_fixed"
+        deadline = time.time() + 240
+        while time.time() < deadline and not list(folder.glob("*/model_3.pt")):
+            time.sleep(0.05)
+        time.sleep(0.37)  # into a later iteration
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=60)
+    (run,) = folder.iterdir()
+    printed = [int(m) for m in re.findall(r"Learning iteration (\d+)/", log.read_text())]
+    saved = {int(p.stem.split("_")[1]): completed_iterations(read_checkpoint(str(p))) for p in run.glob("model_*.pt")}
+    newest = max(saved)
+    assert all(count == it + 1 for it, count in saved.items())  # every file whole, loadable, consistent
+    assert printed and max(printed) - 1 <= newest <= max(printed)  # at most the iteration in progress lost
+    resumed = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
+                          "--resume", str(run), *TINY, "train.save_interval=1"])
+    assert completed_iterations(read_checkpoint(os.path.join(resumed, f"model_{newest + 1}.pt"))) == newest + 2
+    assert not list(run.glob(".*.tmp"))

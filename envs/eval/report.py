@@ -14,6 +14,8 @@ matplotlib.use("Agg")  # headless
 import matplotlib.pyplot as plt  # noqa: E402
 import torch  # noqa: E402
 
+from cfg.files import atomic_path, write_text  # noqa: E402
+
 from .metrics import _velocities, tracking_metrics  # noqa: E402
 from .rollout import Trace  # noqa: E402
 
@@ -25,10 +27,11 @@ PAPER_ROWS = (("linear", "Linear"), ("circle", "Circular"), ("semicircle", "Semi
               ("gait_transfer", "Gait transfer (trot)"))
 
 
-def records(trace: Trace) -> list[dict]:
+def records(trace: Trace, extra: dict | None = None) -> list[dict]:
     """One record per run and start in SPEC 7's format, plus the name, the start, the RMSE of the velocities,
     dr_max, the torso height (mean and minimum over the scored steps [m]) and whether a fall came during
-    the approach (``approach_falls``; such a run has no scored steps and no errors)."""
+    the approach (``approach_falls``; such a run has no scored steps and no errors); ``extra`` is added to
+    every record (e.g. the perturbation)."""
     metrics = tracking_metrics(trace.pos, trace.quat, trace.pos_des, trace.quat_des, trace.scored, trace.dt)
     out = []
     for b, (run, m) in enumerate(zip(trace.runs, metrics)):
@@ -42,16 +45,13 @@ def records(trace: Trace) -> list[dict]:
             height = {"height_mean": float(h.mean()), "height_min": float(h.min())}
         rec = {"suite": run.suite, "state": run.state, "speed": run.speed, "start": run.start, **m, **height,
                "falls": int(trace.fell[b]), "approach_falls": int(trace.fell_in_approach[b]),
-               "duration_s": round(scored_s, 3), "name": run.name}
+               "duration_s": round(scored_s, 3), "name": run.name, **(extra or {})}
         out.append(rec)
     return out
 
 
 def write_json(recs: list[dict], path: str) -> None:
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        json.dump(recs, f, indent=1)
-    os.replace(tmp, path)
+    write_text(path, json.dumps(recs, indent=1))
 
 
 def _values(recs, key) -> list[float]:
@@ -110,6 +110,12 @@ def markdown_tables(recs: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _save(fig, path: str) -> None:
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=90, format="png")
+    plt.close(fig)
+
+
 def plot_run(trace: Trace, b: int, path: str) -> None:
     """Desired vs measured position and velocity over time, and the 3D path, of run b."""
     t = trace.time.numpy()
@@ -142,8 +148,7 @@ def plot_run(trace: Trace, b: int, path: str) -> None:
     ax3.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
     ax3.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def plot_feet(trace: Trace, b: int, path: str) -> None:
@@ -155,15 +160,14 @@ def plot_feet(trace: Trace, b: int, path: str) -> None:
     ax.set(xlabel="time [s]", ylabel="foot height [m]", title=f"{trace.runs[b].name}: foot heights")
     ax.legend(ncol=4, fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    _save(fig, path)
 
 
-def write_outputs(trace: Trace, out_dir: str, previous: list[dict] | None = None) -> list[dict]:
+def write_outputs(trace: Trace, out_dir: str, previous: list[dict] | None = None, extra: dict | None = None) -> list[dict]:
     """metrics.json, tables.md and the plots (of start 0 of every run) of a trace, merged with the records of
-    earlier batches; each file is written atomically."""
+    earlier batches (``extra``: added to every record); each file is written atomically."""
     os.makedirs(out_dir, exist_ok=True)
-    recs = (previous or []) + records(trace)
+    recs = (previous or []) + records(trace, extra)
     for b, run in enumerate(trace.runs):
         if run.start != 0:
             continue
@@ -171,8 +175,7 @@ def write_outputs(trace: Trace, out_dir: str, previous: list[dict] | None = None
         if run.suite in ("gait_transfer", "chicken_head") or run.state == "walking":
             plot_feet(trace, b, os.path.join(out_dir, f"{run.name}_feet.png"))
     write_json(recs, os.path.join(out_dir, "metrics.json"))
-    tmp = os.path.join(out_dir, "tables.md.tmp")
-    with open(tmp, "w") as f:
-        f.write(markdown_tables(recs))
-    os.replace(tmp, os.path.join(out_dir, "tables.md"))
+    perturbed = {r.get("perturbation", "none") for r in recs} - {"none"}
+    header = f"Under the perturbation {', '.join(sorted(perturbed))}.\n\n" if perturbed else ""
+    write_text(os.path.join(out_dir, "tables.md"), header + markdown_tables(recs))
     return recs

@@ -13,6 +13,7 @@ base command ``WALK_COMMAND`` (inside the training range).
     rotation         the EE held still, turning +-45 deg about x, y and z of T      standing, walking
     turning_line     30 cm along y of T at 0.05 m/s while turning +-30 deg about x  standing, walking
     (own paths)      ``PosePath`` files (``play.py --path``): suite "path"          standing, walking
+                     (task frame: moving with the robot; world frame: fixed where the scored phase starts)
     chicken_head     base command x -> +-0.2 m/s (3 s each) while the EE holds its world pose
     gait_transfer    a trot commanded (to a static-walk policy) at 0.2 m/s, EE held in front
 """
@@ -130,6 +131,9 @@ class Commander:
         self.start_quat = torch.zeros(n, 4, device=device)
         self.world_pos = torch.zeros(n, 3, device=device)  # chicken-head targets
         self.world_quat = torch.zeros(n, 4, device=device)
+        self.anchor_origin = torch.zeros(n, 3, device=device)  # T of each env when the scored phase started
+        self.anchor_yaw = torch.zeros(n, 4, device=device)
+        self.anchor_yaw[:, 0] = 1.0
         self.first_pos = torch.stack([self._first(r) for r in runs]).to(device)
         self.first_quat = reference_orientation(self.first_pos)
         for i, run in enumerate(runs):  # timed pose paths carry their own orientations
@@ -168,28 +172,37 @@ class Commander:
             t = t_run[ids].cpu().numpy().astype(np.float64)
             if isinstance(path, tr.PosePath):
                 p, q = (torch.as_tensor(x, dtype=torch.float32, device=self.device) for x in path.pose(t, speed))
+                if path.frame == "world":  # the anchored frame -> world -> the current T
+                    yaw = self.anchor_yaw[ids]
+                    p, q = self.anchor_origin[ids] + lie.quat_apply(yaw, p), lie.quat_mul(yaw, q)
+                    p, q = self._world_to_task(ids, robot, p, q)
                 pos[ids], quat[ids] = p, q
             else:  # the reference orientation, in torch (the same function as the training commands)
                 p = torch.as_tensor(path.at(speed * t), dtype=torch.float32, device=self.device)
                 pos[ids], quat[ids] = p, reference_orientation(p)
         ids = self._chicken[on_path[self._chicken]]
-        if len(ids) and robot is not None:
-            pos[ids], quat[ids] = self._world_to_task(ids, robot)
+        if len(ids):
+            pos[ids], quat[ids] = self._world_to_task(ids, robot, self.world_pos[ids], self.world_quat[ids])
         return pos, quat
 
-    def _world_to_task(self, ids: torch.Tensor, robot) -> tuple[torch.Tensor, torch.Tensor]:
-        """The held world poses of envs ``ids`` expressed in their current task frames."""
+    @staticmethod
+    def _world_to_task(ids: torch.Tensor, robot, pos_w: torch.Tensor, quat_w: torch.Tensor):
+        """World poses of envs ``ids`` expressed in their current task frames:
+        r_T = R_yaw^T (r_W - o_T),  q_T = q_yaw^-1 q_W."""
+        if robot is None:
+            raise ValueError("world-frame targets need the robot state (Commander.desired(time, robot))")
         yaw = robot.yaw_quat_w[ids]
-        pos = lie.quat_apply_inv(yaw, self.world_pos[ids] - robot.task_origin_w[ids])
-        return pos, lie.quat_mul(lie.quat_conj(yaw), self.world_quat[ids])
+        pos = lie.quat_apply_inv(yaw, pos_w - robot.task_origin_w[ids])
+        return pos, lie.quat_mul(lie.quat_conj(yaw), quat_w)
 
     def hold_world_pose(self, robot) -> None:
-        """Freeze the world pose of the chicken-head runs: their desired pose in T (the hold point) where
-        the robot stands when the scored phase starts."""
+        """Anchor the world frame of every env at its T when the scored phase starts: world-frame paths are
+        fixed there, and the chicken-head runs hold their desired pose in T (the hold point) in the world."""
+        self.anchor_origin, self.anchor_yaw = robot.task_origin_w.clone(), robot.yaw_quat_w.clone()
         ids = self._chicken
         if len(ids):
-            yaw = robot.yaw_quat_w[ids]
-            self.world_pos[ids] = robot.task_origin_w[ids] + lie.quat_apply(yaw, self.first_pos[ids])
+            yaw = self.anchor_yaw[ids]
+            self.world_pos[ids] = self.anchor_origin[ids] + lie.quat_apply(yaw, self.first_pos[ids])
             self.world_quat[ids] = lie.quat_mul(yaw, self.first_quat[ids])
 
     def __call__(self, time: torch.Tensor, robot=None):

@@ -5,6 +5,18 @@
 
 with per-joint scale s (``arm_scale`` for the arm, ``leg_scale`` for the legs). The simulator's PD servos
 track q_target for the 8 substeps of the control step.
+
+Action latency (``TargetDelay``, ``actions.latency_steps`` k and ``latency_substeps`` s): the targets reach the
+drives D = k * decimation + s physics substeps after they are computed. Substep i of control step t (substep
+n = t * decimation + i overall) holds the targets of control step floor((n - D) / decimation):
+    i <  s:  q_target(t - k - 1)        i >= s:  q_target(t - k)
+Before an env's first targets arrive its drives hold the joint positions it was reset to.
+
+A broken policy output -- non-finite, or |a| > ACTION_LIMIT sigma_a anywhere (a Gaussian policy's samples
+stay within a few std of means of order sigma_a) -- is a divergence of its env (``bad_actions``): the env
+replaces it by 0 for that step and resets the env. Every other action is observed as it was (raw: clipping
+the observed a_{t-1} to the clamp range loses what the policy did and measurably slows learning,
+``tests/multicritic_ppo/test_learning.py`` failed with it) and moves the joints by the clamp.
 """
 
 from __future__ import annotations
@@ -12,6 +24,13 @@ from __future__ import annotations
 import torch
 
 from ..env_cfg import ActionsCfg
+
+ACTION_LIMIT = 100.0  # [sigma_a] larger actions are a broken policy output
+
+
+def bad_actions(actions: torch.Tensor, sigma: float) -> torch.Tensor:
+    """(N,) envs whose action (N, A) is non-finite or beyond ACTION_LIMIT sigma in some component."""
+    return ~(torch.isfinite(actions) & (actions.abs() <= ACTION_LIMIT * sigma)).all(dim=-1)
 
 
 class JointOffsetAction:
@@ -27,3 +46,31 @@ class JointOffsetAction:
         """Joint position targets (N, 18) for ``actions`` (N, 18) at the current ``joint_pos``."""
         offset = self.scale * torch.clamp(actions / self.sigma, -1.0, 1.0)
         return torch.clamp(joint_pos + offset, self.lower, self.upper)
+
+
+class TargetDelay:
+    """The queue of computed targets between the policy and the drives (N envs, J joints)."""
+
+    def __init__(self, steps: int, substeps: int, decimation: int, num_envs: int, num_joints: int, device):
+        if not 0 <= substeps < decimation:
+            raise ValueError(f"env.actions.latency_substeps must be in [0, decimation = {decimation}), got {substeps}")
+        self.steps, self.substeps, self.decimation = steps, substeps, decimation
+        # queue[j] = targets computed j control steps ago (j = 0: this step), j = 0 .. k + 1
+        self.queue = torch.zeros(steps + 2, num_envs, num_joints, device=device)
+
+    @property
+    def delayed(self) -> bool:
+        return self.steps > 0 or self.substeps > 0
+
+    def reset(self, ids: torch.Tensor, joint_pos: torch.Tensor) -> None:
+        """Envs ``ids`` hold ``joint_pos`` (n, J) until their first delayed targets arrive."""
+        self.queue[:, ids] = joint_pos
+
+    def push(self, targets: torch.Tensor) -> list[tuple[torch.Tensor, int]]:
+        """Queue this step's ``targets`` (N, J); the (targets, number of substeps) to apply in order."""
+        if not self.delayed:
+            return [(targets, self.decimation)]
+        self.queue = torch.cat((targets.unsqueeze(0), self.queue[:-1]))
+        late, on_time = self.queue[self.steps + 1], self.queue[self.steps]
+        segments = [(late, self.substeps), (on_time, self.decimation - self.substeps)]
+        return [(t, n) for t, n in segments if n > 0]

@@ -10,7 +10,7 @@ policy (155)                                     privileged (32)
   actions             18  a_{t-1}                  ee_wrench           6  EE force (and 0 torque) in B
   commands            20  (commands.manager)       ee_mass             1  EE payload [kg]
 Joint order: actuator order (arm, then LF, LH, RF, RH). With ``observations.noise`` the student noise
-U(+-range) of the table is added to the policy terms that have a range (distillation); the optional
+U(+-noise_scale * range) of the table is added to the policy terms that have a range (distillation); the optional
 group ``policy_clean`` is the same terms without noise (for the teacher).
 """
 
@@ -57,7 +57,8 @@ def joint_vel(env: "LocoManipEnv") -> torch.Tensor:
 
 
 def actions(env: "LocoManipEnv") -> torch.Tensor:
-    """The last action applied, a_{t-1} relative to the action the policy is about to take."""
+    """The last action applied, a_{t-1} relative to the action the policy is about to take (raw: within
+    +-ACTION_LIMIT sigma_a, larger ones reset their env, mdp.actions)."""
     return env.buffers.actions
 
 
@@ -152,7 +153,7 @@ class ObservationManager:
         if self._noise_scale is None:
             scale = torch.zeros(policy.shape[1], device=policy.device)
             for name, rng in self.cfg.noise_ranges.items():
-                scale[self.policy_slices[name]] = rng
+                scale[self.policy_slices[name]] = rng * self.cfg.noise_scale
             self._noise_scale = scale
         u = torch.rand(policy.shape, generator=self.gen, device=policy.device)
         return (2.0 * u - 1.0) * self._noise_scale

@@ -11,10 +11,14 @@ In intervals (random on/off durations), world frame, at the body's centre of mas
     torso force  F ~ U(-50, 50) N per axis,  torso torque  T ~ U(-20, 20) N m per axis
     EE force     F ~ U(-3, 3) N per axis
 Pushes every U(4, 8) s: a velocity change of the torso, dv ~ U(-0.2, 0.2) m/s, dw ~ U(-0.2, 0.2) rad/s per
-axis (world frame).
+axis (world frame); with ``push_lin_speed`` = p instead dv = p (cos phi, sin phi, 0), phi ~ U(0, 2 pi).
+A range of null (friction) keeps the model's value, a zero range the nominal one: an evaluation's
+perturbation (``envs.eval.perturb``) is this randomization with every other range at its nominal value.
 """
 
 from __future__ import annotations
+
+import math
 
 import torch
 
@@ -28,9 +32,13 @@ def uniform(shape, low: float, high: float, gen: torch.Generator, device) -> tor
     return low + (high - low) * torch.rand(shape, generator=gen, device=device)
 
 
-def sample_foot_friction(n: int, cfg: RandomizationCfg, gen, device) -> tuple[torch.Tensor, torch.Tensor]:
-    """Static and dynamic friction per foot (n, 4) each."""
-    return uniform((n, 4), *cfg.foot_friction, gen, device), uniform((n, 4), *cfg.foot_dynamic_friction, gen, device)
+def sample_foot_friction(n: int, cfg: RandomizationCfg, nominal: float, gen, device) -> tuple[torch.Tensor, torch.Tensor]:
+    """Static and dynamic friction per foot (n, 4) each; a null range is the model's ``nominal`` value
+    (a null dynamic range: the static values)."""
+    static = uniform((n, 4), *(cfg.foot_friction or (nominal, nominal)), gen, device)
+    if cfg.foot_dynamic_friction is None:
+        return static, static.clone()
+    return static, uniform((n, 4), *cfg.foot_dynamic_friction, gen, device)
 
 
 def sample_torso_mass_delta(n: int, cfg: RandomizationCfg, gen, device) -> torch.Tensor:
@@ -53,10 +61,18 @@ def sample_ee_force(n: int, cfg: RandomizationCfg, gen, device) -> torch.Tensor:
 
 
 def sample_push(n: int, cfg: RandomizationCfg, gen, device) -> torch.Tensor:
-    """(n, 6) = linear U(+-push_lin_vel), angular U(+-push_ang_vel) velocity changes, world frame."""
-    lin = uniform((n, 3), -cfg.push_lin_vel, cfg.push_lin_vel, gen, device)
+    """(n, 6) = linear U(+-push_lin_vel) (or push_lin_speed in a random horizontal direction), angular
+    U(+-push_ang_vel) velocity changes, world frame."""
+    if cfg.push_lin_speed is None:
+        lin = uniform((n, 3), -cfg.push_lin_vel, cfg.push_lin_vel, gen, device)
+    else:
+        phi = uniform((n,), 0.0, 2.0 * math.pi, gen, device)
+        lin = cfg.push_lin_speed * torch.stack((phi.cos(), phi.sin(), torch.zeros_like(phi)), dim=-1)
     ang = uniform((n, 3), -cfg.push_ang_vel, cfg.push_ang_vel, gen, device)
     return torch.cat((lin, ang), dim=-1)
+
+
+DUE_TOLERANCE = 1e-6  # [s] a timer this close to zero has expired (float32 sums of dt miss zero by ~1e-8)
 
 
 class _Interval:
@@ -79,6 +95,7 @@ class Randomizer:
         n, device = backend.num_envs, backend.device
         self.device = device
         nominal_mu = float(backend.model.geom_friction[int(foot_geoms[0]), 0])
+        self.nominal_friction = nominal_mu
         self.nominal_torso_mass = float(backend.model.body_mass[base_body])
         self.friction = torch.full((n, 4), nominal_mu, device=device)
         self.dynamic_friction = self.friction.clone()
@@ -96,7 +113,7 @@ class Randomizer:
         if not self.cfg.enabled or len(ids) == 0:
             return
         cfg, gen, dev, n = self.cfg, self.gen, self.device, len(ids)
-        self.friction[ids], self.dynamic_friction[ids] = sample_foot_friction(n, cfg, gen, dev)
+        self.friction[ids], self.dynamic_friction[ids] = sample_foot_friction(n, cfg, self.nominal_friction, gen, dev)
         self.backend.set_geom_friction(ids, self.foot_geoms, self.friction[ids])
         self.ee_mass[ids] = sample_ee_mass(n, cfg, gen, dev)
         self.backend.set_body_mass(ids, self.ee_body, self.ee_mass[ids])
@@ -112,7 +129,7 @@ class Randomizer:
     def _advance(self, interval: _Interval, sample) -> None:
         """Count down; switch expired disturbances on (new value) or off."""
         interval.time_left -= self.dt
-        due = (interval.time_left <= 0).nonzero().squeeze(-1)
+        due = (interval.time_left <= DUE_TOLERANCE).nonzero().squeeze(-1)
         if len(due) == 0:
             return
         cfg, n = self.cfg, len(due)
@@ -136,7 +153,7 @@ class Randomizer:
         self.backend.set_external_wrench(self._wrench_bodies, wrench)
         self.push_age += self.dt
         self.push_time_left -= self.dt
-        due = (self.push_time_left <= 0).nonzero().squeeze(-1)
+        due = (self.push_time_left <= DUE_TOLERANCE).nonzero().squeeze(-1)
         if len(due) and self.floating_base:
             self._push(due, base_quat_w[due])
 

@@ -29,14 +29,28 @@ def test_numpy_lie_matches_torch():
         assert min(np.abs(a - b).max(), np.abs(a + b).max()) < 1e-9
 
 
+def env_data(env, i):
+    """Env i's MjData with the sensor readings of the env's own step (``get_data`` re-solves the contacts in
+    ``mj_forward``, without the step's solver history, which moves the foot forces by several N)."""
+    data = env.backend.get_data(i)
+    data.sensordata[:] = env.backend.state.sensordata[i].double().numpy()
+    return data
+
+
 # the CPU recipe has arm gravity compensation and its own default arm pose (wrist bent, which moves the
 # joint-position observations); the last case bends the wrist the other way
 @pytest.mark.parametrize("task,frame,extra", [
     ("anymal_d_arm_stand", "base", []), ("anymal_d_arm", "control", []),
     ("anymal_d_arm_stand_cpu", "base", ["env.robot.default_arm_pos=[0.0, -0.7, 1.4, 0.0, 0.8, 0.0]"])])
 def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, task, frame, extra):
+    """From a reset, the controller runs beside the env for 40 ticks on the env's own MuJoCo state with its own
+    update rules (joint history, last action, gait phase, contacts, air times); only the commands (inputs)
+    and the initial gait phase are taken from the env. Its observations equal the env's and its ONNX actions
+    the torch policy's at every tick."""
+    no_falls = ["env.terminations.torso_contact=false", "env.terminations.min_base_height=-1.0",
+                "env.terminations.max_roll_pitch=4.0", "env.curriculum.min_base_height_start=null"]
     overrides = ["env.sim.num_envs=3", "env.randomization.enabled=false", "env.terrain.type=plane",
-                 f"env.curriculum.command_frame={frame}", *SMALL, *extra]
+                 f"env.curriculum.command_frame={frame}", *SMALL, *extra, *no_falls]  # one episode of 40 ticks
     cfg = load_task(task, overrides)
     vec = envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env))
     runner = Runner(vec, to_rsl_rl(cfg.train), log_dir=None, meta={"task": task})
@@ -46,29 +60,28 @@ def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, task
     runner.alg.actor.obs_normalizer._std.fill_(2.0)
     paths = runner.export(str(tmp_path), ["onnx"])
     policy = runner.get_inference_policy()
-    obs = vec.get_observations()
-    for _ in range(6):
+    env, i = vec.env, 1
+    obs = env.reset()
+    ctrl = Controller(paths["onnx"], env.backend.get_model(i), dt=env.step_dt)
+    ctrl.reset_state(env_data(env, i))
+    ctrl.phase = float(env.commands.gait.phase[i])  # the env draws its initial phase
+    for tick in range(40):
+        data = env_data(env, i)
+        ee = env.commands.ee
+        ctrl.set_commands(env.commands.base_velocity.command[i].numpy(), ee.waypoint_pos[i].numpy(),
+                          ee.waypoint_quat[i].numpy(), ee.goal_pos[i].numpy(), ee.goal_quat[i].numpy())
+        built = ctrl.observation(data)
+        expected = torch.cat([obs[g] for g in policy.obs_groups], dim=-1)[i].numpy()
+        np.testing.assert_allclose(built, expected, atol=2e-4, rtol=1e-4, err_msg=f"tick {tick}")
         with torch.inference_mode():
-            obs, *_ = vec.step(policy(obs) + 0.1 * torch.randn(3, 18))
-    env = vec.env
-    i = 1
-    model, data = env.backend.get_model(i), env.backend.get_data(i)
-    ctrl = Controller(paths["onnx"], model, dt=env.step_dt)
-    ctrl.history = env.buffers.joint_pos_history[i].double().numpy()
-    ctrl.last_action = env.buffers.actions[i].double().numpy()
-    ctrl.phase = float(env.commands.gait.phase[i])
-    ctrl.set_commands(env.commands.base_velocity.command[i].numpy(), env.commands.ee.waypoint_pos[i].numpy(),
-                      env.commands.ee.waypoint_quat[i].numpy(), env.commands.ee.goal_pos[i].numpy(),
-                      env.commands.ee.goal_quat[i].numpy())
-    ctrl.in_contact = env.buffers.contact[i].numpy()
-    ctrl.air_time = env.buffers.air_time[i].double().numpy()
-    built = ctrl.observation(data)
-    expected = torch.cat([obs[g] for g in policy.obs_groups], dim=-1)[i].numpy()
-    np.testing.assert_allclose(built, expected, atol=2e-4, rtol=1e-4)
-    onnx_actions = ctrl.session.run(["actions"], {"obs": built[None]})[0][0]
-    with torch.inference_mode():
-        torch_actions = policy(obs[i:i + 1])[0].numpy()
-    np.testing.assert_allclose(onnx_actions, torch_actions, atol=1e-5)
+            actions = policy(obs)
+        targets = ctrl.act(data)  # the controller's own history / last-action / phase update
+        np.testing.assert_allclose(ctrl.last_action, actions[i].numpy(), atol=1e-5)
+        np.testing.assert_allclose(targets, env.action.targets(actions, env.robot.joint_pos)[i].numpy(), atol=1e-5)
+        obs, *_ = vec.step(actions)
+        ctrl.update_contacts(env_data(env, i))
+        assert env.episode_length[i] == tick + 1  # no reset: one episode throughout
+    assert ctrl.air_time.max() > 0 or not ctrl.in_contact.all()  # the feet moved: the contact rules were exercised
 
 
 def test_deployment_model_is_the_trained_robot():

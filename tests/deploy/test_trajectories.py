@@ -70,17 +70,62 @@ def test_pure_rotation_is_commanded_with_zero_linear_velocity():
         assert np.abs(np.delete(rel, axis, axis=1)).max() < 1e-6  # about that axis only
 
 
+class _Robot:
+    """The two fields a world-frame command reads: the task frame's origin and heading in the world (1 env)."""
+
+    def __init__(self, origin, yaw):
+        self.task_origin_w = torch.tensor([origin], dtype=torch.float32)
+        self.yaw_quat_w = torch.tensor([about_z(yaw)], dtype=torch.float32)
+
+
+def test_world_frame_paths_load_and_stay_fixed_in_the_world(tmp_path):
+    """A world-frame path is anchored at T when the scored phase starts (origin (0, 0, 0.5), heading 0) and
+    commanded in the current T: after the robot moved to (0.1, 0, 0.5) and turned by +90 deg, the world point
+    (0.6, 0, 0.8) is at R_z(-90 deg) (0.5, 0, 0.3) = (0, -0.5, 0.3) in T, the orientation q_z(-90 deg) q."""
+    (tmp_path / "w.yaml").write_text(yaml.safe_dump({"frame": "world", "times": [0.0, 1.0],
+                                                     "xyz": [[0.6, 0.0, 0.3]] * 2, "quat": [[1, 0, 0, 0]] * 2}))
+    (tmp_path / "w.csv").write_text("# frame: world\nt,x,y,z,qw,qx,qy,qz\n0,0.6,0,0.3,1,0,0,0\n1,0.6,0,0.3,1,0,0,0\n")
+    paths = [tr.load_path(str(tmp_path / f)) for f in ("w.yaml", "w.csv")]
+    assert [p.frame for p in paths] == ["world", "world"]
+    np.savez(tmp_path / "t.npz", times=[0.0, 1.0], xyz=[[0.6, 0, 0.3]] * 2, quat=[[1, 0, 0, 0]] * 2)
+    assert tr.load_path(str(tmp_path / "t.npz")).frame == "task"
+    path = paths[0]
+    commander = Commander([Run("path", "standing", 1.0, path, path.duration())], 0.02, torch.device("cpu"))
+    commander.begin(torch.zeros(1, 3), torch.tensor([[1.0, 0, 0, 0]]))
+    commander.hold_world_pose(_Robot((0.0, 0.0, 0.5), 0.0))
+    pos, quat = commander.desired(torch.tensor([START + 0.5]), _Robot((0.1, 0.0, 0.5), math.pi / 2))
+    torch.testing.assert_close(pos[0], torch.tensor([0.0, -0.5, 0.3]), atol=1e-6, rtol=0)
+    torch.testing.assert_close(quat[0], torch.tensor(about_z(-math.pi / 2)), atol=1e-6, rtol=0)
+    # the deployment loop: the same numbers (anchor = (yaw, origin) of T at the start of the scored phase)
+    from deploy.sim_loop import _desired
+
+    anchor = (np.array(about_z(0.0)), np.array([0.0, 0.0, 0.5]))
+    frames = (None, None, np.array(about_z(math.pi / 2)), np.array([0.1, 0.0, 0.5]))
+    p, q = _desired(START + 0.5, path, 1.0, (np.zeros(3), np.array([1.0, 0, 0, 0])), frames, anchor)
+    np.testing.assert_allclose(p, [0.0, -0.5, 0.3], atol=1e-9)
+    np.testing.assert_allclose(q, about_z(-math.pi / 2), atol=1e-9)
+
+
 def test_bad_path_files_are_clear_errors(tmp_path):
     (tmp_path / "short.yaml").write_text(yaml.safe_dump({"times": [0.0], "xyz": [[0, 0, 0]], "quat": [[1, 0, 0, 0]]}))
     with pytest.raises(ValueError, match=">= 2 samples"):
         tr.load_path(str(tmp_path / "short.yaml"))
-    (tmp_path / "world.yaml").write_text(yaml.safe_dump({"frame": "world", "times": [0, 1], "xyz": [[0, 0, 0]] * 2,
-                                                         "quat": [[1, 0, 0, 0]] * 2}))
-    with pytest.raises(ValueError, match="frame 'world' is not supported"):
-        tr.load_path(str(tmp_path / "world.yaml"))
+    (tmp_path / "base.yaml").write_text(yaml.safe_dump({"frame": "base", "times": [0, 1], "xyz": [[0, 0, 0]] * 2,
+                                                        "quat": [[1, 0, 0, 0]] * 2}))
+    with pytest.raises(ValueError, match="frame 'base' is not one of task, world"):
+        tr.load_path(str(tmp_path / "base.yaml"))
     (tmp_path / "back.yaml").write_text(yaml.safe_dump({"times": [0, 2, 1], "xyz": [[0, 0, 0]] * 3,
                                                         "quat": [[1, 0, 0, 0]] * 3}))
     with pytest.raises(ValueError, match="rise strictly"):
         tr.load_path(str(tmp_path / "back.yaml"))
     with pytest.raises(ValueError, match="unknown path format"):
         tr.load_path(str(tmp_path / "path.txt"))
+
+
+def test_a_python_callable_path_samples_its_poses():
+    """from_callable samples pose(t) at 50 Hz: a 1 s turn about z of T at a fixed point, exact at the samples."""
+    path = tr.PosePath.from_callable("turn", lambda t: ((0.6, 0.0, 0.3), about_z(0.5 * t)), duration=1.0)
+    assert len(path.times) == 51 and path.times[-1] == 1.0 and path.frame == "task"
+    pos, quat = path.pose(np.array([0.0, 0.4, 1.0]))
+    np.testing.assert_allclose(pos, [[0.6, 0.0, 0.3]] * 3)
+    np.testing.assert_allclose(quat, [about_z(0.0), about_z(0.2), about_z(0.5)], atol=1e-12)

@@ -134,6 +134,32 @@ def test_nan_env_is_reset_and_counted_others_continue():
     assert torch.isfinite(env.obs["policy"]).all()
 
 
+def test_broken_actions_reset_their_env_and_large_ones_move_by_the_clamp():
+    """inf in env 1 and 1e30 (> ACTION_LIMIT sigma) in env 2: divergences (reset, counted, no reward); 5 sigma in
+    env 3: the joints move by the clamp (as with sigma) and the observation shows the action as given;
+    env 0 steps as the reference. The deploy controller uses the same limit."""
+    from deploy.controller import ACTION_LIMIT
+    from envs.mdp.actions import ACTION_LIMIT as ENV_LIMIT
+
+    assert ACTION_LIMIT == ENV_LIMIT
+    ref, env = make_env(), make_env()
+    sigma = env.cfg.actions.sigma
+    actions = 0.05 * torch.randn(4, 18, generator=torch.Generator().manual_seed(1))
+    for _ in range(2):
+        ref.step(actions)
+        env.step(actions)
+    bad, clamped = actions.clone(), actions.clone()
+    bad[1, 3], bad[2, 0], bad[3] = float("inf"), 1e30, 5.0 * sigma
+    clamped[3] = sigma
+    ref.step(clamped)
+    obs, reward, _, terminated, _, info = env.step(bad)
+    assert info["diverged"].tolist() == [False, True, True, False] and env.num_diverged == 2
+    assert env.episode_length.tolist() == [3, 0, 0, 3] and (reward[1:3] == 0).all() and torch.isfinite(reward).all()
+    torch.testing.assert_close(env.backend.state.qpos[[0, 3]], ref.backend.state.qpos[[0, 3]], rtol=0, atol=0)
+    assert (obs["policy"][3, POL["actions"]] == 5.0 * sigma).all() and (obs["policy"][1:3, POL["actions"]] == 0).all()
+    assert torch.isfinite(obs["policy"]).all()
+
+
 def test_frame_curriculum_switch_and_mixture():
     env = make_env("anymal_d_arm_fixed", n=200, overrides=["env.curriculum.switch_iteration=10"])
     assert not env.commands.use_control_frame.any()

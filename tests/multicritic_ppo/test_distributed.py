@@ -1,4 +1,6 @@
-"""torchrun with 2 CPU processes (gloo): after 2 iterations every parameter is identical on both ranks."""
+"""torchrun with 2 CPU processes (gloo): the ranks start from different weights and collect different data
+(other seeds); after 2 iterations every parameter is identical on both ranks, and has moved from where the
+broadcast started it."""
 
 import os
 import socket
@@ -26,7 +28,12 @@ def test_two_process_training_keeps_ranks_identical(tmp_path):
     assert r0["lr"] == r1["lr"]
     for part in ("actor", "critic"):
         assert r0[part].keys() == r1[part].keys()
+        weights = [k for k in r0[part] if k.endswith("weight") and "normalizer" not in k]
+        assert weights and any(not torch.equal(r0["init"][part][k], r1["init"][part][k]) for k in weights)
         for key in r0[part]:
             torch.testing.assert_close(r0[part][key], r1[part][key], rtol=0, atol=0, msg=f"{part}.{key}")
-    # the critics trained: their weights moved away from a fresh initialisation on both ranks
-    assert any("critics.0" in k for k in r0["critic"])
+        # trained: every layer moved from rank 0's initial weights (the ones the broadcast gave both ranks)
+        moved = {k: (r0[part][k] - r0["init"][part][k]).abs().max().item() for k in weights}
+        assert min(moved.values()) > 1e-5, moved
+    heads = {k.split(".")[1] for k in r0["critic"] if k.startswith("critics.")}
+    assert heads == {"0", "1", "2"}  # one critic per reward group (loco, mani, cs), each trained and equal

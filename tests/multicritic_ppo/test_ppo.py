@@ -57,8 +57,22 @@ def test_per_group_gae_and_summed_normalised_advantage(synthetic):
     flat = adv.flatten(0, 1)
     normalised = (adv - flat.mean(0)) / (flat.std(0) + 1e-8)
     torch.testing.assert_close(st.advantages[..., 0], normalised.sum(-1))
-    # each group's normalised advantage has zero mean and unit std over the batch
-    torch.testing.assert_close(normalised.flatten(0, 1).std(0), torch.ones(G))
+
+
+def test_normalised_sum_by_hand_is_blind_to_a_groups_reward_scale():
+    """gamma = 0, V = 0: A_t,g = r_t,g. Group 0 is +1 on the first 15 of the 30 samples and -1 on the others
+    (mean 0, unbiased std sqrt(30/29)), so its normalised advantage is +-sqrt(29/30) = +-0.983192; group 1 is
+    5 + 2 r_0 -- another scale and offset, the same normalised advantage -- so A_t = +-1.966384."""
+    alg = make_mc(num_groups=2)
+    st = alg.storage
+    sign = torch.where(torch.arange(T * N) < 15, 1.0, -1.0).view(T, N)
+    st.group_rewards[..., 0], st.group_rewards[..., 1] = sign, 5.0 + 2.0 * sign
+    st.values.zero_()
+    st.dones.zero_()
+    alg.gamma = 0.0
+    alg.critic = lambda obs: torch.zeros(N, 2)
+    alg.compute_returns(obs_batch())
+    torch.testing.assert_close(st.advantages[..., 0], 1.966384 * sign, rtol=0, atol=1e-5)
 
 
 def test_time_out_bootstrap_only_for_timed_out_envs(synthetic):

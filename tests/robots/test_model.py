@@ -157,3 +157,37 @@ def test_contacts_only_where_they_matter(model):
     expected = {("ground", "torso"), ("ground", "leg"), ("foot", "ground"), ("arm", "ground"),
                 ("arm", "torso"), ("arm", "leg"), ("arm", "foot")}
     assert pairs == expected
+
+
+def _settled_contact_force(model, settle_s=3.0, average_s=1.0):
+    """Sum of the normal contact forces [N] standing under PD at the default pose, averaged over ``average_s``
+    after ``settle_s`` (the residual bounce averages out)."""
+    data = default_data(model)
+    for _ in range(round(settle_s / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+    f, samples = np.zeros(6), []
+    for _ in range(round(average_s / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+        total = 0.0
+        for i in range(data.ncon):
+            mujoco.mj_contactForce(model, data, i, f)
+            total += f[0]
+        samples.append(total)
+    return float(np.mean(samples))
+
+
+def test_gravity_compensation_cancels_the_arm_weight_but_never_a_payload():
+    """Standing still the feet carry the weight M g; with the arm's gravcomp (CPU recipe) M g - m_arm g, and
+    a payload m_p at the EE adds m_p g in both cases (its body is not compensated)."""
+    from robots.spec import robot_spec
+
+    g, payload = 9.81, 2.0
+    plain = robot_spec(R, False, 1.0, 0.0).compile()
+    total_mass = plain.body_subtreemass[plain.body(R.base_body).id]
+    arm_mass = plain.body_subtreemass[plain.body(R.arm_base_body).id]
+    assert 8.0 < arm_mass < 12.0  # the listed DynaArm-like arm (~10 kg), nominal payload 0 kg
+    for fraction, expected in ((0.0, total_mass * g), (1.0, (total_mass - arm_mass) * g)):
+        for extra in (0.0, payload):
+            model = robot_spec(R, False, 1.0, fraction).compile()
+            model.body_mass[model.body(R.ee_payload_body).id] = extra
+            assert _settled_contact_force(model) == pytest.approx(expected + extra * g, rel=2e-3), (fraction, extra)

@@ -132,7 +132,7 @@ def test_manager_sums_weights_dt_and_scales_only_their_group():
     loco = 0.5 * torch.tensor([1.0, 0.0]) + 2.0 * torch.tensor([E(-0.5), 1.0])
     mani = 5.0 * torch.tensor([E(-0.02), 1.0])
     torch.testing.assert_close(groups, torch.stack([loco, mani], dim=1) * DT)
-    torch.testing.assert_close(total, base.last_terms.sum(dim=1))  # reward = sum of the logged terms
+    torch.testing.assert_close(total, (loco + mani) * DT)  # by hand: env 0 0.5 + 2 e^-0.5 + 5 e^-0.02, x dt
     scaled = RewardManager(groups_cfg(loco_scale=5.0), DT, 2, torch.device("cpu"))
     _, groups5 = scaled.compute(env)
     torch.testing.assert_close(groups5[:, 0], 5.0 * groups[:, 0])

@@ -44,7 +44,13 @@ def test_levels_increase_in_difficulty():
         slopes.append(float((tile[:, 1:] - tile[:, :-1]).abs().max() / CFG.resolution))
     assert spans[0] == 0.0  # level 0 is flat
     assert spans == sorted(spans) and spans[-1] > 0.05
-    assert max(slopes) < math.tan(CFG.max_slope) + 2 * CFG.max_bump_height / CFG.resolution
+    # the hill's steepest slope is tan(max_slope) at the hardest level; neighbouring 3x3 box means of
+    # U(-b/2, b/2) share 6 of 9 cells, so the bumps add at most 6 (b / 2) / 9 = b / 3 per cell
+    assert max(slopes) <= math.tan(CFG.max_slope) + CFG.max_bump_height / 3 / CFG.resolution + 1e-9
+    hills = rough_terrain(TerrainCfg(num_levels=4, num_tiles=2, tile_size=4.0, max_bump_height=0.0), seed=0).heights
+    hardest = hills[:n, 3 * n:4 * n]
+    hill_slope = float((hardest[:, 1:] - hardest[:, :-1]).abs().max() / CFG.resolution)
+    assert 0.97 * math.tan(CFG.max_slope) <= hill_slope <= math.tan(CFG.max_slope) + 1e-6
     # tiles join without steps: heights at tile borders are small
     border = h[:, n]
     assert border.abs().max() < CFG.max_bump_height

@@ -80,7 +80,13 @@ def test_reset_subset_leaves_other_envs_untouched(model):
     keep = [0, 2, 3, 5]
     assert np.array_equal(a[:, keep], b[:, keep])
     assert not np.array_equal(a[:, 1], b[:, 1])
-    np.testing.assert_allclose(other.state.qpos.shape, (N, model.nq))
+    # the reset envs evolve exactly as envs of a fresh backend started from the same states
+    fresh = MujocoCpuBackend(model, N, nthread=1)
+    start_q, start_v = standing_state(model, N)
+    start_q[ids], start_v[ids] = qpos, qvel
+    fresh.reset(torch.arange(N), start_q, start_v)
+    c = run(fresh, steps=10, seed=3)
+    assert np.array_equal(b[:, ids.numpy()], c[:, ids.numpy()])
 
 
 def test_reset_sets_the_given_state(model):

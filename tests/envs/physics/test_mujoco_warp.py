@@ -9,18 +9,16 @@ Warp versions, well below anything the MDP could notice (1 mm, 0.01 rad, 0.1 N).
 and terminations of the env on both backends agree to the same order.
 """
 
+import mujoco
+import mujoco_warp  # noqa: F401 -- a pinned dependency: a missing install fails here, it is not skipped
 import numpy as np
 import pytest
 import torch
 
-pytest.importorskip("mujoco_warp")
-
-import mujoco  # noqa: E402
-
-import robots  # noqa: E402
-from cfg import load_task  # noqa: E402
-from envs.env import LocoManipEnv  # noqa: E402
-from envs.physics import MujocoCpuBackend, make_backend  # noqa: E402
+import robots
+from cfg import load_task
+from envs.env import LocoManipEnv
+from envs.physics import MujocoCpuBackend, make_backend
 
 R = robots.ANYMAL_D_ARM
 N = 3

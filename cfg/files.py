@@ -1,0 +1,58 @@
+"""Atomic file writes for every file the tools produce (configs, checkpoints, exports, evaluation outputs).
+
+    with atomic_path("model_10.pt") as tmp:   # write to tmp (a hidden file next to the target) ...
+        torch.save(state, tmp)                # ... renamed over the target only when the block succeeds
+
+A crash mid-write never leaves a truncated target. When the write fails (disk full, read-only folder, no
+permission) the temporary file is removed and ``WriteFailed`` names the file and the cause, so the CLIs
+print one line (``cfg.cli``) and the folder keeps what it had. Imports nothing but the standard library.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import os
+
+HINTS = {errno.ENOSPC: "the disk is full: free space or write elsewhere (--log_dir / --out)",
+         errno.EROFS: "the file system is read-only: write elsewhere (--log_dir / --out)",
+         errno.EACCES: "no permission to write there: write elsewhere (--log_dir / --out)",
+         errno.EDQUOT: "the disk quota is exceeded: free space or write elsewhere (--log_dir / --out)"}
+
+
+class WriteFailed(OSError):
+    """A file could not be written; nothing partial was left behind."""
+
+
+def cause(err: BaseException) -> str:
+    """Why a write failed, with the fix where the error code says it."""
+    code = getattr(err, "errno", None)
+    if code is None and isinstance(err.__context__, OSError):  # e.g. torch wraps the OSError in a RuntimeError
+        code = err.__context__.errno
+    if code in HINTS:
+        return HINTS[code]
+    return str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+
+
+@contextlib.contextmanager
+def atomic_path(path: str):
+    """Yield a temporary path next to ``path``; on success rename it to ``path``, on any error remove it
+    (an OSError, or a library's error carrying one, becomes ``WriteFailed``)."""
+    folder, name = os.path.split(os.path.abspath(path))
+    tmp = os.path.join(folder, f".{name}.tmp")
+    try:
+        os.makedirs(folder, exist_ok=True)
+        yield tmp
+        os.replace(tmp, path)
+    except BaseException as err:
+        with contextlib.suppress(OSError):
+            os.remove(tmp)
+        if isinstance(err, OSError) or isinstance(err.__context__, OSError) or "unexpected pos" in str(err):
+            raise WriteFailed(f"cannot write {path}: {cause(err)}") from err
+        raise
+
+
+def write_text(path: str, text: str) -> None:
+    """Write ``text`` to ``path`` atomically."""
+    with atomic_path(path) as tmp, open(tmp, "w") as f:
+        f.write(text)

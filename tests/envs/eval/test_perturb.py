@@ -1,0 +1,124 @@
+"""Evaluation perturbations: parsing, the env settings they become, and what they do to the simulation."""
+
+import pytest
+import torch
+
+from cfg import load_task
+from deploy import fall
+from envs.env import LocoManipEnv
+from envs.eval.perturb import Perturbation, parse, robustness_table
+from envs.mdp.observations import PRIVILEGED_TERMS, layout
+
+EVAL = ["env.randomization.enabled=false", "env.terrain.type=plane", *fall.env_overrides()]  # as play.make_env
+PRIV = layout(PRIVILEGED_TERMS)
+
+
+def make_env(spec: str, n: int = 2, task: str = "anymal_d_arm_stand_cpu") -> LocoManipEnv:
+    env = LocoManipEnv(load_task(task, [*EVAL, f"env.sim.num_envs={n}", *parse(spec).overrides()]).env)
+    env.reset()
+    return env
+
+
+def test_parse_names_keys_and_rejects_bad_input():
+    p = parse("every=2, push=0.5")
+    assert p.name == "push=0.5,every=2" and p.get("push") == 0.5 and parse("none") == Perturbation()
+    assert "env.actions.latency_steps=2" in parse("latency=2").overrides()
+    for spec, message in (("frction=0.3", r"unknown key 'frction' \(did you mean friction\?\)"),
+                          ("latency=1.5", "must be an integer >= 0"), ("friction=0", "must be a number > 0"),
+                          ("every=3", "need a push"), ("push=1,push_obs=2", "must be 0 or 1"),
+                          ("push=1,push=2", "given twice")):
+        with pytest.raises(ValueError, match=message):
+            parse(spec)
+
+
+def test_nominal_randomization_simulates_the_unperturbed_evaluation():
+    """A push of 0 m/s and the nominal friction switch the randomizer on at nominal values: from the same
+    initial states the simulation stays the unperturbed one (to the float32 rounding of the nominal masses and
+    friction the randomizer writes back, 6e-7 relative)."""
+    envs = [make_env(s, task="anymal_d_arm_stand") for s in ("none", "push=0,every=0.1", "friction=0.8")]
+    start = envs[0].sample_initial_states(2, torch.Generator().manual_seed(0))
+    for env in envs:
+        env.reset(initial_state=start)
+    gen = torch.Generator().manual_seed(0)
+    for _ in range(20):
+        actions = _hold_default(envs[0]) + 0.1 * torch.randn(2, 18, generator=gen)
+        for env in envs:
+            env.step(actions)
+    assert not any(env.episode_length.min() < 20 for env in envs)  # no env fell and restarted
+    assert envs[1].randomizer.cfg.enabled and envs[1].randomizer.push_age.max() < 0.1  # pushed (by 0) 4 times
+    for env in envs[1:]:
+        torch.testing.assert_close(env.backend.state.qpos, envs[0].backend.state.qpos, rtol=0, atol=1e-5)
+
+
+def test_push_has_the_given_size_every_interval_and_the_privileged_observation_optional():
+    seen = make_env("push=0.5,every=0.2", n=8, task="anymal_d_arm_stand")
+    hidden = make_env("push=0.5,every=0.2,push_obs=0", n=8, task="anymal_d_arm_stand")
+    for k in range(1, 11):  # 10 steps of 0.02 s: one push at step 10 (0.2 s)
+        for env in (seen, hidden):
+            env.step(torch.zeros(8, 18))
+        assert bool((seen.randomizer.push_age < 0.01).all()) == (k == 10)
+    push = seen.randomizer.push
+    torch.testing.assert_close(push[:, :2].norm(dim=-1), torch.full((8,), 0.5))
+    assert (push[:, 2:] == 0).all() and push[:, 0].std() > 0.1  # horizontal, random directions
+    torch.testing.assert_close(seen.obs["privileged"][:, PRIV["base_push"]][:, :3].norm(dim=-1), torch.full((8,), 0.5))
+    assert (hidden.obs["privileged"][:, PRIV["base_push"]] == 0).all()
+
+
+def _hold_default(env: LocoManipEnv) -> torch.Tensor:
+    """Actions that put the joint targets at the default pose: a = (q0 - q) / scale."""
+    return (env.scene.default_joint_pos - env.robot.joint_pos) / env.action.scale
+
+
+def _mean_foot_load(env: LocoManipEnv, steps: int = 150, average: int = 50) -> float:
+    """Vertical foot force [N] summed over the feet, averaged over the last ``average`` of ``steps`` control
+    steps, holding the default pose."""
+    loads = []
+    for k in range(steps):
+        env.step(_hold_default(env))
+        if k >= steps - average:
+            loads.append(env.robot.foot_force_w[..., 2].sum(-1))
+    return torch.stack(loads).mean(0)
+
+
+def test_payload_weight_reaches_the_foot_contact_forces_despite_arm_gravity_compensation():
+    """CPU recipe (arm gravcomp 1): 2 kg at the EE add 2 kg x 9.81 m/s^2 = 19.6 N to the feet."""
+    base, loaded = make_env("none"), make_env("payload=2")
+    assert base.cfg.robot.arm_gravity_compensation == 1.0
+    torch.testing.assert_close(loaded.obs["privileged"][:, PRIV["ee_mass"]], torch.full((2, 1), 2.0))
+    diff = _mean_foot_load(loaded) - _mean_foot_load(base)
+    torch.testing.assert_close(diff, torch.full((2,), 2.0 * 9.81), rtol=0.03, atol=0.0)
+
+
+def test_friction_and_noise_reach_the_model_and_the_observations():
+    env = make_env("friction=0.4,noise=2", n=64, task="anymal_d_arm_stand")
+    feet = env.scene.foot_geoms.numpy()
+    assert (env.backend.get_model(3).geom_friction[feet, 0] == pytest.approx(0.4))
+    assert (env.randomizer.friction == 0.4).all()
+    assert env.cfg.observations.noise and env.cfg.observations.noise_scale == 2.0
+    bound = 2.0 * env.cfg.observations.noise_ranges["joint_vel"]
+    clean = env.observations.compute(env)  # with noise: two draws differ by at most 2 x the bound
+    again = env.observations.compute(env)
+    from envs.mdp.observations import POLICY_TERMS
+    d = (clean["policy"] - again["policy"])[:, layout(POLICY_TERMS)["joint_vel"]].abs()
+    assert d.max() <= 2 * bound + 1e-5 and d.max() > bound
+
+
+def test_robustness_table_pairs_starts_by_hand():
+    def rec(p, start, dr, falls=0):
+        return {"perturbation": p, "name": "line", "start": start, "dr": dr, "dtheta": 1.0, "dr_dot": 0.1,
+                "height_mean": 0.4, "height_min": 0.3, "falls": falls, "approach_falls": 0}
+    recs = [rec("none", 0, 0.02), rec("none", 1, 0.04), rec("push=1", 0, 0.05), rec("push=1", 1, None, falls=1)]
+    rows = robustness_table(recs).splitlines()
+    assert rows[2].startswith("| none | 0.0300 ± 0.0100 |") and rows[2].endswith("| 0/2 (0) | - |")
+    # only start 0 is scored in both: +0.03 (the fall counts, without errors)
+    assert rows[3].startswith("| push=1 | 0.0500 ± 0.0000 |") and rows[3].endswith("| 1/2 (0) | +0.0300 ± 0.0000 |")
+
+
+def test_every_perturbation_starts_from_the_same_initial_states():
+    """The robustness table pairs runs by start: start k must be the same state under every condition."""
+    states = [make_env(s).sample_initial_states(6, torch.Generator().manual_seed(0))
+              for s in ("none", "push=0.3,every=3", "friction=0.4", "payload=1.5", "latency=1", "noise=1")]
+    for qpos, qvel in states[1:]:
+        torch.testing.assert_close(qpos, states[0][0], rtol=0, atol=0)
+        torch.testing.assert_close(qvel, states[0][1], rtol=0, atol=0)
+    assert states[0][0][:, 3:7].std(0).max() > 0.1  # random headings: the starts differ among themselves
