@@ -15,7 +15,8 @@ Evaluation runs every run of the suites (``envs.eval.suites``) from ``--starts``
 policy was trained with at its iteration, and counts falls by one fixed definition (``deploy.fall``);
 results go to ``--out`` (default ``<run>/eval``): ``metrics.json`` (a record per run and start),
 ``tables.md`` (mean ± std over starts, falls/starts, torso height) and one PNG per run (start 0).
-``--perturb`` runs them under a perturbation (``envs.eval.perturb``); ``--robustness`` (on by default when no
+``--perturb`` runs them under a perturbation (``envs.eval.perturb``; default output ``<run>/eval_<perturbation>``,
+e.g. ``eval_push=0.5_every=3``); ``--robustness`` (on by default when no
 suite, path, perturbation, export or video is asked for) writes ``robustness.md`` / ``robustness.json``: the
 lines at 0.1 m/s under each perturbation of a standard set and unperturbed, from the same starts.
 """
@@ -114,19 +115,24 @@ def checkpoint_task(path: str) -> tuple[str | None, int]:
     return (loaded.get("meta") or {}).get("task"), completed_iterations(loaded)
 
 
-def make_env(task_cfg, num_envs: int, device: str, iteration: int, perturbation=None):
-    """The evaluation env: flat, no randomization (but ``perturbation``'s, an ``envs.eval.perturb``
+def eval_env_cfg(task_cfg, num_envs: int, perturbation=None):
+    """The evaluation env's config: flat, no randomization (but ``perturbation``'s, an ``envs.eval.perturb``
     Perturbation), and terminations that are the evaluation's fall (``deploy.fall``: fixed, not the
-    checkpoint's curriculum values)."""
+    checkpoint's curriculum values). A perturbation the task cannot take is a ConfigError here."""
     from cfg.loader import apply_overrides, from_dict, to_dict
     from cfg.schema import TaskCfg
     from deploy import fall
-    from envs import LocoManipEnv
 
     overrides = [*EVAL_OVERRIDES, *fall.env_overrides(), f"env.sim.num_envs={num_envs}",
                  *(perturbation.overrides() if perturbation is not None else [])]
-    full = apply_overrides(to_dict(task_cfg), overrides)
-    env = LocoManipEnv(from_dict(TaskCfg, full).env, device=device)
+    return from_dict(TaskCfg, apply_overrides(to_dict(task_cfg), overrides)).env
+
+
+def make_env(task_cfg, num_envs: int, device: str, iteration: int, perturbation=None):
+    """The evaluation env (``eval_env_cfg``) at the checkpoint's iteration."""
+    from envs import LocoManipEnv
+
+    env = LocoManipEnv(eval_env_cfg(task_cfg, num_envs, perturbation), device=device)
     env.set_iteration(iteration)
     return env
 
@@ -196,13 +202,13 @@ def robustness(args, policy, task_cfg, iteration: int, out_dir: str) -> list[dic
 
     runs = with_starts(robustness_runs([s for s in args.states.split(",") if s]), args.starts)
     recs = []
-    for perturbation in (Perturbation(), *args.robustness_set):
-        for trace in traces(args, policy, task_cfg, iteration, runs, perturbation):
+    for perturbation in (Perturbation(), *args.robustness_set):  # written after each condition: a long
+        for trace in traces(args, policy, task_cfg, iteration, runs, perturbation):  # table is never all lost
             recs += records(trace, extra={"perturbation": perturbation.name})
-    table = robustness_table(recs)
-    os.makedirs(out_dir, exist_ok=True)
-    write_json(recs, os.path.join(out_dir, "robustness.json"))
-    write_text(os.path.join(out_dir, "robustness.md"), table)
+        table = robustness_table(recs)
+        os.makedirs(out_dir, exist_ok=True)
+        write_json(recs, os.path.join(out_dir, "robustness.json"))
+        write_text(os.path.join(out_dir, "robustness.md"), table)
     print(table)
     print(f"wrote {out_dir}/robustness.json ({len(recs)} records) and robustness.md")
     return recs
@@ -244,6 +250,11 @@ def check_args(args) -> None:
         args.robustness_set = [parse(s) for s in specs]
     except ValueError as err:
         sys.exit(f"error: {err}")
+    if args.robustness is not None and args.no_robustness:
+        sys.exit("error: --robustness and --no-robustness contradict each other")
+    if args.robustness is not None and not [p for p in args.robustness_set if p.values]:
+        sys.exit(f"error: --robustness '{args.robustness}' names no perturbation; e.g. --robustness "
+                 "'push=0.5,every=3;latency=1' (the unperturbed baseline is always run)")
     plain = not (args.eval or args.path or args.perturb or args.export or args.video or args.viewer or args.onnx)
     args.run_robustness = not args.no_robustness and (args.robustness is not None or plain)
     if args.onnx and (args.perturb or args.robustness):
@@ -260,6 +271,8 @@ def main(argv=None) -> None:
         return main_from_play(args)
     checkpoint, task, task_cfg, (policy, runner, iteration) = load_checkpoint(args)
     print(f"policy: {checkpoint} (task {task}, iteration {iteration})")
+    for perturbation in (args.perturbation, *(args.robustness_set if args.run_robustness else [])):
+        eval_env_cfg(task_cfg, 1, perturbation)  # every condition fits the task before any of them runs
     base = os.path.dirname(os.path.abspath(checkpoint))
     if args.export:
         paths = runner.export(os.path.join(args.out or base, "exports"), args.export.split(","))
@@ -269,7 +282,9 @@ def main(argv=None) -> None:
 
         return view(make_env(task_cfg, 1, args.device, iteration), policy)
     if args.eval or args.path or args.video or args.perturb or not (args.export or args.robustness):
-        out_dir = args.out or os.path.join(base, "eval")
+        # a perturbed evaluation gets its own folder, beside (not over) the unperturbed one
+        default = f"eval_{args.perturbation.name.replace(',', '_')}" if args.perturbation.values else "eval"
+        out_dir = args.out or os.path.join(base, default)
         video_cb = None
         if args.video:
             from envs.eval.render import VideoRecorder

@@ -116,10 +116,13 @@ def new_run_dir(log_root: str, task: str, run_name: str) -> str:
     base = os.path.join(log_root, task, f"{stamp}_{run_name}" if run_name else stamp)
     from cfg.files import WriteFailed, cause
 
+    try:
+        os.makedirs(os.path.dirname(base), exist_ok=True)
+    except OSError as err:  # a file in the way, a read-only disk, ...
+        raise WriteFailed(f"cannot create the run folder {base}: {cause(err)}") from err
     for k in range(1000):
         path = base if k == 0 else f"{base}-{k}"
         try:
-            os.makedirs(os.path.dirname(base), exist_ok=True)
             os.mkdir(path)  # atomic: exactly one process creates a given folder
             return path
         except FileExistsError:

@@ -1,7 +1,8 @@
 """The one place where the command-line tools (``train.py``, ``play.py``, ``scripts/``) turn an error into a
 message: the library raises typed exceptions (``ConfigError``, ``CheckpointMismatch``, ``FileNotFoundError``,
 ...); ``run_cli`` prints ``error: <message>`` (the message's own lines, no traceback) and exits with status 2.
-``--debug`` on the command line, or ``MCTT_DEBUG=1`` in the environment, shows the traceback instead.
+``--debug`` on the command line, or ``MCTT_DEBUG=1`` in the environment, shows the traceback instead. A
+``sys.exit("message")`` of the tools (argument checks) exits the same way, status 2.
 Ctrl-C outside training (where the runner saves) exits with status 130. Imports nothing of the project.
 """
 
@@ -33,7 +34,11 @@ def run_cli(main: Callable[..., object], argv: list[str] | None = None) -> None:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         sys.exit(130)
-    except SystemExit:
+    except SystemExit as exit_:
+        if isinstance(exit_.code, str):  # sys.exit("message"): a user error like any other, status 2
+            message = exit_.code if exit_.code.startswith("error: ") else f"error: {exit_.code}"
+            print(message, file=sys.stderr)
+            sys.exit(2)
         raise
     except Exception as err:  # noqa: BLE001 -- the CLI boundary: every error becomes a message
         if debug:

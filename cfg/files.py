@@ -1,11 +1,14 @@
-"""Atomic file writes for every file the tools produce (configs, checkpoints, exports, evaluation outputs).
+"""Atomic file writes of the tools' configs, checkpoints, exports and evaluation outputs (not of videos, which
+imageio streams, or TensorBoard's event files).
 
-    with atomic_path("model_10.pt") as tmp:   # write to tmp (a hidden file next to the target) ...
-        torch.save(state, tmp)                # ... renamed over the target only when the block succeeds
+    with atomic_path("model_10.pt") as tmp:   # write to tmp (a hidden, uniquely named file next to the
+        torch.save(state, tmp)                # target), fsync'd and renamed over it when the block succeeds
 
-A crash mid-write never leaves a truncated target. When the write fails (disk full, read-only folder, no
-permission) the temporary file is removed and ``WriteFailed`` names the file and the cause, so the CLIs
-print one line (``cfg.cli``) and the folder keeps what it had. Imports nothing but the standard library.
+A crash mid-write (a killed process, and after the fsync also a power loss) never leaves a truncated target,
+and two processes writing the same file never mix their data (the last rename wins). When the write fails
+(disk full, read-only folder, no permission) the temporary file is removed and ``WriteFailed`` names the file
+and the cause, so the CLIs print one line (``cfg.cli``) and the folder keeps what it had. Files get the usual
+permissions (0666 less the umask). Imports nothing but the standard library.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import tempfile
 
 HINTS = {errno.ENOSPC: "the disk is full: free space or write elsewhere (--log_dir / --out)",
          errno.EROFS: "the file system is read-only: write elsewhere (--log_dir / --out)",
@@ -34,19 +38,38 @@ def cause(err: BaseException) -> str:
     return str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _fsync(path: str) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
 @contextlib.contextmanager
 def atomic_path(path: str):
     """Yield a temporary path next to ``path``; on success rename it to ``path``, on any error remove it
     (an OSError, or a library's error carrying one, becomes ``WriteFailed``)."""
     folder, name = os.path.split(os.path.abspath(path))
-    tmp = os.path.join(folder, f".{name}.tmp")
+    tmp = None
     try:
         os.makedirs(folder, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{name}.", suffix=".tmp")  # unique: writers never share
+        os.close(fd)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; the target gets what open() would give
         yield tmp
+        _fsync(tmp)  # the data is on disk before the rename makes it the file
         os.replace(tmp, path)
     except BaseException as err:
-        with contextlib.suppress(OSError):
-            os.remove(tmp)
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.remove(tmp)
         if isinstance(err, OSError) or isinstance(err.__context__, OSError) or "unexpected pos" in str(err):
             raise WriteFailed(f"cannot write {path}: {cause(err)}") from err
         raise

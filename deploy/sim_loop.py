@@ -111,7 +111,7 @@ def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base
     scored_from = tr.APPROACH_S + tr.SETTLE_S
     total = scored_from + path.duration(speed)
     steps = math.ceil(min(total, max_duration or total) / dt)
-    samples, fell, anchor = [], False, None
+    samples, fell, fell_at, anchor = [], False, None, None
     for k in range(steps):
         t_next = (k + 1) * dt
         if anchor is None and t_next >= scored_from and getattr(path, "frame", "task") == "world":
@@ -124,14 +124,16 @@ def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base
             mujoco.mj_step(model, data)
         ctrl.update_contacts(data)
         if ctrl.fell(data):
-            fell = True
+            fell, fell_at = True, t_next
             break
         if t_next >= scored_from:
             ee_pos, ee_quat = ctrl.ee_pose_t(data)
             samples.append((ee_pos, ee_quat, pos_des, quat_des, float(data.qpos[2])))
     suite = next((k for k, paths in PATHS.items() if any(p is path for p in paths)), "path")
     record = {"suite": suite, "state": "walking" if any(base_command) else "standing", "speed": speed,
-              "start": start, "falls": int(fell), "approach_falls": int(fell and not samples),
+              "start": start, "falls": int(fell), "bad_actions": ctrl.bad_actions,
+              # as envs.eval.rollout: a fall before the scored phase (its first tick counts as scored)
+              "approach_falls": int(fell and fell_at < scored_from - 0.5 * dt),
               "duration_s": round(len(samples) * dt, 3), "name": f"{path.name}_{speed:g}", "physics": physics.label}
     if len(samples) > 2:
         pos, quat, pd, qd, height = (np.array(x) for x in zip(*samples))

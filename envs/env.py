@@ -106,6 +106,10 @@ class LocoManipEnv:
     def reward_group_names(self) -> list[str]:
         return self.rewards.group_names
 
+    def seed(self, seed: int) -> None:
+        """Reseed the env's random stream (resets, commands, randomization, observation noise)."""
+        self.gen.manual_seed(seed)
+
     @torch.inference_mode()
     def set_iteration(self, iteration: int) -> None:
         """The learning iteration, for the curricula (called by the runner once per iteration)."""

@@ -236,3 +236,8 @@ class EnvCfg:
     terrain: TerrainCfg = TerrainCfg()
     curriculum: CurriculumCfg = CurriculumCfg()
 
+    def __post_init__(self) -> None:
+        if self.actions.latency_substeps >= self.sim.decimation:
+            raise ValueError(f"env.actions.latency_substeps must be < env.sim.decimation = {self.sim.decimation} "
+                             f"(a longer delay is latency_steps), got {self.actions.latency_substeps}")
+

@@ -53,7 +53,7 @@ class LocoManipVectorEnv(VectorEnv):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         if seed is not None:
-            self.env.gen.manual_seed(int(seed))
+            self.env.seed(int(seed))
         return _numpy(self.env.reset()), {}
 
     def step(self, actions):

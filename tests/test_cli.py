@@ -1,5 +1,5 @@
-"""The CLIs at the command line (subprocesses): a user error is a message, not a traceback, exit status 2;
-``--debug`` shows the traceback. Library code raises typed errors (``cfg.cli`` turns them into messages)."""
+"""The CLIs' error boundary (``cfg.cli.run_cli``, in process; a few cases through the interpreter): a user error
+is a message, not a traceback, exit status 2; ``--debug`` shows the traceback. Library code raises typed errors (``cfg.cli`` turns them into messages)."""
 
 import os
 import subprocess
@@ -13,6 +13,22 @@ SHIPPED = os.path.join(ROOT, "checkpoints", "anymal_d_arm_stand_cpu", "model.pt"
 
 def run(*args, cwd=ROOT):
     return subprocess.run([sys.executable, *args], capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+def in_process(script: str, *args) -> tuple[int, str]:
+    """``python <script> args`` through the scripts' own CLI boundary (``cfg.cli.run_cli``) in this process
+    (the subprocess start costs ~10 s here): exit status and stderr."""
+    import contextlib
+    import io
+
+    import play
+    import train
+    from cfg.cli import run_cli
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), pytest.raises(SystemExit) as exit_:
+        run_cli({"train.py": train.main, "play.py": play.main}[script], list(args))
+    return exit_.value.code, err.getvalue()
 
 
 @pytest.fixture(scope="module")
@@ -52,13 +68,62 @@ def test_user_errors_are_one_message(case, bad_files, tmp_path):
         "onnx_missing": (["play.py", "--onnx", str(tmp_path / "none.onnx"), "--out", str(tmp_path)],
                          "none.onnx: no such file"),
     }[case]
-    result = run(*args)
-    assert result.returncode != 0, result.stdout[-1000:]
-    assert expected in result.stderr, result.stderr[-2000:]
-    assert "Traceback" not in result.stderr
+    code, err = in_process(*args)
+    assert code == 2 and expected in err and "Traceback" not in err, err[-2000:]
     assert not os.listdir(tmp_path)  # nothing written
+
+
+@pytest.mark.parametrize("args, expected", [
+    (["train.py", "--task", "anymal_d_arm_fixed", "--resume", "no_such_run"], "no run 'no_such_run'"),
+    (["play.py", "--eval", "circel"], "did you mean circle")])
+def test_the_scripts_exit_2_with_one_message_from_the_shell(args, expected):
+    """The same boundary through the interpreter (the scripts' ``__main__``): status 2, no traceback."""
+    result = run(*args)
+    assert result.returncode == 2 and expected in result.stderr and "Traceback" not in result.stderr, result.stderr
 
 
 def test_debug_shows_the_traceback(bad_files):
     result = run("play.py", "--checkpoint", str(bad_files / "model_3.pt"), "--debug")
     assert result.returncode != 0 and "Traceback" in result.stderr and "CheckpointMismatch" in result.stderr
+
+
+TINY = ["--num_envs", "4", "train.actor.hidden_dims=[32, 32]", "train.critic.hidden_dims=[32, 32]",
+        "train.num_steps_per_env=8"]
+
+
+def _tree(folder) -> dict[str, bytes]:
+    """Every file under ``folder`` (relative path -> bytes)."""
+    out = {}
+    for root, _, files in os.walk(folder):
+        for f in files:
+            path = os.path.join(root, f)
+            out[os.path.relpath(path, folder)] = open(path, "rb").read()
+    return out
+
+
+@pytest.fixture(scope="module")
+def trained_run(tmp_path_factory):
+    """One finished 1-iteration run of the arm task (log root, run folder), trained once for these cases."""
+    root = tmp_path_factory.mktemp("logs")
+    first = run("train.py", "--task", "anymal_d_arm_fixed", "--log_root", str(root), "--max_iterations", "1", *TINY)
+    assert first.returncode == 0, first.stderr[-2000:]
+    (run_dir,) = (root / "anymal_d_arm_fixed").iterdir()
+    return root, run_dir
+
+
+@pytest.mark.parametrize("case", ["other_networks", "negative_iterations", "bad_device", "damaged_teacher"])
+def test_a_failed_command_on_a_run_leaves_it_byte_identical(case, trained_run):
+    """train.py on an existing run that fails: exit status 2, one message, no traceback, the folder unchanged."""
+    tmp_path, run_dir = trained_run
+    base = ["train.py", "--task", "anymal_d_arm_fixed", "--log_root", str(tmp_path)]
+    before = _tree(run_dir)
+    args, expected = {
+        "other_networks": (["--resume", str(run_dir), "--num_envs", "4", "train.num_steps_per_env=8"], "hidden_dims"),
+        "negative_iterations": (["--resume", str(run_dir), "--max_iterations", "-1", *TINY], "max_iterations must be >= 0"),
+        "bad_device": (["--resume", str(run_dir), "--device", "gpu7", *TINY], "'gpu7' is not a torch device"),
+        "damaged_teacher": (["--resume", str(run_dir), "--distill", "--teacher", str(run_dir / "model_0.pt") + "x",
+                             *TINY], "error: "),
+    }[case]
+    code, err = in_process(*base, *args)
+    assert code == 2 and expected in err and "Traceback" not in err, err[-2000:]
+    assert _tree(run_dir) == before and len(os.listdir(tmp_path / "anymal_d_arm_fixed")) == 1

@@ -183,7 +183,10 @@ def test_kill_9_loses_at_most_the_iteration_in_progress_and_no_file_is_corrupt(t
     newest = max(saved)
     assert all(count == it + 1 for it, count in saved.items())  # every file whole, loadable, consistent
     assert printed and max(printed) - 1 <= newest <= max(printed)  # at most the iteration in progress lost
+    # what a kill during a save leaves (the kill above rarely lands in one): a half-written temp file
+    stale = run / f".model_{newest + 1}.pt.a1b2c3.tmp"
+    stale.write_bytes(b"PK\x03\x04 half a checkpoint")
     resumed = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
                           "--resume", str(run), *TINY, "train.save_interval=1"])
     assert completed_iterations(read_checkpoint(os.path.join(resumed, f"model_{newest + 1}.pt"))) == newest + 2
-    assert not list(run.glob(".*.tmp"))
+    assert not stale.exists() and not list(run.glob(".*.tmp"))

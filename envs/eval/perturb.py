@@ -25,6 +25,7 @@ change of dr per start.
 from __future__ import annotations
 
 import difflib
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -107,7 +108,7 @@ def parse(spec: str) -> Perturbation:
         except ValueError:
             value = None
         too_low = value is not None and (value < low or (value == low and not inclusive))
-        if value is None or too_low or (key == "push_obs" and value > 1):
+        if value is None or too_low or not math.isfinite(value) or (key == "push_obs" and value > 1):
             rule = "0 or 1" if key == "push_obs" else f"{'an integer' if kind is int else 'a number'} " \
                    f"{'>=' if inclusive else '>'} {low}"
             raise ValueError(f"perturbation '{spec}': {key} ({meaning}) must be {rule}, got '{text}'")

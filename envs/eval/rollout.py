@@ -45,7 +45,8 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
     """Run ``policy`` (observations -> actions) on ``runs``; env must have one env per run.
 
     Run r starts from initial state number ``r.start`` of a sequence drawn from the env's reset distribution
-    by a generator seeded with ``seed``: start k is the same state for every run and every batch.
+    by a generator seeded with ``seed`` (the state and the gait phase): start k is the same for every run,
+    batch and perturbation.
     ``on_step(k, desired_pos_t, desired_quat_t)`` is called after every step (e.g. a video recorder);
     its ``close()``, if any, at the end.
     """
@@ -61,8 +62,11 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
     env.commands.ee.external = commander
     gen = torch.Generator(device=env.device).manual_seed(seed)
     qpos, qvel = env.sample_initial_states(max(r.start for r in runs) + 1, gen)
-    which = torch.tensor([r.start for r in runs], device=env.device)
-    env.reset(initial_state=(qpos[which], qvel[which]))
+    phase = torch.rand(len(qpos), generator=gen, device=env.device)  # the gait phase belongs to the start too:
+    which = torch.tensor([r.start for r in runs], device=env.device)  # the env's own draw shifts when a
+    env.reset(initial_state=(qpos[which], qvel[which]))              # perturbation switches its randomizer on
+    with torch.inference_mode():  # the env's state is made of inference tensors
+        env.commands.gait.phase[:] = phase[which]
     commander.begin(env.robot.ee_pos_t, env.robot.ee_quat_t)
     env.commands.base_velocity.fixed = commander.base_commands(env.commands.ee.time)
     obs = env.refresh_commands()
@@ -73,7 +77,6 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
     rec = {k: [] for k in ("pos", "quat", "pos_des", "quat_des", "foot_height", "base_vel", "height", "scored")}
     fell = torch.zeros(len(runs), dtype=torch.bool, device=env.device)
     fell_in_approach = torch.zeros_like(fell)
-    held = False
     for k in range(steps):
         with torch.inference_mode():
             actions = policy(obs)
@@ -83,9 +86,6 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
         fell_in_approach |= terminated & ~fell & (time_next < start - 0.5 * env.step_dt)
         fell |= terminated
         t = env.commands.ee.time.clone()  # per env: restarts after a fall (no longer scored then)
-        if not held and (k + 1) * env.step_dt >= start:
-            commander.hold_world_pose(env.robot)
-            held = True
         pos_des, quat_des = commander.desired(t, env.robot)
         for name, value in (("pos", env.robot.ee_pos_t), ("quat", env.robot.ee_quat_t),
                             ("pos_des", pos_des), ("quat_des", quat_des), ("foot_height", env.robot.foot_height),

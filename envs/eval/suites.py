@@ -134,6 +134,7 @@ class Commander:
         self.anchor_origin = torch.zeros(n, 3, device=device)  # T of each env when the scored phase started
         self.anchor_yaw = torch.zeros(n, 4, device=device)
         self.anchor_yaw[:, 0] = 1.0
+        self.anchored = torch.zeros(n, dtype=torch.bool, device=device)
         self.first_pos = torch.stack([self._first(r) for r in runs]).to(device)
         self.first_quat = reference_orientation(self.first_pos)
         for i, run in enumerate(runs):  # timed pose paths carry their own orientations
@@ -165,6 +166,8 @@ class Commander:
         quat = lie.slerp(self.start_quat, self.first_quat, alpha)
         pos, quat = pos.clone(), quat.clone()
         on_path = t_run >= 0
+        if robot is not None and bool((on_path & ~self.anchored).any()):
+            self.anchor(on_path & ~self.anchored, robot)
         for path, speed, envs in self._path_groups:  # every env of one path and speed at once
             ids = envs[on_path[envs]]
             if not len(ids):
@@ -195,15 +198,17 @@ class Commander:
         pos = lie.quat_apply_inv(yaw, pos_w - robot.task_origin_w[ids])
         return pos, lie.quat_mul(lie.quat_conj(yaw), quat_w)
 
-    def hold_world_pose(self, robot) -> None:
-        """Anchor the world frame of every env at its T when the scored phase starts: world-frame paths are
-        fixed there, and the chicken-head runs hold their desired pose in T (the hold point) in the world."""
-        self.anchor_origin, self.anchor_yaw = robot.task_origin_w.clone(), robot.yaw_quat_w.clone()
-        ids = self._chicken
-        if len(ids):
-            yaw = self.anchor_yaw[ids]
-            self.world_pos[ids] = self.anchor_origin[ids] + lie.quat_apply(yaw, self.first_pos[ids])
-            self.world_quat[ids] = lie.quat_mul(yaw, self.first_quat[ids])
+    def anchor(self, envs: torch.Tensor, robot) -> None:
+        """Anchor the world frame of ``envs`` (N,) bool at their T now -- called by ``desired`` the first time
+        an env's time reaches the scored phase, i.e. for the first command of that phase (the env asks for
+        the next step's waypoint, so this is where the robot stands when the phase starts): world-frame paths
+        are fixed there, and the chicken-head runs hold their desired pose in T (the hold point) in the world."""
+        ids = envs.nonzero().squeeze(-1)
+        self.anchor_origin[ids], self.anchor_yaw[ids] = robot.task_origin_w[ids], robot.yaw_quat_w[ids]
+        self.anchored[ids] = True
+        yaw = self.anchor_yaw[ids]
+        self.world_pos[ids] = self.anchor_origin[ids] + lie.quat_apply(yaw, self.first_pos[ids])
+        self.world_quat[ids] = lie.quat_mul(yaw, self.first_quat[ids])
 
     def __call__(self, time: torch.Tensor, robot=None):
         """The env's ``external`` trajectory: next waypoint and goal pose, in T."""

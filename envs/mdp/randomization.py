@@ -7,6 +7,9 @@ At reset, per env:
     foot dynamic friction   mu_d,f ~ U(0.3, 1.2) per foot   (recorded only: MuJoCo has a single coefficient)
     torso mass              m_torso + dm,  dm ~ U(-10, 10) kg (inertia scaled with the mass)
     EE payload              m_ee ~ U(0, 1.8) kg, a point mass at the flange
+The push timer expires at the control step nearest its interval (within dt / 2: float32 sums of dt miss zero by
+up to ~1e-5 s, so a push every 3 s would otherwise come a step late); the wrench timers (random durations) at
+or below 1e-6 s.
 In intervals (random on/off durations), world frame, at the body's centre of mass:
     torso force  F ~ U(-50, 50) N per axis,  torso torque  T ~ U(-20, 20) N m per axis
     EE force     F ~ U(-3, 3) N per axis
@@ -72,9 +75,6 @@ def sample_push(n: int, cfg: RandomizationCfg, gen, device) -> torch.Tensor:
     return torch.cat((lin, ang), dim=-1)
 
 
-DUE_TOLERANCE = 1e-6  # [s] a timer this close to zero has expired (float32 sums of dt miss zero by ~1e-8)
-
-
 class _Interval:
     """An on/off disturbance per env: ``value`` while on, zero while off; durations ~ U(range)."""
 
@@ -129,7 +129,7 @@ class Randomizer:
     def _advance(self, interval: _Interval, sample) -> None:
         """Count down; switch expired disturbances on (new value) or off."""
         interval.time_left -= self.dt
-        due = (interval.time_left <= DUE_TOLERANCE).nonzero().squeeze(-1)
+        due = (interval.time_left <= 1e-6).nonzero().squeeze(-1)
         if len(due) == 0:
             return
         cfg, n = self.cfg, len(due)
@@ -153,7 +153,7 @@ class Randomizer:
         self.backend.set_external_wrench(self._wrench_bodies, wrench)
         self.push_age += self.dt
         self.push_time_left -= self.dt
-        due = (self.push_time_left <= DUE_TOLERANCE).nonzero().squeeze(-1)
+        due = (self.push_time_left <= 0.5 * self.dt).nonzero().squeeze(-1)
         if len(due) and self.floating_base:
             self._push(due, base_quat_w[due])
 

@@ -58,7 +58,7 @@ class MujocoWarpBackend(PhysicsBackend):
         self._inertia = t(self.m.body_inertia)
         self._nominal_mass = torch.tensor(model.body_mass, dtype=torch.float32, device=self.device)
         self._nominal_inertia = torch.tensor(model.body_inertia, dtype=torch.float32, device=self.device)
-        self._graph = None
+        self._graphs: dict[int, object] = {}  # substep count -> captured CUDA graph (latency splits a step)
 
     def _substeps(self, n: int) -> None:
         """n physics steps, then the position/velocity stages at the new state (a CUDA graph on GPUs)."""
@@ -75,11 +75,11 @@ class MujocoWarpBackend(PhysicsBackend):
         with wp.ScopedDevice(self.wp_device):
             if self.device.type != "cuda":
                 return run()
-            if self._graph is None or self._graph[0] != n:
+            if n not in self._graphs:
                 with wp.ScopedCapture() as capture:
                     run()
-                self._graph = (n, capture.graph)
-            wp.capture_launch(self._graph[1])
+                self._graphs[n] = capture.graph
+            wp.capture_launch(self._graphs[n])
 
     def step(self, targets: torch.Tensor, nsubsteps: int) -> torch.Tensor:
         self._ctrl.copy_(targets.to(self._ctrl))

@@ -43,3 +43,16 @@ def test_other_errors_pass_through_and_leave_nothing(tmp_path):
             open(tmp, "w").close()
             raise ValueError("export differs")
     assert _listing(tmp_path) == []
+
+
+def test_two_writers_of_one_file_never_share_a_temp_file_and_permissions_are_the_usual(tmp_path):
+    target = str(tmp_path / "tables.md")
+    with atomic_path(target) as first, atomic_path(target) as second:
+        assert first != second and os.path.dirname(first) == str(tmp_path)
+        for tmp, text in ((first, "first"), (second, "second")):
+            with open(tmp, "w") as f:
+                f.write(text)
+    assert open(target).read() == "first" and _listing(tmp_path) == ["tables.md"]  # the last rename wins
+    mask = os.umask(0)
+    os.umask(mask)
+    assert os.stat(target).st_mode & 0o777 == 0o666 & ~mask

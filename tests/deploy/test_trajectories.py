@@ -78,10 +78,16 @@ class _Robot:
         self.yaw_quat_w = torch.tensor([about_z(yaw)], dtype=torch.float32)
 
 
+def _rot_z(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
 def test_world_frame_paths_load_and_stay_fixed_in_the_world(tmp_path):
-    """A world-frame path is anchored at T when the scored phase starts (origin (0, 0, 0.5), heading 0) and
-    commanded in the current T: after the robot moved to (0.1, 0, 0.5) and turned by +90 deg, the world point
-    (0.6, 0, 0.8) is at R_z(-90 deg) (0.5, 0, 0.3) = (0, -0.5, 0.3) in T, the orientation q_z(-90 deg) q."""
+    """A world-frame path is anchored at T where the robot stands for the first command of the scored phase
+    (origin (0.2, 0.1, 0.5), heading 30 deg) and commanded in the current T: after the robot moved to
+    (0.3, -0.1, 0.5) and turned to 120 deg, the point p = (0.6, 0, 0.3) of the path is at
+    R_z(-120 deg) (o_a + R_z(30 deg) p - o) in T and its orientation is q_z(-90 deg) q."""
     (tmp_path / "w.yaml").write_text(yaml.safe_dump({"frame": "world", "times": [0.0, 1.0],
                                                      "xyz": [[0.6, 0.0, 0.3]] * 2, "quat": [[1, 0, 0, 0]] * 2}))
     (tmp_path / "w.csv").write_text("# frame: world\nt,x,y,z,qw,qx,qy,qz\n0,0.6,0,0.3,1,0,0,0\n1,0.6,0,0.3,1,0,0,0\n")
@@ -89,21 +95,26 @@ def test_world_frame_paths_load_and_stay_fixed_in_the_world(tmp_path):
     assert [p.frame for p in paths] == ["world", "world"]
     np.savez(tmp_path / "t.npz", times=[0.0, 1.0], xyz=[[0.6, 0, 0.3]] * 2, quat=[[1, 0, 0, 0]] * 2)
     assert tr.load_path(str(tmp_path / "t.npz")).frame == "task"
-    path = paths[0]
+    path, p = paths[0], np.array([0.6, 0.0, 0.3])
+    o_a, yaw_a, o, yaw = np.array([0.2, 0.1, 0.5]), math.radians(30), np.array([0.3, -0.1, 0.5]), math.radians(120)
+    expected = _rot_z(-yaw) @ (o_a + _rot_z(yaw_a) @ p - o)
     commander = Commander([Run("path", "standing", 1.0, path, path.duration())], 0.02, torch.device("cpu"))
     commander.begin(torch.zeros(1, 3), torch.tensor([[1.0, 0, 0, 0]]))
-    commander.hold_world_pose(_Robot((0.0, 0.0, 0.5), 0.0))
-    pos, quat = commander.desired(torch.tensor([START + 0.5]), _Robot((0.1, 0.0, 0.5), math.pi / 2))
-    torch.testing.assert_close(pos[0], torch.tensor([0.0, -0.5, 0.3]), atol=1e-6, rtol=0)
-    torch.testing.assert_close(quat[0], torch.tensor(about_z(-math.pi / 2)), atol=1e-6, rtol=0)
+    commander.desired(torch.tensor([START - 0.5]), _Robot(tuple(o), yaw))  # the approach: in T, no anchor
+    assert not commander.anchored.any()
+    first, _ = commander.desired(torch.tensor([START + 0.02]), _Robot(tuple(o_a), yaw_a))  # anchors here
+    torch.testing.assert_close(first[0], torch.tensor(p, dtype=torch.float32), atol=1e-6, rtol=0)
+    pos, quat = commander.desired(torch.tensor([START + 0.5]), _Robot(tuple(o), yaw))
+    torch.testing.assert_close(pos[0], torch.tensor(expected, dtype=torch.float32), atol=1e-6, rtol=0)
+    torch.testing.assert_close(quat[0], torch.tensor(about_z(yaw_a - yaw)), atol=1e-6, rtol=0)
     # the deployment loop: the same numbers (anchor = (yaw, origin) of T at the start of the scored phase)
     from deploy.sim_loop import _desired
 
-    anchor = (np.array(about_z(0.0)), np.array([0.0, 0.0, 0.5]))
-    frames = (None, None, np.array(about_z(math.pi / 2)), np.array([0.1, 0.0, 0.5]))
-    p, q = _desired(START + 0.5, path, 1.0, (np.zeros(3), np.array([1.0, 0, 0, 0])), frames, anchor)
-    np.testing.assert_allclose(p, [0.0, -0.5, 0.3], atol=1e-9)
-    np.testing.assert_allclose(q, about_z(-math.pi / 2), atol=1e-9)
+    anchor = (np.array(about_z(yaw_a)), o_a)
+    frames = (None, None, np.array(about_z(yaw)), o)
+    p_d, q_d = _desired(START + 0.5, path, 1.0, (np.zeros(3), np.array([1.0, 0, 0, 0])), frames, anchor)
+    np.testing.assert_allclose(p_d, expected, atol=1e-9)
+    np.testing.assert_allclose(q_d, about_z(yaw_a - yaw), atol=1e-9)
 
 
 def test_bad_path_files_are_clear_errors(tmp_path):

@@ -19,7 +19,7 @@ def evaluate(runner, env, steps=150):
     """Mean ee_pos_exp value and waypoint distance of the deterministic policy from a seeded reset."""
     policy = runner.alg.get_policy()
     k = env.rewards.term_names.index("mani/ee_pos_exp")
-    env.gen.manual_seed(123)
+    env.seed(123)
     obs = env.reset()
     reward = distance = 0.0
     with torch.inference_mode():

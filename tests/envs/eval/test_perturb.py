@@ -6,11 +6,15 @@ import torch
 from cfg import load_task
 from deploy import fall
 from envs.env import LocoManipEnv
+from deploy import trajectories as tr
+from envs.eval import Run, rollout, with_starts
 from envs.eval.perturb import Perturbation, parse, robustness_table
-from envs.mdp.observations import PRIVILEGED_TERMS, layout
+from envs.eval.suites import WALK_COMMAND
+from envs.mdp.observations import POLICY_TERMS, PRIVILEGED_TERMS, layout
 
 EVAL = ["env.randomization.enabled=false", "env.terrain.type=plane", *fall.env_overrides()]  # as play.make_env
 PRIV = layout(PRIVILEGED_TERMS)
+POL = layout(POLICY_TERMS)
 
 
 def make_env(spec: str, n: int = 2, task: str = "anymal_d_arm_stand_cpu") -> LocoManipEnv:
@@ -32,10 +36,15 @@ def test_parse_names_keys_and_rejects_bad_input():
 
 
 def test_nominal_randomization_simulates_the_unperturbed_evaluation():
-    """A push of 0 m/s and the nominal friction switch the randomizer on at nominal values: from the same
-    initial states the simulation stays the unperturbed one (to the float32 rounding of the nominal masses and
-    friction the randomizer writes back, 6e-7 relative)."""
-    envs = [make_env(s, task="anymal_d_arm_stand") for s in ("none", "push=0,every=0.1", "friction=0.8")]
+    """A push of 0 m/s and the nominal friction switch the randomizer on at nominal values -- with the wrench
+    intervals switching every 1-2 steps so that their zero forces are applied too: from the same initial
+    states the simulation and the observations stay the unperturbed ones (to the float32 rounding of the
+    nominal masses and friction the randomizer writes back, 6e-7 relative)."""
+    fast = ["env.randomization.wrench_on_range=[0.02, 0.04]", "env.randomization.wrench_off_range=[0.02, 0.04]"]
+    envs = []
+    for spec, extra in (("none", []), ("push=0,every=0.1", fast), ("friction=0.8", fast)):
+        cfg = load_task("anymal_d_arm_stand", [*EVAL, "env.sim.num_envs=2", *parse(spec).overrides(), *extra])
+        envs.append(LocoManipEnv(cfg.env))
     start = envs[0].sample_initial_states(2, torch.Generator().manual_seed(0))
     for env in envs:
         env.reset(initial_state=start)
@@ -46,17 +55,22 @@ def test_nominal_randomization_simulates_the_unperturbed_evaluation():
             env.step(actions)
     assert not any(env.episode_length.min() < 20 for env in envs)  # no env fell and restarted
     assert envs[1].randomizer.cfg.enabled and envs[1].randomizer.push_age.max() < 0.1  # pushed (by 0) 4 times
+    assert envs[2].randomizer.torso_wrench.on.any() or envs[2].randomizer.ee_force.on.any()
     for env in envs[1:]:
         torch.testing.assert_close(env.backend.state.qpos, envs[0].backend.state.qpos, rtol=0, atol=1e-5)
+        # every observation but the sampled commands, which the env draws after the randomizer's draws (the
+        # evaluation's commands are its own: test_every_perturbation_starts_from_the_same_state_and_commands)
+        state = slice(0, POL["commands"].start)
+        torch.testing.assert_close(env.obs["policy"][:, state], envs[0].obs["policy"][:, state], rtol=0, atol=1e-4)
 
 
 def test_push_has_the_given_size_every_interval_and_the_privileged_observation_optional():
-    seen = make_env("push=0.5,every=0.2", n=8, task="anymal_d_arm_stand")
-    hidden = make_env("push=0.5,every=0.2,push_obs=0", n=8, task="anymal_d_arm_stand")
-    for k in range(1, 11):  # 10 steps of 0.02 s: one push at step 10 (0.2 s)
+    seen = make_env("push=0.5,every=3", n=8, task="anymal_d_arm_stand")
+    hidden = make_env("push=0.5,every=3,push_obs=0", n=8, task="anymal_d_arm_stand")
+    for k in range(1, 151):  # 150 steps of 0.02 s: the first push at step 150 (3 s), not a step later
         for env in (seen, hidden):
-            env.step(torch.zeros(8, 18))
-        assert bool((seen.randomizer.push_age < 0.01).all()) == (k == 10)
+            env.step(_hold_default(env))
+        assert bool((seen.randomizer.push_age < 0.01).all()) == (k == 150), k
     push = seen.randomizer.push
     torch.testing.assert_close(push[:, :2].norm(dim=-1), torch.full((8,), 0.5))
     assert (push[:, 2:] == 0).all() and push[:, 0].std() > 0.1  # horizontal, random directions
@@ -98,8 +112,7 @@ def test_friction_and_noise_reach_the_model_and_the_observations():
     bound = 2.0 * env.cfg.observations.noise_ranges["joint_vel"]
     clean = env.observations.compute(env)  # with noise: two draws differ by at most 2 x the bound
     again = env.observations.compute(env)
-    from envs.mdp.observations import POLICY_TERMS
-    d = (clean["policy"] - again["policy"])[:, layout(POLICY_TERMS)["joint_vel"]].abs()
+    d = (clean["policy"] - again["policy"])[:, POL["joint_vel"]].abs()
     assert d.max() <= 2 * bound + 1e-5 and d.max() > bound
 
 
@@ -114,11 +127,22 @@ def test_robustness_table_pairs_starts_by_hand():
     assert rows[3].startswith("| push=1 | 0.0500 ± 0.0000 |") and rows[3].endswith("| 1/2 (0) | +0.0300 ± 0.0000 |")
 
 
-def test_every_perturbation_starts_from_the_same_initial_states():
-    """The robustness table pairs runs by start: start k must be the same state under every condition."""
-    states = [make_env(s).sample_initial_states(6, torch.Generator().manual_seed(0))
-              for s in ("none", "push=0.3,every=3", "friction=0.4", "payload=1.5", "latency=1", "noise=1")]
-    for qpos, qvel in states[1:]:
-        torch.testing.assert_close(qpos, states[0][0], rtol=0, atol=0)
-        torch.testing.assert_close(qvel, states[0][1], rtol=0, atol=0)
-    assert states[0][0][:, 3:7].std(0).max() > 0.1  # random headings: the starts differ among themselves
+def test_every_perturbation_starts_from_the_same_state_and_commands():
+    """The robustness table pairs runs by start: after the rollout's reset to start k (state and gait phase
+    from its own generator), every condition has the same state, gait phases and commands -- also a walking
+    gait, whose phase the env would otherwise draw after the randomizer's draws."""
+    specs = ("none", "push=0.3,every=3", "friction=0.4", "payload=1.5", "latency=1", "noise=1")
+    walking = WALK_COMMAND
+    runs = with_starts([Run("linear", "walking", 0.1, tr.linear(0), 3.0)], 6)
+    after = []
+    for spec in specs:
+        env = LocoManipEnv(load_task("anymal_d_arm_stand_cpu", [*EVAL, "env.sim.num_envs=6", "env.commands.gait.gait=trot",
+                                                              *parse(spec).overrides()]).env)
+        rollout(env, lambda obs: torch.zeros(6, 18), runs, max_duration=0.02, progress=False, seed=0)
+        after.append((env.commands.gait.phase.clone(), env.commands.base_velocity.command.clone(),
+                      env.commands.ee.goal_pos.clone()))
+    assert tuple(after[0][1][0].tolist()) == pytest.approx(walking)  # walking: the phase matters
+    for spec, state in zip(specs[1:], after[1:]):  # (the initial states are the rollout's, by construction)
+        for a, b in zip(state, after[0]):
+            torch.testing.assert_close(a, b, rtol=0, atol=0, msg=spec)
+    assert after[0][0].std() > 0.1  # the starts' phases differ among themselves
