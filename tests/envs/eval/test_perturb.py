@@ -49,13 +49,16 @@ def test_nominal_randomization_simulates_the_unperturbed_evaluation():
     for env in envs:
         env.reset(initial_state=start)
     gen = torch.Generator().manual_seed(0)
+    wrench_steps = 0  # steps with a (zero) wrench switched on
     for _ in range(20):
         actions = _hold_default(envs[0]) + 0.1 * torch.randn(2, 18, generator=gen)
         for env in envs:
             env.step(actions)
+        r = envs[2].randomizer
+        wrench_steps += int(bool(r.torso_wrench.on.any() or r.ee_force.on.any()))
     assert not any(env.episode_length.min() < 20 for env in envs)  # no env fell and restarted
     assert envs[1].randomizer.cfg.enabled and envs[1].randomizer.push_age.max() < 0.1  # pushed (by 0) 4 times
-    assert envs[2].randomizer.torso_wrench.on.any() or envs[2].randomizer.ee_force.on.any()
+    assert wrench_steps >= 5
     for env in envs[1:]:
         torch.testing.assert_close(env.backend.state.qpos, envs[0].backend.state.qpos, rtol=0, atol=1e-5)
         # every observation but the sampled commands, which the env draws after the randomizer's draws (the
