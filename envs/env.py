@@ -153,10 +153,9 @@ class LocoManipEnv:
         targets = self.action.targets(actions, self.robot.joint_pos)
         self.randomizer.step(self.robot.base_quat_w)
         # 2. physics (the targets that reach the drives this step: mdp.actions.TargetDelay)
-        diverged = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
+        diverged = bad_action
         for held, substeps in self.target_delay.push(targets):
-            diverged |= self.backend.step(held, substeps)
-        diverged |= bad_action
+            diverged = diverged | self.backend.step(held, substeps)
         # 3. state
         self.robot = self.scene.read(_finite(self.backend.state, diverged))
         # 4. buffers

@@ -64,7 +64,8 @@ class TargetDelay:
 
     def reset(self, ids: torch.Tensor, joint_pos: torch.Tensor) -> None:
         """Envs ``ids`` hold ``joint_pos`` (n, J) until their first delayed targets arrive."""
-        self.queue[:, ids] = joint_pos
+        if self.delayed:  # without latency the queue is never read
+            self.queue[:, ids] = joint_pos
 
     def push(self, targets: torch.Tensor) -> list[tuple[torch.Tensor, int]]:
         """Queue this step's ``targets`` (N, J); the (targets, number of substeps) to apply in order."""
