@@ -30,7 +30,7 @@ import sys
 if not os.environ.get("DISPLAY"):
     os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering; must be set before MuJoCo is imported
 
-from cfg import ConfigError, load_task
+from cfg import ConfigError
 
 DEFAULT_CHECKPOINT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "checkpoints", "anymal_d_arm_stand_cpu",
                                   "model.pt")
@@ -80,7 +80,7 @@ def perturb_keys():
 
 
 def resolve_checkpoint(args) -> str:
-    from train import latest_checkpoint
+    from multicritic_ppo.runs import latest_checkpoint
 
     if args.run:
         return latest_checkpoint(args.run)
@@ -94,18 +94,16 @@ def resolve_checkpoint(args) -> str:
 
 def load_config(task: str, checkpoint_dir: str, overrides):
     """The run's saved config when it sits next to the checkpoint (same networks; after a ``--resume``
-    the resumed one, ``train.run_config``), else the task's."""
-    from cfg import TASKS, apply_overrides, from_dict, load_yaml, to_dict
-    from cfg.registry import qualify
-    from cfg.schema import TaskCfg
-    from train import run_config
+    the resumed one, ``multicritic_ppo.runs.run_config``), else the task's."""
+    from cfg import TASKS
+    from envs.tasks import load_task, task_from_dict
+    from multicritic_ppo.runs import read_run_config
 
-    saved = run_config(checkpoint_dir)
-    if not os.path.exists(saved):
+    saved = read_run_config(checkpoint_dir)
+    if saved is None:
         return load_task(task, overrides)
     TASKS.get(task)  # a clear error for an unknown task
-    full = to_dict(from_dict(TaskCfg, load_yaml(saved)))
-    return from_dict(TaskCfg, apply_overrides(full, [qualify(full, o) for o in overrides]))
+    return task_from_dict(saved, overrides)
 
 
 def checkpoint_task(path: str) -> tuple[str | None, int]:
@@ -119,13 +117,13 @@ def eval_env_cfg(task_cfg, num_envs: int, perturbation=None):
     """The evaluation env's config: flat, no randomization (but ``perturbation``'s, an ``envs.eval.perturb``
     Perturbation), and terminations that are the evaluation's fall (``deploy.fall``: fixed, not the
     checkpoint's curriculum values). A perturbation the task cannot take is a ConfigError here."""
-    from cfg.loader import apply_overrides, from_dict, to_dict
-    from cfg.schema import TaskCfg
+    from cfg.loader import to_dict
     from deploy import fall
+    from envs.tasks import task_from_dict
 
     overrides = [*EVAL_OVERRIDES, *fall.env_overrides(), f"env.sim.num_envs={num_envs}",
                  *(perturbation.overrides() if perturbation is not None else [])]
-    return from_dict(TaskCfg, apply_overrides(to_dict(task_cfg), overrides)).env
+    return task_from_dict(to_dict(task_cfg), overrides).env
 
 
 def make_env(task_cfg, num_envs: int, device: str, iteration: int, perturbation=None):

@@ -17,26 +17,21 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import datetime
-import glob
 import os
-import re
 import signal
 import sys
 
 import numpy as np
 import torch
 
-from cfg import ConfigError, config_diff, dump_yaml, load_task, to_dict
-from cfg.loader import yaml_load
-
-LOG_ROOT = "logs"
-PER_INVOCATION = ("train.max_iterations",)  # settings of one invocation, not of the run: not a resume change
+from cfg import ConfigError, dump_yaml
+from multicritic_ppo.runs import (LOG_ROOT, latest_checkpoint, new_run_dir, remove_unfinished_files,
+                                  report_resume_changes, resolve_run, resume_checkpoint, write_config)
 
 
 def parse_args(argv=None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--task", required=True, help="registered task (cfg/__init__.py)")
+    p.add_argument("--task", required=True, help="registered task (a task file cfg/<task>.yaml)")
     p.add_argument("--num_envs", type=int)
     p.add_argument("--max_iterations", type=int)
     p.add_argument("--seed", type=int)
@@ -67,117 +62,6 @@ def flag_overrides(args: argparse.Namespace) -> list[str]:
     if args.distill:  # the student sees noisy policy observations, the teacher a clean copy
         out += ["env.observations.noise=true", "env.observations.clean_copy=true"]
     return out
-
-
-def checkpoints_newest_first(path: str) -> list[str]:
-    """The ``model_<it>.pt`` files of a run folder, highest iteration first (an error if there are none)."""
-    found = glob.glob(os.path.join(path, "model_*.pt"))
-    if not found:
-        raise FileNotFoundError(f"no checkpoint model_<it>.pt in '{path}'")
-    return sorted(found, key=lambda f: int(re.search(r"model_(\d+)\.pt$", f).group(1)), reverse=True)
-
-
-def latest_checkpoint(path: str) -> str:
-    """``path`` itself if it is a file, else the checkpoint with the highest iteration in the folder."""
-    return path if os.path.isfile(path) else checkpoints_newest_first(path)[0]
-
-
-def resume_checkpoint(path: str) -> str:
-    """The checkpoint a ``--resume`` continues: ``path`` itself if it is a file; in a run folder the newest
-    checkpoint that loads -- a truncated or damaged newer one (a crash mid-write of an old version, a full
-    disk) is named and skipped."""
-    from multicritic_ppo.runner import CheckpointMismatch, read_checkpoint
-
-    if os.path.isfile(path):
-        return path
-    *newer, oldest = checkpoints_newest_first(path)
-    for candidate in newer:
-        try:
-            read_checkpoint(candidate)
-            return candidate
-        except CheckpointMismatch as err:
-            print(f"warning: {err}\n  skipping it: resuming from the next older checkpoint")
-    read_checkpoint(oldest)  # none newer loads: the oldest's error, if any, is the answer
-    return oldest
-
-
-def resolve_run(arg: str, log_root: str, task: str) -> str:
-    """A run given as a path, or as a folder name under ``<log_root>/<task>/``."""
-    for candidate in (arg, os.path.join(log_root, task, arg)):
-        if os.path.exists(candidate):
-            return candidate
-    raise FileNotFoundError(f"no run '{arg}' (looked at '{arg}' and '{os.path.join(log_root, task, arg)}')")
-
-
-def new_run_dir(log_root: str, task: str, run_name: str) -> str:
-    """Create a new run folder ``<log_root>/<task>/<timestamp>[_<run_name>]`` exclusively: a folder that
-    exists already (another run started in the same second) gets a suffix ``-1``, ``-2``, ..."""
-    stamp = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
-    base = os.path.join(log_root, task, f"{stamp}_{run_name}" if run_name else stamp)
-    from cfg.files import WriteFailed, cause
-
-    try:
-        os.makedirs(os.path.dirname(base), exist_ok=True)
-    except OSError as err:  # a file in the way, a read-only disk, ...
-        raise WriteFailed(f"cannot create the run folder {base}: {cause(err)}") from err
-    for k in range(1000):
-        path = base if k == 0 else f"{base}-{k}"
-        try:
-            os.mkdir(path)  # atomic: exactly one process creates a given folder
-            return path
-        except FileExistsError:
-            continue
-        except OSError as err:
-            raise WriteFailed(f"cannot create the run folder {path}: {cause(err)}") from err
-    raise FileExistsError(f"no free run folder name after 1000 tries at {base}")
-
-
-def run_config(run_dir: str) -> str:
-    """The config a run's latest checkpoints trained with: the one written by its last ``--resume``
-    (``config_resumed.yaml``, which may carry new overrides) if any, else ``config.yaml``."""
-    resumed = os.path.join(run_dir, "config_resumed.yaml")
-    return resumed if os.path.exists(resumed) else os.path.join(run_dir, "config.yaml")
-
-
-def report_resume_changes(run_dir: str, task_cfg) -> list[str]:
-    """Print how the config of this invocation differs from the one the run's checkpoints trained with.
-    A resumed run takes its settings from the task file and this command line, not from the run folder,
-    so a dropped override shows up here instead of silently changing the run."""
-    path = run_config(run_dir)
-    if not os.path.exists(path):
-        print(f"warning: {run_dir} has no config.yaml; cannot compare the resumed settings")
-        return []
-    with open(path) as f:
-        old = yaml_load(f) or {}
-    changes = config_diff(old, to_dict(task_cfg))
-    per_invocation = [c for c in changes if c.split(":", 1)[0] in PER_INVOCATION]
-    changes = [c for c in changes if c not in per_invocation]
-    if changes:
-        print(f"resuming with {len(changes)} setting(s) changed from {os.path.basename(path)}:")
-        print("\n".join(f"  {line}" for line in changes))
-    if per_invocation:
-        print("this invocation: " + "; ".join(per_invocation))
-    return changes
-
-
-def remove_unfinished_files(run_dir: str) -> list[str]:
-    """Remove the temporary files (``cfg.files``: ``.<name>.tmp``) a killed run left in its folder; every
-    finished file was renamed into place whole, so these are all that a kill -9 can leave behind."""
-    import glob
-
-    left = sorted(glob.glob(os.path.join(run_dir, ".*.tmp")) + glob.glob(os.path.join(run_dir, "*", ".*.tmp")))
-    for path in left:
-        os.remove(path)
-    if left:
-        print(f"removed {len(left)} unfinished file(s) of an interrupted run: "
-              + ", ".join(os.path.relpath(p, run_dir) for p in left))
-    return left
-
-
-def write_config(run_dir: str, task_cfg, name: str = "config.yaml") -> None:
-    from cfg.files import write_text
-
-    write_text(os.path.join(run_dir, name), dump_yaml(task_cfg))
 
 
 @contextlib.contextmanager
@@ -228,6 +112,8 @@ def main(argv=None) -> str | None:
     args = parse_args(argv)
     if args.distill and not args.teacher:
         sys.exit("--distill needs --teacher <run folder or checkpoint>")
+    from envs.tasks import load_task
+
     try:
         task_cfg = load_task(args.task, [*args.overrides, *flag_overrides(args), *distributed_overrides(args)])
     except (ConfigError, FileNotFoundError) as err:

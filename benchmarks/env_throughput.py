@@ -22,7 +22,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import torch  # noqa: E402
 
-from cfg import load_task  # noqa: E402
+from envs.tasks import load_task  # noqa: E402
 from envs.env import LocoManipEnv  # noqa: E402
 from envs.physics import default_num_threads  # noqa: E402
 

@@ -20,7 +20,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 import torch  # noqa: E402
 
 import envs  # noqa: E402
-from cfg import load_task  # noqa: E402
+from envs.tasks import load_task  # noqa: E402
 from multicritic_ppo import Runner, to_rsl_rl  # noqa: E402
 
 SETTINGS = {"collect 1 / learn all": (1, 0), "collect all / learn all": (0, 0)}

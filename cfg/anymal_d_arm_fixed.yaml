@@ -2,6 +2,7 @@
 # actions (same 18-d interface), and the EE task frame sits at the torso height. Only the manipulation
 # group is kept: the locomotion and contact-schedule rewards are constant for a welded torso, and a
 # constant group's normalised advantage would be pure critic noise of unit variance.
+task: {gym_id: AnymalDArmFixed-v0, description: "torso fixed in the air, arm only: a fast sanity task"}
 base: base.yaml
 # The arm's weight is compensated (MuJoCo gravcomp): with offset actions an untrained policy would otherwise
 # fold the arm onto the torso within 0.5 s and spend its episodes there, and a CPU-minute run learns

@@ -1,5 +1,6 @@
 # CPU-scale variant: the robot stands (zero base command, stand gait) on flat ground and tracks EE
 # twist commands; same rewards, critics and randomization as the teacher task.
+task: {gym_id: AnymalDArmStand-v0, description: "stand on flat ground (zero base command, stand gait) and track EE twists"}
 base: base.yaml
 env:
   terrain:

@@ -19,6 +19,7 @@
 #     the torso-height term weighs 4.0: schedules of the curriculum manager, so one command trains it;
 #   * 651 iterations (0..650, 55.5 minutes here): the evaluation of v7's checkpoints is best there; from
 #     iteration ~800 on the arm starts to swing (the history file has the checkpoint-by-checkpoint table).
+task: {gym_id: AnymalDArmStandCpu-v0, description: "the CPU training recipe of the standing task (arm gravity compensation, nearer goals)"}
 base: anymal_d_arm_stand.yaml
 env:
   sim:

@@ -106,8 +106,9 @@ def parse_override(text: str) -> tuple[list[str], Any]:
 
 def apply_overrides(raw: dict, overrides: Sequence[str]) -> dict:
     """Apply dotted overrides to a raw config mapping; every key on the path must already exist, except a
-    new reward term given whole: ``env.rewards.<group>.terms.<name>={weight: w, params: {...}}`` (the
-    reward manager then checks that a function of that name exists, naming the closest)."""
+    new entry of a term list given whole: ``env.rewards.<group>.terms.<name>={weight: w, params: {...}}``,
+    ``env.observations.groups.<group>.<name>={func: f, params: {...}}``, ``env.commands.terms.<name>={cls:
+    C, params: {...}}`` (the managers then check that the function or class exists, naming the closest)."""
     out = copy.deepcopy(raw)
     for text in overrides:
         keys, value = parse_override(text)
@@ -117,7 +118,9 @@ def apply_overrides(raw: dict, overrides: Sequence[str]) -> dict:
             if not isinstance(node, dict):
                 raise ConfigError(f"override '{text}': '{path}' is a value, not a section")
             last = depth == len(keys) - 1
-            new_term = last and depth > 0 and keys[depth - 1] == "terms" and isinstance(value, dict)
+            # a new entry of a term list: rewards.<g>.terms.<name>, commands.terms.<name>, observations.groups.<g>.<name>
+            term_list = depth > 0 and keys[depth - 1] == "terms" or depth > 1 and keys[depth - 2] == "groups"
+            new_term = last and term_list and isinstance(value, dict)
             if key not in node and not new_term:
                 raise _unknown("key", key, path, list(node))
             if last:

@@ -1,7 +1,9 @@
 """The task registry: task name -> YAML file in ``cfg/`` (SPEC 6).
 
-A task is configuration only: one YAML file (a short diff over ``base.yaml``) with an ``env`` and a
-``train`` section, loaded into the typed schema ``cfg.schema.TaskCfg``.
+A task is configuration only: one YAML file ``cfg/<name>.yaml`` (a short diff over ``base.yaml``) with a
+``task:`` header (``gym_id``, ``description``), an ``env`` and a ``train`` section. Every such file in
+``cfg/`` is a registered task (``TaskRegistry.discover``), so a new task is a new file. ``load`` turns one
+into a typed schema given by the caller (``envs.tasks.TaskCfg``): this package imports nothing of the project.
 """
 
 from __future__ import annotations
@@ -11,9 +13,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from .loader import ConfigError, apply_overrides, closest, from_dict, load_yaml, to_dict
+import glob
+
+from .loader import ConfigError, apply_overrides, closest, from_dict, load_yaml, to_dict, yaml_load
 
 CFG_DIR = os.path.dirname(os.path.abspath(__file__))
+HEADER_KEY = "task"  # the header of a task file: {gym_id: ..., description: ...}
 
 
 @dataclass(frozen=True)
@@ -58,6 +63,22 @@ class TaskRegistry:
             raise ValueError(f"task '{spec.name}' is already registered")
         self._tasks[spec.name] = spec
 
+    @staticmethod
+    def discover(folder: str) -> "TaskRegistry":
+        """Every ``<name>.yaml`` in ``folder`` with a ``task:`` header, as the task ``<name>``."""
+        registry = TaskRegistry()
+        for path in sorted(glob.glob(os.path.join(folder, "*.yaml"))):
+            with open(path) as f:
+                header = (yaml_load(f) or {}).get(HEADER_KEY)
+            if header is None:
+                continue
+            if not isinstance(header, dict) or set(header) != {"gym_id", "description"}:
+                raise ConfigError(f"{path}: the header must be '{HEADER_KEY}: {{gym_id: ..., description: ...}}', "
+                                  f"got {header!r}")
+            name = os.path.splitext(os.path.basename(path))[0]
+            registry.register(TaskSpec(name, os.path.relpath(path, CFG_DIR), header["gym_id"], header["description"]))
+        return registry
+
     def names(self) -> list[str]:
         return sorted(self._tasks)
 
@@ -76,7 +97,9 @@ class TaskRegistry:
         """
         spec = self.get(name)
         try:
-            full = to_dict(from_dict(schema, load_yaml(spec.path)))
+            raw = load_yaml(spec.path)
+            raw.pop(HEADER_KEY, None)
+            full = to_dict(from_dict(schema, raw))
         except ConfigError as err:
             raise ConfigError(f"{spec.path}: {err}") from None
         return from_dict(schema, apply_overrides(full, [qualify(full, o) for o in overrides]))

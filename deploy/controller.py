@@ -2,9 +2,10 @@
 state as a robot's computer would (numpy + onnxruntime, no torch).
 
 The export (``multicritic_ppo.export``) embeds the deployment card in the ONNX metadata: the env config
-(actions, observations, commands, gait), the actor's observation groups and the command frame at the
-policy's iteration. ``Controller`` mirrors the training env's observation terms (``envs.mdp.observations``)
-and their update order:
+(robot, actions, the observation groups' term lists, commands, the gait table), the actor's observation
+groups and the command frame at the policy's iteration. ``Controller`` builds each group from its term list
+with the numpy terms of ``deploy.observations`` (the training env's ``envs.mdp.observations``), in the
+training env's update order:
     tick k: obs_k from the state, the joint history q_{k-1..k-4}, the last action a_{k-1}, the commands
             -> a_k = policy(obs_k) -> targets clip(q_k + s clamp(a_k / sigma, -1, 1))
             then history <- q_k, last action <- a_k, gait phase += f dt.
@@ -22,14 +23,10 @@ import onnxruntime as ort
 import robots
 
 from . import fall, se3
+from .observations import TERMS
 
 CONTACT_THRESHOLD = 1.0  # [N] a foot is in contact above this vertical force (env.terminations.contact_force)
 ACTION_LIMIT = 100.0  # [sigma_a] a larger action is a broken output (envs.mdp.actions.ACTION_LIMIT, tested equal)
-GAITS = {  # (offsets LF, LH, RF, RH; swing fraction), as envs.mdp.commands.gait
-    "static_walk": ((0.0, 0.75, 0.5, 0.25), 0.25),
-    "trot": ((0.0, 0.5, 0.5, 0.0), 0.5),
-    "stand": ((0.0, 0.0, 0.0, 0.0), 0.0),
-}
 
 
 @dataclass
@@ -46,6 +43,10 @@ class Card:
         meta = session.get_modelmeta().custom_metadata_map
         if "env_cfg" not in meta:
             raise ValueError("this ONNX file carries no deployment card: export it with play.py --export onnx")
+        env = json.loads(meta["env_cfg"])
+        if "groups" not in env["observations"] or "gaits" not in env["commands"]["gait"]:
+            raise ValueError("this ONNX file's deployment card predates configured observation terms and gait "
+                             "tables: export it again with play.py --export onnx")
         return Card(env=json.loads(meta["env_cfg"]), obs_groups=json.loads(meta["obs_groups"]),
                     use_control_frame=meta["use_control_frame"] == "true",
                     input_dim=int(session.get_inputs()[0].shape[1]))
@@ -66,14 +67,17 @@ class Controller:
         self.lower, self.upper = np.array(r.joint_limits).T
         a = env["actions"]
         self.sigma = a["sigma"]
-        self.scale = np.array([a["arm_scale"]] * r.num_arm_joints + [a["leg_scale"]] * (r.num_joints - r.num_arm_joints))
+        self.scale = np.full(r.num_joints, a["leg_scale"])
+        self.scale[r.joint_indices("arm")] = a["arm_scale"]
         self.history_length = env["observations"]["history_length"]
         ee = env["commands"]["ee"]
         self.max_lin, self.max_ang = ee["max_twist_lin"], ee["max_twist_ang"]
         self.task_height = ee["task_frame_height"] if ee["task_frame_height"] is not None else r.nominal_base_height
         g = env["commands"]["gait"]
         self.gait_freq, self.swing_height, self.stand_when_zero = g["frequency"], g["swing_height"], g["stand_when_zero_command"]
+        self.gaits = g["gaits"]
         self.set_gait(g["gait"])
+        self.groups = self._observation_groups(env["observations"]["groups"])
         self.floating = not env["robot"]["fixed_base"]
         self.fixed_base_pos = np.array([0.0, 0.0, env["robot"]["fixed_base_height"]])
         self._ids(model)
@@ -90,9 +94,25 @@ class Controller:
         torso_sensor = r.robot_contact_sensors[r.robot_contact_bodies.index(r.base_body)]
         self.torso_contact = m.sensor(torso_sensor).adr[0]  # found (1) + force (3)
 
+    def _observation_groups(self, groups: dict) -> dict[str, list]:
+        """The card's observation groups as (numpy term, params) lists; ``policy_clean`` is ``policy``."""
+        out = {}
+        for group in self.card.obs_groups:
+            terms = groups["policy" if group == "policy_clean" else group]
+            unknown = [t["func"] or name for name, t in terms.items() if (t["func"] or name) not in TERMS]
+            if unknown:
+                raise ValueError(f"observation terms {unknown} of group '{group}' have no numpy version in "
+                                 f"deploy/observations.py (known: {', '.join(TERMS)})")
+            out[group] = [(TERMS[t["func"] or name], t["params"]) for name, t in terms.items()]
+        return out
+
     def set_gait(self, name: str) -> None:
-        offsets, self.swing_fraction = GAITS[name]
-        self.offsets = np.array(offsets)
+        """Command a gait of the card's gait table (feet in the robot description's order)."""
+        if name not in self.gaits:
+            raise KeyError(f"unknown gait '{name}'; the card's table has {sorted(self.gaits)}")
+        gait = self.gaits[name]
+        self.offsets = np.array([gait["offsets"][f] for f in self.robot.feet])
+        self.swing_fraction = gait["swing_fraction"]
 
     def reset_state(self, data: mujoco.MjData | None = None) -> None:
         """Fresh history (the current joints), zero last action, gait phase 0, commands at rest."""
@@ -101,7 +121,9 @@ class Controller:
         self.last_action = np.zeros(len(self.default))
         self.phase = 0.0
         self.base_command = np.zeros(3)
-        self.air_time, self.in_contact = np.zeros(4), np.zeros(4, dtype=bool)
+        self.extra_commands: dict[str, np.ndarray] = {}  # further command terms' commands (deploy.observations.command)
+        feet = len(self.robot.feet)
+        self.air_time, self.in_contact = np.zeros(feet), np.zeros(feet, dtype=bool)
         if data is not None:  # the feet loaded at the reset state are in contact (as envs.mdp.buffers.reset)
             self.in_contact = self._foot_force_z(data) > CONTACT_THRESHOLD
         ee_pos, ee_quat = (self.ee_pose_t(data) if data is not None else (np.zeros(3), np.array([1.0, 0, 0, 0])))
@@ -140,16 +162,18 @@ class Controller:
         self.waypoint_pos, self.waypoint_quat = np.asarray(waypoint_pos), np.asarray(waypoint_quat)
         self.goal_pos, self.goal_quat = np.asarray(goal_pos), np.asarray(goal_quat)
 
-    def _swing_heights(self) -> np.ndarray:
+    def swing_heights(self) -> np.ndarray:
+        """The gait's desired swing height per foot (envs.mdp.commands.gait)."""
         d = self.swing_fraction
         standing = self.stand_when_zero and not np.any(self.base_command)
         if d == 0 or standing:
-            return np.zeros(4)
+            return np.zeros(len(self.offsets))
         theta = np.mod(self.phase - self.offsets, 1.0)
         return np.where(theta < d, self.swing_height * np.sin(np.pi * theta / d), 0.0)
 
-    def command_vector(self, data: mujoco.MjData) -> np.ndarray:
-        """c = [v_b | v_EE, w_EE | goal position, quaternion | swing heights], in the policy's frame."""
+    def ee_command_in_frame(self, data: mujoco.MjData) -> tuple[np.ndarray, ...]:
+        """EE twist command toward the waypoint and the goal pose, in the policy's command frame
+        (envs.mdp.commands.manager)."""
         pos, quat, yaw, origin = self.frames(data)
         ee_pos, ee_quat = self.ee_pose_t(data)
         lin = _saturate((self.waypoint_pos - ee_pos) / self.dt, self.max_lin)
@@ -161,29 +185,13 @@ class Controller:
             lin, ang = se3.quat_apply_inv(q_rp, lin), se3.quat_apply_inv(q_rp, ang)
             goal_pos = se3.quat_apply_inv(q_rp, goal_pos)
             goal_quat = se3.quat_mul(se3.quat_conj(q_rp), goal_quat)
-        return np.concatenate((self.base_command, lin, ang, goal_pos, se3.quat_canonical(goal_quat),
-                               self._swing_heights()))
+        return lin, ang, goal_pos, se3.quat_canonical(goal_quat)
 
     # ---------------------------------------------------------------------------------- observation
-    def policy_obs(self, data: mujoco.MjData) -> np.ndarray:
-        _, quat, lin_w, ang_b = self.base(data)
-        q, qd = data.qpos[self.qadr], data.qvel[self.dadr]
-        return np.concatenate(((self.history - self.default).reshape(-1),
-                               se3.quat_apply_inv(quat, np.array([0.0, 0.0, -1.0])),
-                               se3.quat_apply_inv(quat, lin_w), ang_b, q - self.default, qd, self.last_action,
-                               self.command_vector(data)))
-
-    def privileged_obs(self, data: mujoco.MjData) -> np.ndarray:
-        """What the simulator knows: contacts, friction, air time; no disturbances are applied here."""
-        m = self.model
-        friction = m.geom_friction[self.foot_geoms, 0]
-        payload = m.body_mass[self.payload]
-        return np.concatenate((self.in_contact.astype(np.float64), friction, self.air_time, np.zeros(12), [0.0],
-                               np.zeros(6), [payload]))
-
     def observation(self, data: mujoco.MjData) -> np.ndarray:
-        parts = {"policy": self.policy_obs, "policy_clean": self.policy_obs, "privileged": self.privileged_obs}
-        obs = np.concatenate([parts[g](data) for g in self.card.obs_groups]).astype(np.float32)
+        """The actor's input: its groups' terms, in the card's order."""
+        parts = [term(self, data, **params) for g in self.card.obs_groups for term, params in self.groups[g]]
+        obs = np.concatenate(parts).astype(np.float32)
         if obs.shape[0] != self.card.input_dim:
             raise ValueError(f"built {obs.shape[0]} observations for a policy of {self.card.input_dim}")
         return obs

@@ -9,10 +9,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from cfg import TASKS, load_task
+from cfg import TASKS
 
 from .env import LocoManipEnv
 from .gym_env import LocoManipVectorEnv, register_tasks
+from .tasks import TaskCfg, load_task, task_from_dict
 from .vec_env import RslRlVecEnv
 
 
@@ -25,4 +26,4 @@ def make(task: str, num_envs: int | None = None, device: str = "cpu", overrides:
 
 register_tasks(TASKS)
 
-__all__ = ["LocoManipEnv", "LocoManipVectorEnv", "RslRlVecEnv", "make"]
+__all__ = ["LocoManipEnv", "LocoManipVectorEnv", "RslRlVecEnv", "TaskCfg", "load_task", "make", "task_from_dict"]

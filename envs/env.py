@@ -5,10 +5,12 @@
   2. physics: ``decimation`` substeps at 400 Hz with the targets held (after   (physics backend)
      any configured latency, mdp.actions.TargetDelay)
   3. read the state into named torch tensors                                  (scene.Scene.read)
-  4. update what terms read: contact timers, air times, histories             (mdp.buffers)
+  4. update what terms read: contact timers, air times, histories             (mdp.buffers; stage 1 records
+     the step's action and the EE pose its twist command was made from)
   5. terminations and time-outs                                               (mdp.terminations)
   6. rewards per group                                                        (mdp.reward_manager)
-  7. reset the envs that are done (terminated, timed out or diverged)
+  7. move the done envs on the terrain curriculum, reset them (terminated,    (mdp.curriculum)
+     timed out or diverged)
   8. commands advance / resample (the twist toward the next waypoint)         (mdp.commands)
   9. observations                                                             (mdp.observations)
 The adapters (``envs.vec_env``, ``envs.gym_env``) give it the rsl-rl and gymnasium interfaces.
@@ -27,7 +29,7 @@ import robots as robot_models
 
 from . import lie
 from .env_cfg import EnvCfg
-from .mdp import terminations
+from .mdp import errors, terminations
 from .mdp.actions import JointOffsetAction, TargetDelay, bad_actions
 from .mdp.buffers import MdpBuffers
 from .mdp.commands import CommandManager
@@ -73,27 +75,28 @@ class LocoManipEnv:
         self._vel_error_sum = torch.zeros(self.num_envs, device=self.device)
         self._ee_error_sum = torch.zeros(self.num_envs, device=self.device)
         self._ee_orient_error_sum = torch.zeros(self.num_envs, device=self.device)
+        self._metric_steps = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)  # steps summed
         self.robot: RobotData = self.scene.read(self.backend.state)
-        self.obs: TensorDict | None = None
+        self.observations.compute(self, add_noise=False)  # fixes the groups' layout (observations.slices)
+        self.obs: TensorDict | None = None  # until the first reset
 
     def _build_managers(self) -> None:
         cfg, scene, n, dev, gen = self.cfg, self.scene, self.num_envs, self.device, self.gen
         desc = self.robot_desc
-        self.action = JointOffsetAction(cfg.actions, desc.num_arm_joints, desc.num_joints, scene.joint_lower,
-                                        scene.joint_upper)
+        self.action = JointOffsetAction(cfg.actions, scene.joint_ids("arm"), scene.joint_lower, scene.joint_upper)
         self.target_delay = TargetDelay(cfg.actions.latency_steps, cfg.actions.latency_substeps, cfg.sim.decimation,
                                         n, desc.num_joints, dev)
-        self.buffers = MdpBuffers(n, desc.num_joints, cfg.observations.history_length,
+        self.buffers = MdpBuffers(n, desc.num_joints, len(desc.feet), cfg.observations.history_length,
                                   cfg.terminations.contact_force, dev)
-        self.commands = CommandManager(cfg.commands, n, scene.shoulder_b, scene.task_frame_height, self.step_dt, gen)
-        self.observations = ObservationManager(cfg.observations, 4, gen)
+        self.commands = CommandManager(cfg.commands, desc.feet, n, scene.shoulder_b, scene.task_frame_height,
+                                       self.step_dt, gen)
+        self.observations = ObservationManager(cfg.observations, gen)
         self.rewards = RewardManager(dict(cfg.rewards), self.step_dt, n, dev)
         self.randomizer = Randomizer(cfg.randomization, self.backend, scene.foot_geoms, scene.base_body,
                                      scene.ee_payload_body, scene.floating_base, self.step_dt, gen)
         levels, tiles = self.terrain.tile_centers.shape[:2]
         self.curriculum = CurriculumManager(cfg.curriculum, cfg.terrain, levels, tiles, n, gen, dev,
                                             cfg.terminations.min_base_height)
-        self.commands.use_control_frame = self.curriculum.use_control_frame  # one tensor, owned by the curriculum
         self.rewards.apply(cfg.curriculum.reward_changes)  # every scheduled change must resolve, fail now if not
         self.rewards.apply(self.curriculum.active_reward_changes())
 
@@ -138,7 +141,6 @@ class LocoManipEnv:
         """Recompute every command without advancing time, e.g. after an evaluation driver replaced the EE
         trajectory or the base command; returns the new observations."""
         self.commands.step(self.robot, torch.zeros(self.num_envs, dtype=torch.bool, device=self.device))
-        self.buffers.record_ee_pose(self.robot)
         self.obs = self.observations.compute(self)
         return self.obs
 
@@ -149,7 +151,7 @@ class LocoManipEnv:
         actions = actions.to(self.device)
         bad_action = bad_actions(actions, self.cfg.actions.sigma)
         actions = torch.where(bad_action.unsqueeze(-1), 0.0, actions)
-        self.buffers.record_actions(actions)
+        self.buffers.begin_step(actions, self.robot)
         targets = self.action.targets(actions, self.robot.joint_pos)
         self.randomizer.step(self.robot.base_quat_w)
         # 2. physics (the targets that reach the drives this step: mdp.actions.TargetDelay)
@@ -171,15 +173,17 @@ class LocoManipEnv:
         # 6. rewards
         reward, groups = self.rewards.compute(self, valid=~diverged)
         self._accumulate_metrics()
-        # 7. resets
+        # 7. resets: the terrain curriculum moves the finished episodes' envs, then they restart
         done = self.terminated | self.time_out | diverged
         ids = done.nonzero().squeeze(-1)
+        if len(ids):
+            self.curriculum.update_terrain(ids, self._vel_error_sum[ids] / self._metric_steps[ids].clamp_min(1),
+                                           self.terminated[ids])
         log = self._reset_envs(ids, episode_ended=True)
         self.num_diverged += int(diverged.sum())
         log["sim/diverged_envs"] = float(diverged.sum())
         # 8. commands
         self.commands.step(self.robot, ~done)
-        self.buffers.record_ee_pose(self.robot)
         # 9. observations
         self.obs = self.observations.compute(self)
         info = {"log": log, "diverged": diverged}
@@ -187,28 +191,25 @@ class LocoManipEnv:
 
     # ----------------------------------------------------------------------------------- internals
     def _accumulate_metrics(self) -> None:
-        """Per-step tracking errors summed over the episode (logged at reset): the errors the rewards see,
-        |v_xy - v_hat_xy| [m/s], |r_EE,t - (r_EE,t-1 + v_hat dt)| [m], |R_EE,t boxminus (R_EE,t-1 boxplus w_hat dt)| [rad]."""
-        cmd = self.commands.base_velocity.command
-        self._vel_error_sum += (cmd[:, :2] - self.robot.base_lin_vel_b[:, :2]).norm(dim=-1)
-        ee = self.commands.ee
-        predicted = self.buffers.prev_ee_pos_t + ee.lin_vel * self.step_dt
-        self._ee_error_sum += (self.robot.ee_pos_t - predicted).norm(dim=-1)
-        predicted_quat = lie.boxplus(self.buffers.prev_ee_quat_t, ee.ang_vel * self.step_dt)
-        self._ee_orient_error_sum += lie.boxminus(self.robot.ee_quat_t, predicted_quat).norm(dim=-1)
+        """Per-step tracking errors summed over the episode (logged at reset): the errors the rewards see
+        (``mdp.errors``), |v_xy - v_hat_xy| [m/s], |EE position step error| [m], |EE orientation step error| [rad]."""
+        self._vel_error_sum += errors.base_lin_vel_xy_error(self).norm(dim=-1)
+        pos_error, orient_error = errors.ee_step_error(self)
+        self._ee_error_sum += pos_error.norm(dim=-1)
+        self._ee_orient_error_sum += orient_error.norm(dim=-1)
+        self._metric_steps += 1
 
     def _episode_log(self, ids: torch.Tensor) -> dict:
-        steps = self.episode_length[ids].clamp_min(1).float()
-        vel_error = self._vel_error_sum[ids] / steps
-        log = {
-            "metrics/base_vel_error": vel_error.mean(),
+        """Means over the finished episodes of ``ids`` of their per-step errors (over the steps they ran in
+        this env, whatever their randomized initial episode length)."""
+        steps = self._metric_steps[ids].clamp_min(1).float()
+        return {
+            "metrics/base_vel_error": (self._vel_error_sum[ids] / steps).mean(),
             "metrics/ee_pos_error": (self._ee_error_sum[ids] / steps).mean(),
             "metrics/ee_orient_error": (self._ee_orient_error_sum[ids] / steps).mean(),
             "metrics/episode_length_s": (steps * self.step_dt).mean(),
             "metrics/terminated": self.terminated[ids].float().mean(),
         }
-        self.curriculum.update_terrain(ids, vel_error, self.terminated[ids])
-        return log
 
     def _reset_envs(self, ids: torch.Tensor, episode_ended: bool) -> dict:
         """Stage 7: new episodes for ``ids`` (sorted); returns the finished episodes' log entries."""
@@ -233,6 +234,7 @@ class LocoManipEnv:
         self._vel_error_sum[ids] = 0.0
         self._ee_error_sum[ids] = 0.0
         self._ee_orient_error_sum[ids] = 0.0
+        self._metric_steps[ids] = 0
         return log
 
     def _initial_state(self, ids: torch.Tensor, gen: torch.Generator | None = None) -> tuple[torch.Tensor, torch.Tensor]:

@@ -100,11 +100,44 @@ class BaseVelocityCfg:
 
 
 @dataclass(frozen=True)
+class GaitShapeCfg:
+    """One gait (envs.mdp.commands.gait): the phase offset of each foot, by foot name, and the swing fraction."""
+
+    offsets: dict[str, float]  # foot name (robots.<robot>.FEET) -> phase [cycles] at which its swing starts
+    swing_fraction: float  # d: fraction of the cycle each foot swings (0: never)
+
+
+def _default_gaits() -> dict[str, GaitShapeCfg]:
+    # the quadruped gaits for feet named LF, LH, RF, RH (a robot with other feet writes its own table)
+    return {
+        # static walk (the training gait): LF, RH, RF, LH swing one after the other
+        "static_walk": GaitShapeCfg({"LF": 0.0, "LH": 0.75, "RF": 0.5, "RH": 0.25}, 0.25),
+        # trot (evaluation only): diagonal pairs LF+RH, then RF+LH
+        "trot": GaitShapeCfg({"LF": 0.0, "LH": 0.5, "RF": 0.5, "RH": 0.0}, 0.5),
+        "stand": GaitShapeCfg({"LF": 0.0, "LH": 0.0, "RF": 0.0, "RH": 0.0}, 0.0),
+    }
+
+
+@dataclass(frozen=True)
 class GaitCfg:
-    gait: Literal["static_walk", "trot", "stand"] = "static_walk"  # envs.mdp.commands.gait.GAITS
+    gait: str = "static_walk"  # the commanded gait, a key of ``gaits``
     frequency: float = 0.8  # [Hz] gait cycles per second
     swing_height: float = 0.08  # [m] h_max
     stand_when_zero_command: bool = True  # a zero base command switches that env to the stand gait
+    gaits: dict[str, GaitShapeCfg] = field(default_factory=_default_gaits)  # the gait table (one, also deploy's)
+
+    def __post_init__(self) -> None:
+        if self.gait not in self.gaits:
+            raise ValueError(f"env.commands.gait.gait: unknown gait '{self.gait}'; valid: {sorted(self.gaits)}")
+
+
+@dataclass(frozen=True)
+class CommandTermCfg:
+    """A further command term (envs.mdp.commands.manager): a class, by its name in ``envs.mdp.commands`` or as
+    ``"package.module:Class"``, built as ``Class(num_envs, dt, gen, device, **params)``."""
+
+    cls: str
+    params: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -112,12 +145,36 @@ class CommandsCfg:
     ee: EeCommandCfg = EeCommandCfg()
     base_velocity: BaseVelocityCfg = BaseVelocityCfg()
     gait: GaitCfg = GaitCfg()
+    # further command terms by name, stepped after the three above in this order; the policy observes one
+    # with the observation term ``command`` (params: {term: <name>})
+    terms: dict[str, CommandTermCfg] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class ObservationTermCfg:
+    """One observation term: a function of envs.mdp.observations (None: the term's name) and its parameters;
+    its size is inferred from its output."""
+
+    func: str | None = None
+    params: dict[str, Any] = field(default_factory=dict)
+
+
+def _default_observation_groups() -> dict[str, dict[str, ObservationTermCfg]]:
+    # the paper's teacher observations (table 4), in this order
+    policy = ("joint_pos_history", "projected_gravity", "base_lin_vel", "base_ang_vel", "joint_pos", "joint_vel",
+              "actions", "base_velocity_command", "ee_twist_command", "ee_goal_pose_command", "swing_height_command")
+    privileged = ("feet_contact", "feet_friction", "feet_air_time", "base_wrench", "base_push", "base_mass",
+                  "ee_wrench", "ee_mass")
+    return {"policy": {n: ObservationTermCfg() for n in policy},
+            "privileged": {n: ObservationTermCfg() for n in privileged}}
 
 
 @dataclass(frozen=True)
 class ObservationsCfg:
-    history_length: int = 4  # previous joint-position steps in `policy`
-    noise: bool = False  # add the student noise U(+-range) to `policy` (distillation)
+    # observation groups (the actor and critics pick groups, train.obs_groups): group -> ordered terms
+    groups: dict[str, dict[str, ObservationTermCfg]] = field(default_factory=_default_observation_groups)
+    history_length: int = 4  # previous joint-position steps kept (read by the joint_pos_history term)
+    noise: bool = False  # add the student noise U(+-range) of noise_ranges (terms of `policy`) (distillation)
     clean_copy: bool = False  # also expose `policy_clean` (noise-free `policy`, for the teacher)
     noise_ranges: dict[str, float] = field(
         default_factory=lambda: {
@@ -130,8 +187,19 @@ class ObservationsCfg:
         }
     )
     noise_scale: float = 1.0  # multiplies every noise range (robustness evaluations)
+    # the `policy` group is required (the actor's); noise_ranges name its terms
     push_report_s: float = 0.5  # [s] the privileged push velocity is reported this long after a push
     #                              (0: never, the evaluation's pushes without the privileged observation)
+
+    def __post_init__(self) -> None:
+        if "policy" not in self.groups:
+            raise ValueError(f"env.observations.groups needs a 'policy' group (the actor's), got {list(self.groups)}")
+        if self.history_length < 1:
+            raise ValueError(f"env.observations.history_length must be >= 1, got {self.history_length}")
+        unknown = sorted(set(self.noise_ranges) - set(self.groups["policy"]))
+        if unknown:
+            raise ValueError(f"env.observations.noise_ranges: {unknown} are not terms of the policy group "
+                             f"{list(self.groups['policy'])}")
 
 
 @dataclass(frozen=True)

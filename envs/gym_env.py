@@ -21,10 +21,8 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from cfg import load_task
-
 from .env import LocoManipEnv
-from .mdp.observations import POLICY_TERMS, PRIVILEGED_TERMS
+from .tasks import load_task
 
 
 def _numpy(obs) -> dict[str, np.ndarray]:
@@ -38,12 +36,11 @@ class LocoManipVectorEnv(VectorEnv):
         cfg = load_task(task, [*overrides, f"env.sim.num_envs={int(num_envs)}"])
         self.env = LocoManipEnv(cfg.env, device=device)
         self.num_envs = self.env.num_envs
-        groups = {"policy": POLICY_TERMS, "privileged": PRIVILEGED_TERMS}
+        dims = {g: max(s.stop for s in terms.values()) for g, terms in self.env.observations.slices.items()}
         if cfg.env.observations.clean_copy:
-            groups["policy_clean"] = POLICY_TERMS
+            dims["policy_clean"] = dims["policy"]
         self.single_observation_space = spaces.Dict({
-            name: spaces.Box(-np.inf, np.inf, (sum(d for _, _, d in terms),), np.float32)
-            for name, terms in groups.items()
+            name: spaces.Box(-np.inf, np.inf, (dim,), np.float32) for name, dim in dims.items()
         })
         sigma = cfg.env.actions.sigma
         self.single_action_space = spaces.Box(-sigma, sigma, (self.env.num_actions,), np.float32)

@@ -8,6 +8,7 @@ x, y and yaw, at a fixed height above the ground).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -38,21 +39,22 @@ class RobotData:
     yaw_quat_w: torch.Tensor  # (N, 4) orientation of C and T
     roll_pitch_quat: torch.Tensor  # (N, 4) q_rp with q_base = q_yaw * q_rp (B relative to C)
     task_origin_w: torch.Tensor  # (N, 3) origin of T
-    joint_pos: torch.Tensor  # (N, 18) actuator order
-    joint_vel: torch.Tensor  # (N, 18)
-    joint_torque: torch.Tensor  # (N, 18) applied actuator forces [N m]
+    joint_pos: torch.Tensor  # (N, J) actuator order (robot description's joint_names)
+    joint_vel: torch.Tensor  # (N, J)
+    joint_torque: torch.Tensor  # (N, J) applied actuator forces [N m]
     ee_pos_w: torch.Tensor  # (N, 3)
     ee_quat_w: torch.Tensor  # (N, 4)
     ee_lin_vel_w: torch.Tensor  # (N, 3)
     ee_ang_vel_w: torch.Tensor  # (N, 3)
     ee_pos_t: torch.Tensor  # (N, 3)
     ee_quat_t: torch.Tensor  # (N, 4)
-    foot_pos_w: torch.Tensor  # (N, 4, 3)
-    foot_vel_w: torch.Tensor  # (N, 4, 3)
-    foot_height: torch.Tensor  # (N, 4) sole height above the ground below it [m]
-    foot_force_w: torch.Tensor  # (N, 4, 3) contact force on each foot [N]
-    robot_contact_force: torch.Tensor  # (N, 9) |contact force| of torso, thighs, shanks with the ground [N]
-    arm_contact_force: torch.Tensor  # (N, 4) |contact force| on each arm link [N]
+    foot_pos_w: torch.Tensor  # (N, F, 3) feet in the description's order
+    foot_vel_w: torch.Tensor  # (N, F, 3)
+    foot_height: torch.Tensor  # (N, F) sole height above the ground below it [m]
+    foot_force_w: torch.Tensor  # (N, F, 3) contact force on each foot [N]
+    robot_contact_force: torch.Tensor  # (N, K) |contact force| of robot_contact_bodies with the ground [N]
+    torso_contact_force: torch.Tensor  # (N,) |contact force| of the base body with the ground [N]
+    arm_contact_force: torch.Tensor  # (N, L) |contact force| on each of arm_contact_bodies [N]
 
 
 def build_model(cfg: EnvCfg, robot: RobotDescription, terrain: Terrain) -> mujoco.MjModel:
@@ -84,6 +86,7 @@ class Scene:
         self._foot_contact = self._sensor_index(robot.foot_contact_sensors)
         self._robot_contact = self._sensor_index(robot.robot_contact_sensors)
         self._arm_contact = self._sensor_index(robot.arm_contact_sensors)
+        self._torso_contact = robot.robot_contact_bodies.index(robot.base_body)
         self._foot_vel = self._sensor_index(robot.foot_vel_sensors)
         self._ee_vel = self._sensor_index((robot.ee_linvel_sensor, robot.ee_angvel_sensor))
         self.default_joint_pos = torch.tensor(robot.default_pose(cfg.robot.default_arm_pos), device=device)
@@ -92,6 +95,15 @@ class Scene:
         height = cfg.commands.ee.task_frame_height
         self.task_frame_height = robot.nominal_base_height if height is None else height
         self.fixed_base_pos = torch.tensor([0.0, 0.0, cfg.robot.fixed_base_height], device=device)
+        self._joint_ids: dict[tuple, torch.Tensor] = {}
+
+    def joint_ids(self, joints: str | Sequence[str] | None) -> torch.Tensor:
+        """Actuator-order indices (a tensor) of a joint selection by name (``RobotDescription.joint_indices``:
+        None, "arm", "legs" or joint-name regular expressions); cached per selection."""
+        key = joints if joints is None or isinstance(joints, str) else tuple(joints)
+        if key not in self._joint_ids:
+            self._joint_ids[key] = torch.tensor(self.robot.joint_indices(joints), device=self.device)
+        return self._joint_ids[key]
 
     def _sensor_index(self, names: tuple[str, ...]) -> torch.Tensor:
         """Columns of ``sensordata`` of the named sensors, one row of equal width per sensor."""
@@ -124,7 +136,8 @@ class Scene:
         ee_quat = lie.quat_from_matrix(state.site_rot[:, self.ee_site])
         ee_vel = state.sensordata[:, self._ee_vel]  # (N, 2, 3): linear, angular (world)
         foot_pos = state.site_pos[:, self.foot_sites]
-        foot_contact = state.sensordata[:, self._foot_contact]  # (N, 4, 4): found, force by the foot
+        foot_contact = state.sensordata[:, self._foot_contact]  # (N, F, 4): found, force by the foot
+        robot_contact = state.sensordata[:, self._robot_contact][..., 1:4].norm(dim=-1)
         return RobotData(
             base_pos_w=pos,
             base_quat_w=quat,
@@ -149,6 +162,7 @@ class Scene:
             foot_vel_w=state.sensordata[:, self._foot_vel],
             foot_height=foot_pos[..., 2] - self.terrain.height_at(foot_pos[..., :2]),
             foot_force_w=-foot_contact[..., 1:4],
-            robot_contact_force=state.sensordata[:, self._robot_contact][..., 1:4].norm(dim=-1),
+            robot_contact_force=robot_contact,
+            torso_contact_force=robot_contact[:, self._torso_contact],
             arm_contact_force=state.sensordata[:, self._arm_contact][..., 1:4].norm(dim=-1),
         )

@@ -5,8 +5,10 @@
     >>> robots.ANYMAL_D_ARM.joint_names       # actuator (= action) order
 """
 
-from .anymal_d_arm import ANYMAL_D_ARM, RobotDescription
+from .anymal_d_arm import ANYMAL_D_ARM
+from .description import RobotDescription, select
+from .quadruped_arm5 import QUADRUPED_ARM5
 
-ROBOTS = {ANYMAL_D_ARM.name: ANYMAL_D_ARM}
+ROBOTS = {r.name: r for r in (ANYMAL_D_ARM, QUADRUPED_ARM5)}
 
-__all__ = ["ANYMAL_D_ARM", "ROBOTS", "RobotDescription"]
+__all__ = ["ANYMAL_D_ARM", "QUADRUPED_ARM5", "ROBOTS", "RobotDescription", "select"]

@@ -12,7 +12,8 @@ Order conventions (used everywhere in this repository):
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+
+from .description import RobotDescription
 
 XML_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "anymal_d_arm.xml")
 
@@ -88,65 +89,6 @@ EE_ANGVEL_SENSOR = "ee_angvel"
 NOMINAL_BASE_HEIGHT = 0.538
 # Base height [m] at which the feet of the rigid default pose touch flat ground (spawn height).
 SPAWN_BASE_HEIGHT = 0.59
-
-
-@dataclass(frozen=True)
-class RobotDescription:
-    """Everything a backend or an MDP term needs to know about one robot model."""
-
-    name: str
-    xml_path: str
-    joint_names: tuple[str, ...]
-    arm_joints: tuple[str, ...]
-    leg_joints: tuple[str, ...]
-    default_joint_pos: tuple[float, ...]
-    joint_limits: tuple[tuple[float, float], ...]
-    torque_limits: tuple[float, ...]
-    velocity_limits: tuple[float, ...]
-    kp: tuple[float, ...]
-    kd: tuple[float, ...]
-    feet: tuple[str, ...]
-    base_body: str
-    arm_base_body: str
-    ee_site: str
-    shoulder_site: str
-    imu_site: str
-    foot_sites: tuple[str, ...]
-    foot_geoms: tuple[str, ...]
-    ee_payload_body: str
-    robot_contact_bodies: tuple[str, ...]
-    arm_contact_bodies: tuple[str, ...]
-    foot_contact_sensors: tuple[str, ...]
-    robot_contact_sensors: tuple[str, ...]
-    arm_contact_sensors: tuple[str, ...]
-    foot_vel_sensors: tuple[str, ...]
-    ee_linvel_sensor: str
-    ee_angvel_sensor: str
-    nominal_base_height: float
-    spawn_base_height: float
-    total_mass: float
-
-    @property
-    def num_joints(self) -> int:
-        return len(self.joint_names)
-
-    @property
-    def num_arm_joints(self) -> int:
-        return len(self.arm_joints)
-
-    def default_pose(self, arm: tuple[float, ...] | list[float] | None = None) -> tuple[float, ...]:
-        """The default joint positions, actuator order, with the arm's replaced by ``arm`` if given
-        (checked: one value per arm joint, within its limits)."""
-        if arm is None:
-            return self.default_joint_pos
-        n = self.num_arm_joints
-        if len(arm) != n:
-            joints = ", ".join(self.arm_joints)
-            raise ValueError(f"default_arm_pos needs {n} values (joints {joints}), got {len(arm)}")
-        for name, q, (lo, hi) in zip(self.arm_joints, arm, self.joint_limits[:n]):
-            if not lo <= q <= hi:
-                raise ValueError(f"default_arm_pos: {name} = {q} rad is outside its limits [{lo}, {hi}]")
-        return tuple(float(q) for q in arm) + tuple(self.default_joint_pos[n:])
 
 
 ANYMAL_D_ARM = RobotDescription(

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import mujoco
 
-from .anymal_d_arm import RobotDescription
+from .description import RobotDescription
 
 
 def robot_spec(robot: RobotDescription, fixed_base: bool, fixed_base_height: float,

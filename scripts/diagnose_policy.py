@@ -12,7 +12,7 @@
    spends within 0.02 rad of a limit. A gap between 1 and 2 means the evaluation leaves the training
    distribution; a large 2 means the policy has not learned it.
 
-The config is the run's (``train.run_config``, overrides on top) and the checkpoint's iteration sets the
+The config is the run's (``multicritic_ppo.runs.run_config``, overrides on top) and the checkpoint's iteration sets the
 curricula, as in ``play.py``.
 """
 
@@ -27,7 +27,6 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import torch  # noqa: E402
 
-from envs.mdp.rewards import NUM_ARM  # noqa: E402  (arm = joints 0..5)
 
 LIMIT_MARGIN = 0.02  # [rad] a joint this close to a limit counts as on it
 
@@ -55,11 +54,11 @@ def load(args):
     return policy, cfg, iteration
 
 
-def posture(robot, b: int) -> str:
+def posture(robot, b: int, arm_ids) -> str:
     from envs import lie
 
     roll, pitch = lie.roll_pitch(robot.base_quat_w[b:b + 1])[0].tolist()
-    arm = " ".join(f"{q:+.2f}" for q in robot.joint_pos[b, :NUM_ARM].tolist())
+    arm = " ".join(f"{q:+.2f}" for q in robot.joint_pos[b, arm_ids].tolist())
     return f"h {float(robot.base_height[b]):.3f} roll {roll:+.2f} pitch {pitch:+.2f} arm [{arm}]"
 
 
@@ -80,7 +79,7 @@ def evaluation_runs(policy, cfg, iteration: int, every: float, max_duration: flo
             dtheta = lie.quat_angle(r.ee_quat_t, quat_des) * (180.0 / math.pi)
             dr = (r.ee_pos_t - pos_des).norm(dim=-1)
             samples.append(((k + 1) * env.step_dt, [f"dtheta {float(dtheta[b]):5.1f} dr {float(dr[b]):.3f} "
-                                                    f"{posture(r, b)}" for b in range(len(runs))]))
+                                                    f"{posture(r, b, env.scene.joint_ids('arm'))}" for b in range(len(runs))]))
 
     trace = rollout(env, policy, runs, max_duration, progress=False, on_step=on_step)
     lines = [f"evaluation runs (torso-height termination {env.curriculum.min_base_height:.3f} m)"]
@@ -107,7 +106,8 @@ def training_commands(policy, cfg, iteration: int, num_envs: int, seconds: float
         wp_dist.append((r.ee_pos_t - ee.waypoint_pos).norm(dim=-1))
         goal_angle.append(lie.quat_angle(r.ee_quat_t, ee.goal_quat))
         height.append(r.base_height.clone())
-        q, lo, hi = r.joint_pos[:, :NUM_ARM], env.scene.joint_lower[:NUM_ARM], env.scene.joint_upper[:NUM_ARM]
+        arm = env.scene.joint_ids("arm")
+        q, lo, hi = r.joint_pos[:, arm], env.scene.joint_lower[arm], env.scene.joint_upper[arm]
         on_limit.append((q < lo + LIMIT_MARGIN) | (q > hi - LIMIT_MARGIN))
     deg = 180.0 / math.pi
     wp_angle, wp_dist = torch.stack(wp_angle) * deg, torch.stack(wp_dist)

@@ -26,7 +26,7 @@ def main(argv=None) -> None:
     p.add_argument("run", help="run folder (its latest checkpoint) or a model_<it>.pt in it")
     p.add_argument("dest", help="destination folder")
     args = p.parse_args(argv)
-    from train import latest_checkpoint, run_config
+    from multicritic_ppo.runs import latest_checkpoint, run_config
 
     src = latest_checkpoint(args.run)
     run_dir = os.path.dirname(src)

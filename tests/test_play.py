@@ -8,7 +8,7 @@ import torch
 
 import envs
 import play
-from cfg import load_task
+from envs.tasks import load_task
 from envs.eval import SUITES
 from multicritic_ppo import Runner, to_rsl_rl
 
@@ -23,7 +23,7 @@ def checkpoint(tmp_path_factory):
     runner = Runner(envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env)), to_rsl_rl(cfg.train), log_dir=None,
                     meta={"task": "anymal_d_arm_stand", "mode": "rl"})
     runner.save(str(run / "model_0.pt"))
-    from train import write_config
+    from multicritic_ppo.runs import write_config
     write_config(str(run), cfg)
     return run
 

@@ -50,9 +50,9 @@ def test_plot_runs_keeps_the_latest_value_of_a_resumed_iteration(tmp_path, capsy
 def random_run(path, name: str = "model_7.pt"):
     """A run folder with a randomly initialised stand policy (small networks) and its config."""
     import envs
-    from cfg import load_task
+    from envs.tasks import load_task
     from multicritic_ppo import Runner, to_rsl_rl
-    from train import write_config
+    from multicritic_ppo.runs import write_config
 
     cfg = load_task("anymal_d_arm_stand", ["env.sim.num_envs=2", "train.actor.hidden_dims=[32, 32]",
                                            "train.critic.hidden_dims=[32, 32]"])

@@ -7,6 +7,7 @@ import pytest
 import yaml
 
 import train
+from multicritic_ppo import runs
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts"))
 import sweep  # noqa: E402
@@ -31,6 +32,31 @@ def test_bad_task_and_key_exit_with_a_clear_message():
         train.main(["--task", "anymal_d_arm", "--print-config", "env.sim.decimation=0", "env.sim.episode_length_s=0"])
 
 
+def test_second_robot_trains_exports_and_deploys(tmp_path):
+    """The second robot (a 5-DoF arm, 17 joints: robots/quadruped_arm5.py + cfg/quadruped_arm5_stand.yaml) goes
+    through train.py and the torch-free controller with no code of its own."""
+    import mujoco
+    import numpy as np
+
+    import robots
+    from deploy.controller import Controller
+
+    run = train.main(["--task", "quadruped_arm5_stand", "--max_iterations", "2", "--log_root", str(tmp_path), *TINY])
+    assert {"model_0.pt", "model_1.pt"} <= set(os.listdir(run))
+    r = robots.QUADRUPED_ARM5
+    model = mujoco.MjModel.from_xml_path(r.xml_path)
+    ctrl = Controller(os.path.join(run, "exports", "policy.onnx"), model)
+    assert ctrl.card.input_dim == 148 + 32  # policy: 4 x 17 history + 3 + 3 + 3 + 3 x 17 + 20 commands
+    data = mujoco.MjData(model)
+    data.qpos[:7] = [0, 0, r.spawn_base_height, 1, 0, 0, 0]
+    data.qpos[7:] = r.default_joint_pos
+    mujoco.mj_forward(model, data)
+    ctrl.reset_state(data)
+    targets = ctrl.act(data)
+    lo, hi = np.array(r.joint_limits).T
+    assert targets.shape == (17,) and np.isfinite(targets).all() and (targets >= lo).all() and (targets <= hi).all()
+
+
 def test_train_resume_and_distill(tmp_path, capsys):
     run = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "2", "--log_root", str(tmp_path),
                       "--run_name", "teacher", *TINY])
@@ -51,7 +77,7 @@ def test_train_resume_and_distill(tmp_path, capsys):
     # the resumed config (with its new override) is the one the run's latest checkpoints belong to
     import play
 
-    assert train.run_config(run) == os.path.join(run, "config_resumed.yaml")
+    assert runs.run_config(run) == os.path.join(run, "config_resumed.yaml")
     assert play.load_config("anymal_d_arm_fixed", run, []).env.terminations.min_base_height == 0.3
     student = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
                           "--distill", "--teacher", run, "--run_name", "student", *TINY])
@@ -120,8 +146,8 @@ def test_run_folders_started_in_the_same_second_are_distinct(tmp_path, monkeypat
         def now(cls, tz=None):
             return cls(2026, 12, 16, 1, 2, 3)
 
-    monkeypatch.setattr(train.datetime, "datetime", Frozen)
-    paths = [train.new_run_dir(str(tmp_path), "task", "x") for _ in range(3)]
+    monkeypatch.setattr(runs.datetime, "datetime", Frozen)
+    paths = [runs.new_run_dir(str(tmp_path), "task", "x") for _ in range(3)]
     assert [os.path.basename(p) for p in paths] == ["2026-12-16_01-02-03_x", "2026-12-16_01-02-03_x-1",
                                                      "2026-12-16_01-02-03_x-2"]
 

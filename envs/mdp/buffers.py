@@ -1,4 +1,6 @@
-"""State that reward and observation terms read, updated in exactly one place (stage 4 of the step).
+"""State that reward and observation terms read, beyond the robot state. Written in two stages of the step
+(and at reset): stage 1 records what the step starts from (``begin_step``: the action a_t and the EE pose the
+current twist command was made from), stage 4 what the step did (``update``: contact timers, joint history).
 
 Foot contact timers follow the usual convention: a foot is in contact when the vertical contact force on
 it exceeds ``contact_force`` [N];
@@ -18,9 +20,9 @@ from ..scene import RobotData
 class MdpBuffers:
     """Contact timers, joint-position history, last actions and the previous EE pose (N envs)."""
 
-    def __init__(self, num_envs: int, num_joints: int, history_length: int, contact_force: float,
+    def __init__(self, num_envs: int, num_joints: int, num_feet: int, history_length: int, contact_force: float,
                  device: torch.device):
-        n, f = num_envs, 4
+        n, f = num_envs, num_feet
         zeros = lambda *shape, dtype=torch.float32: torch.zeros(*shape, dtype=dtype, device=device)  # noqa: E731
         self.contact_force = contact_force
         self.contact = zeros(n, f, dtype=torch.bool)
@@ -37,10 +39,13 @@ class MdpBuffers:
         self.prev_ee_quat_t[:, 0] = 1.0
         self.prev_joint_pos = zeros(n, num_joints)
 
-    def record_actions(self, actions: torch.Tensor) -> None:
-        """Stage 1: a_{t-1} <- a_t, a_t <- actions."""
+    def begin_step(self, actions: torch.Tensor, robot: RobotData) -> None:
+        """Stage 1: a_{t-1} <- a_t, a_t <- actions; the EE pose (in T) before the physics step, from which the
+        current twist command was computed (read by the tracking rewards and metrics)."""
         self.prev_actions.copy_(self.actions)
         self.actions.copy_(actions)
+        self.prev_ee_pos_t = robot.ee_pos_t.clone()
+        self.prev_ee_quat_t = robot.ee_quat_t.clone()
 
     def update(self, robot: RobotData, dt: float) -> None:
         """Stage 4: contact timers and the joint-position history, from the new state."""
@@ -56,11 +61,6 @@ class MdpBuffers:
         self.joint_pos_history = torch.roll(self.joint_pos_history, 1, dims=1)
         self.joint_pos_history[:, 0] = self.prev_joint_pos
         self.prev_joint_pos = robot.joint_pos.clone()
-
-    def record_ee_pose(self, robot: RobotData) -> None:
-        """Stage 8: the EE pose the new twist command is computed from (read by the tracking rewards)."""
-        self.prev_ee_pos_t = robot.ee_pos_t.clone()
-        self.prev_ee_quat_t = robot.ee_quat_t.clone()
 
     def reset(self, ids: torch.Tensor, robot: RobotData) -> None:
         """Fresh buffers for the envs ``ids`` at their reset state."""

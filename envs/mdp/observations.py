@@ -1,22 +1,30 @@
-"""Observations (SPEC 4.5, paper table 4): pure term functions and the groups they form.
+"""Observations (SPEC 4.5, paper table 4): pure term functions ``f(env, **params) -> (N, d)`` listed per group in
+the config (``env.observations.groups``: group -> ordered terms with parameters, as reward terms); each term's
+size d is inferred from its output. The paper's groups (``cfg/base.yaml`` writes them out), sizes for ANYmal-D
+with its 6-DoF arm (J = 18 joints, F = 4 feet, H = 4 history steps):
 
-policy (155)                                     privileged (32)
-  joint_pos_history   72  q_{t-1..t-4} - q_0       feet_contact        4  1 if in contact
-  projected_gravity    3  R_B^T (0, 0, -1)         feet_friction       4  static friction per foot
-  base_lin_vel         3  R_B^T v_W [m/s]          feet_air_time       4  current air time [s]
-  base_ang_vel         3  w_B [rad/s]              base_wrench         6  torso force, torque in B
-  joint_pos           18  q_t - q_0 [rad]          base_push           6  last push (dv, dw) in B
-  joint_vel           18  qdot_t [rad/s]           base_mass           1  torso mass change [kg]
-  actions             18  a_{t-1}                  ee_wrench           6  EE force (and 0 torque) in B
-  commands            20  (commands.manager)       ee_mass             1  EE payload [kg]
-Joint order: actuator order (arm, then LF, LH, RF, RH). With ``observations.noise`` the student noise
-U(+-noise_scale * range) of the table is added to the policy terms that have a range (distillation); the optional
-group ``policy_clean`` is the same terms without noise (for the teacher).
+policy (155)                                       privileged (32)
+  joint_pos_history   H J  q_{t-1..t-H} - q_0         feet_contact        F  1 if in contact
+  projected_gravity     3  R_B^T (0, 0, -1)           feet_friction       F  static friction per foot
+  base_lin_vel          3  R_B^T v_W [m/s]            feet_air_time       F  current air time [s]
+  base_ang_vel          3  w_B [rad/s]                base_wrench         6  torso force, torque in B
+  joint_pos             J  q_t - q_0 [rad]            base_push           6  last push (dv, dw) in B
+  joint_vel             J  qdot_t [rad/s]             base_mass           1  torso mass change [kg]
+  actions               J  a_{t-1}                    ee_wrench           6  EE force (and 0 torque) in B
+  base_velocity_command 3  v_b command                ee_mass             1  EE payload [kg]
+  ee_twist_command      6  v_EE, w_EE in the command frame
+  ee_goal_pose_command  7  goal position, quaternion (w x y z) in the command frame
+  swing_height_command  F  h_f of the gait
+  command               d  a further command term's (params: term), none in the paper's groups
+Joint order: actuator order (the robot description's joint_names); joint terms take a ``joints`` selection by
+name (``envs.scene.Scene.joint_ids``). With ``observations.noise`` the student noise U(+-noise_scale * range)
+of ``noise_ranges`` is added to those terms of ``policy`` (distillation); the optional group ``policy_clean``
+is ``policy`` without noise (for the teacher). ``deploy.observations`` computes the same terms with numpy.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import sys
 from typing import TYPE_CHECKING
 
 import torch
@@ -24,16 +32,19 @@ from tensordict import TensorDict
 
 from .. import lie
 from ..env_cfg import ObservationsCfg
+from .terms import resolve_term
 
 if TYPE_CHECKING:
     from ..env import LocoManipEnv
 
-Term = Callable[["LocoManipEnv"], torch.Tensor]
+Joints = str | tuple[str, ...] | list[str] | None  # a joint selection (envs.scene.Scene.joint_ids)
 
 
 # ------------------------------------------------------------------------------------- policy terms
-def joint_pos_history(env: "LocoManipEnv") -> torch.Tensor:
-    return (env.buffers.joint_pos_history - env.scene.default_joint_pos).flatten(1)
+def joint_pos_history(env: "LocoManipEnv", joints: Joints = None) -> torch.Tensor:
+    """q_{t-1..t-H} - q_0, most recent step first, H = observations.history_length."""
+    j = env.scene.joint_ids(joints)
+    return (env.buffers.joint_pos_history[:, :, j] - env.scene.default_joint_pos[j]).flatten(1)
 
 
 def projected_gravity(env: "LocoManipEnv") -> torch.Tensor:
@@ -48,12 +59,13 @@ def base_ang_vel(env: "LocoManipEnv") -> torch.Tensor:
     return env.robot.base_ang_vel_b
 
 
-def joint_pos(env: "LocoManipEnv") -> torch.Tensor:
-    return env.robot.joint_pos - env.scene.default_joint_pos
+def joint_pos(env: "LocoManipEnv", joints: Joints = None) -> torch.Tensor:
+    j = env.scene.joint_ids(joints)
+    return env.robot.joint_pos[:, j] - env.scene.default_joint_pos[j]
 
 
-def joint_vel(env: "LocoManipEnv") -> torch.Tensor:
-    return env.robot.joint_vel
+def joint_vel(env: "LocoManipEnv", joints: Joints = None) -> torch.Tensor:
+    return env.robot.joint_vel[:, env.scene.joint_ids(joints)]
 
 
 def actions(env: "LocoManipEnv") -> torch.Tensor:
@@ -62,8 +74,34 @@ def actions(env: "LocoManipEnv") -> torch.Tensor:
     return env.buffers.actions
 
 
-def commands(env: "LocoManipEnv") -> torch.Tensor:
-    return env.commands.vector(env.robot)
+def base_velocity_command(env: "LocoManipEnv") -> torch.Tensor:
+    """(v_x, v_y, w_z) commanded in the base frame."""
+    return env.commands.base_velocity.command
+
+
+def ee_twist_command(env: "LocoManipEnv") -> torch.Tensor:
+    """The observed EE twist command (v_EE, w_EE) in each env's command frame (commands.manager)."""
+    lin, ang, _, _ = env.commands.ee_command_in_frame(env.robot, env.curriculum.use_control_frame)
+    return torch.cat((lin, ang), dim=-1)
+
+
+def ee_goal_pose_command(env: "LocoManipEnv") -> torch.Tensor:
+    """The EE goal position and orientation (w x y z, w >= 0) in each env's command frame."""
+    _, _, pos, quat = env.commands.ee_command_in_frame(env.robot, env.curriculum.use_control_frame)
+    return torch.cat((pos, quat), dim=-1)
+
+
+def swing_height_command(env: "LocoManipEnv") -> torch.Tensor:
+    """The gait's desired swing height h_f of each foot [m]."""
+    return env.commands.gait.swing_height
+
+
+def command(env: "LocoManipEnv", term: str) -> torch.Tensor:
+    """The command of a further command term (``commands.terms.<term>``)."""
+    terms = env.commands.terms
+    if term not in terms:
+        raise ValueError(f"observation term 'command': no command term '{term}'; configured: {list(terms)}")
+    return terms[term].command
 
 
 # --------------------------------------------------------------------------------- privileged terms
@@ -104,65 +142,44 @@ def ee_mass(env: "LocoManipEnv") -> torch.Tensor:
     return env.randomizer.ee_mass.unsqueeze(-1)
 
 
-POLICY_TERMS: tuple[tuple[str, Term, int], ...] = (
-    ("joint_pos_history", joint_pos_history, 72),
-    ("projected_gravity", projected_gravity, 3),
-    ("base_lin_vel", base_lin_vel, 3),
-    ("base_ang_vel", base_ang_vel, 3),
-    ("joint_pos", joint_pos, 18),
-    ("joint_vel", joint_vel, 18),
-    ("actions", actions, 18),
-    ("commands", commands, 20),
-)
-PRIVILEGED_TERMS: tuple[tuple[str, Term, int], ...] = (
-    ("feet_contact", feet_contact, 4),
-    ("feet_friction", feet_friction, 4),
-    ("feet_air_time", feet_air_time, 4),
-    ("base_wrench", base_wrench, 6),
-    ("base_push", base_push, 6),
-    ("base_mass", base_mass, 1),
-    ("ee_wrench", ee_wrench, 6),
-    ("ee_mass", ee_mass, 1),
-)
-
-
-def layout(terms: tuple[tuple[str, Term, int], ...]) -> dict[str, slice]:
-    """Column slice of each term in its group."""
-    out, start = {}, 0
-    for name, _, dim in terms:
-        out[name] = slice(start, start + dim)
-        start += dim
-    return out
-
-
 class ObservationManager:
-    """Builds the observation groups; adds the student noise when configured."""
+    """Builds the configured observation groups; adds the student noise when configured. The column slice
+    of every term (``slices[group][term]``) is known after the first ``compute``."""
 
-    def __init__(self, cfg: ObservationsCfg, history_length_in_terms: int, gen: torch.Generator):
-        if cfg.history_length != history_length_in_terms:
-            raise ValueError(f"observations.history_length must be {history_length_in_terms} for the policy layout")
-        unknown = set(cfg.noise_ranges) - {name for name, _, _ in POLICY_TERMS}
-        if unknown:
-            raise ValueError(f"observations.noise_ranges: unknown terms {sorted(unknown)}")
+    def __init__(self, cfg: ObservationsCfg, gen: torch.Generator):
         self.cfg, self.gen = cfg, gen
-        self.policy_slices = layout(POLICY_TERMS)
-        self.privileged_slices = layout(PRIVILEGED_TERMS)
+        module = sys.modules[__name__]
+        self.terms: dict[str, list[tuple[str, object, dict]]] = {}
+        for group, terms in cfg.groups.items():
+            self.terms[group] = [(name, *resolve_term(module, name, t.func, t.params, f"observations.groups.{group}.{name}"))
+                                 for name, t in terms.items()]
+        self.slices: dict[str, dict[str, slice]] = {}
         self._noise_scale: torch.Tensor | None = None
+
+    def _layout(self, values: dict[str, list[torch.Tensor]]) -> None:
+        for group, parts in values.items():
+            start, self.slices[group] = 0, {}
+            for (name, _, _), x in zip(self.terms[group], parts):
+                self.slices[group][name] = slice(start, start + x.shape[1])
+                start += x.shape[1]
 
     def _noise(self, policy: torch.Tensor) -> torch.Tensor:
         if self._noise_scale is None:
             scale = torch.zeros(policy.shape[1], device=policy.device)
             for name, rng in self.cfg.noise_ranges.items():
-                scale[self.policy_slices[name]] = rng * self.cfg.noise_scale
+                scale[self.slices["policy"][name]] = rng * self.cfg.noise_scale
             self._noise_scale = scale
         u = torch.rand(policy.shape, generator=self.gen, device=policy.device)
         return (2.0 * u - 1.0) * self._noise_scale
 
-    def compute(self, env: "LocoManipEnv") -> TensorDict:
-        policy = torch.cat([term(env) for _, term, _ in POLICY_TERMS], dim=-1)
-        privileged = torch.cat([term(env) for _, term, _ in PRIVILEGED_TERMS], dim=-1)
-        groups = {"policy": policy, "privileged": privileged}
-        if self.cfg.noise:
+    def compute(self, env: "LocoManipEnv", add_noise: bool = True) -> TensorDict:
+        """The observation groups; ``add_noise=False`` leaves the noise out (draws nothing) even if configured."""
+        values = {g: [func(env, **params) for _, func, params in terms] for g, terms in self.terms.items()}
+        if not self.slices:
+            self._layout(values)
+        groups = {g: torch.cat(parts, dim=-1) for g, parts in values.items()}
+        policy = groups["policy"]
+        if self.cfg.noise and add_noise:
             groups["policy"] = policy + self._noise(policy)
         if self.cfg.clean_copy:
             groups["policy_clean"] = policy

@@ -35,13 +35,14 @@ def uniform(shape, low: float, high: float, gen: torch.Generator, device) -> tor
     return low + (high - low) * torch.rand(shape, generator=gen, device=device)
 
 
-def sample_foot_friction(n: int, cfg: RandomizationCfg, nominal: float, gen, device) -> tuple[torch.Tensor, torch.Tensor]:
-    """Static and dynamic friction per foot (n, 4) each; a null range is the model's ``nominal`` value
+def sample_foot_friction(n: int, feet: int, cfg: RandomizationCfg, nominal: float, gen, device
+                         ) -> tuple[torch.Tensor, torch.Tensor]:
+    """Static and dynamic friction per foot (n, feet) each; a null range is the model's ``nominal`` value
     (a null dynamic range: the static values)."""
-    static = uniform((n, 4), *(cfg.foot_friction or (nominal, nominal)), gen, device)
+    static = uniform((n, feet), *(cfg.foot_friction or (nominal, nominal)), gen, device)
     if cfg.foot_dynamic_friction is None:
         return static, static.clone()
-    return static, uniform((n, 4), *cfg.foot_dynamic_friction, gen, device)
+    return static, uniform((n, feet), *cfg.foot_dynamic_friction, gen, device)
 
 
 def sample_torso_mass_delta(n: int, cfg: RandomizationCfg, gen, device) -> torch.Tensor:
@@ -97,7 +98,7 @@ class Randomizer:
         nominal_mu = float(backend.model.geom_friction[int(foot_geoms[0]), 0])
         self.nominal_friction = nominal_mu
         self.nominal_torso_mass = float(backend.model.body_mass[base_body])
-        self.friction = torch.full((n, 4), nominal_mu, device=device)
+        self.friction = torch.full((n, len(foot_geoms)), nominal_mu, device=device)  # per foot
         self.dynamic_friction = self.friction.clone()
         self.torso_mass_delta = torch.zeros(n, device=device)  # [kg]
         self.ee_mass = torch.zeros(n, device=device)  # [kg]
@@ -113,7 +114,8 @@ class Randomizer:
         if not self.cfg.enabled or len(ids) == 0:
             return
         cfg, gen, dev, n = self.cfg, self.gen, self.device, len(ids)
-        self.friction[ids], self.dynamic_friction[ids] = sample_foot_friction(n, cfg, self.nominal_friction, gen, dev)
+        feet = len(self.foot_geoms)
+        self.friction[ids], self.dynamic_friction[ids] = sample_foot_friction(n, feet, cfg, self.nominal_friction, gen, dev)
         self.backend.set_geom_friction(ids, self.foot_geoms, self.friction[ids])
         self.ee_mass[ids] = sample_ee_mass(n, cfg, gen, dev)
         self.backend.set_body_mass(ids, self.ee_body, self.ee_mass[ids])

@@ -9,7 +9,6 @@ their configuration changed by a list of ``RewardChangeCfg`` (the curriculum man
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -19,29 +18,15 @@ from cfg.loader import closest
 
 from ..env_cfg import RewardChangeCfg, RewardGroupCfg
 from . import rewards as reward_terms
+from . import terms
 
 if TYPE_CHECKING:
     from ..env import LocoManipEnv
 
 
 def resolve_term(name: str, func_name: str | None, params: dict, where: str):
-    """The reward function and checked parameters of one configured term; loud errors on mismatch."""
-    func_name = func_name or name
-    func = getattr(reward_terms, func_name, None)
-    public = [n for n, f in vars(reward_terms).items() if inspect.isfunction(f) and f.__module__ == reward_terms.__name__
-              and n not in ("phi", "phi_scalar")]
-    if func is None or func_name not in public:
-        raise ValueError(f"{where}: no reward function '{func_name}' in envs.mdp.rewards; closest: "
-                         f"{closest(func_name, public)}")
-    sig = inspect.signature(func)
-    accepted = [p for p in sig.parameters if p != "env"]
-    for key in params:
-        if key not in accepted:
-            raise ValueError(f"{where}: '{func_name}' has no parameter '{key}'; valid: {accepted}")
-    missing = [p for p in accepted if sig.parameters[p].default is inspect.Parameter.empty and p not in params]
-    if missing:
-        raise ValueError(f"{where}: '{func_name}' needs parameters {missing}")
-    return func, dict(params)
+    """The reward function of ``envs.mdp.rewards`` and checked parameters of one configured term."""
+    return terms.resolve_term(reward_terms, name, func_name, params, where)
 
 
 class RewardManager:

@@ -3,7 +3,8 @@
 Kernel: Phi(v, s) = exp(-v.v / s) (the table's second argument is s = sigma^2). A term returns its raw
 value; the reward manager multiplies it by weight * group scale * dt in one place. Terms read the state
 after the physics step (``env.robot``, ``env.buffers``) and the commands of the previous step; none of
-them changes any state. Names say quantity and kernel. Joint groups: arm = joints 0..5, legs = 6..17.
+them changes any state. Names say quantity and kernel. Joint terms take ``joints``, a selection by name
+(``envs.scene.Scene.joint_ids``: "arm", "legs", or joint-name regular expressions).
 """
 
 from __future__ import annotations
@@ -13,12 +14,12 @@ from typing import TYPE_CHECKING
 import torch
 
 from .. import lie
+from . import errors
 
 if TYPE_CHECKING:
     from ..env import LocoManipEnv
 
-NUM_ARM = 6
-
+Joints = str | tuple[str, ...] | list[str] | None  # a joint selection (envs.scene.Scene.joint_ids)
 
 def phi(v: torch.Tensor, s: float) -> torch.Tensor:
     """exp(-|v|^2 / s), |v| over the last axis."""
@@ -32,8 +33,8 @@ def phi_scalar(x: torch.Tensor, s: float) -> torch.Tensor:
 
 # -------------------------------------------------------------------------------------- locomotion
 def base_lin_vel_xy_exp(env: "LocoManipEnv", s: float = 0.1) -> torch.Tensor:
-    """Phi(v_hat_xy - v_xy): base linear velocity tracking, base frame [m/s]."""
-    return phi(env.commands.base_velocity.command[:, :2] - env.robot.base_lin_vel_b[:, :2], s)
+    """Phi(v_hat_xy - v_xy): base linear velocity tracking, base frame [m/s] (mdp.errors)."""
+    return phi(errors.base_lin_vel_xy_error(env), s)
 
 
 def base_ang_vel_z_exp(env: "LocoManipEnv", s: float = 0.05) -> torch.Tensor:
@@ -77,32 +78,47 @@ def undesired_robot_contacts(env: "LocoManipEnv", threshold: float = 1.0) -> tor
     return (env.robot.robot_contact_force > threshold).sum(dim=-1).float()
 
 
-def leg_action_rate_exp(env: "LocoManipEnv", s: float = 0.1) -> torch.Tensor:
+def action_rate_exp(env: "LocoManipEnv", s: float, joints: Joints) -> torch.Tensor:
+    """Phi(a_t - a_t-1) over the selected joints."""
+    j = env.scene.joint_ids(joints)
+    return phi(env.buffers.actions[:, j] - env.buffers.prev_actions[:, j], s)
+
+
+def joint_torque_exp(env: "LocoManipEnv", s: float, joints: Joints) -> torch.Tensor:
+    """Phi(tau) over the selected joints [N m]."""
+    return phi(env.robot.joint_torque[:, env.scene.joint_ids(joints)], s)
+
+
+def joint_vel_exp(env: "LocoManipEnv", s: float, joints: Joints) -> torch.Tensor:
+    """Phi(qdot) over the selected joints [rad/s]."""
+    return phi(env.robot.joint_vel[:, env.scene.joint_ids(joints)], s)
+
+
+# the paper's table names of the three above, per joint group
+def leg_action_rate_exp(env: "LocoManipEnv", s: float = 0.1, joints: Joints = "legs") -> torch.Tensor:
     """Phi(a_legs,t - a_legs,t-1)."""
-    return phi(env.buffers.actions[:, NUM_ARM:] - env.buffers.prev_actions[:, NUM_ARM:], s)
+    return action_rate_exp(env, s, joints)
 
 
-def leg_torque_exp(env: "LocoManipEnv", s: float = 40.0) -> torch.Tensor:
+def leg_torque_exp(env: "LocoManipEnv", s: float = 40.0, joints: Joints = "legs") -> torch.Tensor:
     """Phi(tau_legs) [N m]."""
-    return phi(env.robot.joint_torque[:, NUM_ARM:], s)
+    return joint_torque_exp(env, s, joints)
 
 
-def leg_joint_vel_exp(env: "LocoManipEnv", s: float = 4.0) -> torch.Tensor:
+def leg_joint_vel_exp(env: "LocoManipEnv", s: float = 4.0, joints: Joints = "legs") -> torch.Tensor:
     """Phi(qdot_legs) [rad/s]."""
-    return phi(env.robot.joint_vel[:, NUM_ARM:], s)
+    return joint_vel_exp(env, s, joints)
 
 
 # ------------------------------------------------------------------------------------ manipulation
 def ee_pos_exp(env: "LocoManipEnv", s: float = 0.005) -> torch.Tensor:
-    """Phi(r_EE,t - (r_EE,t-1 + v_hat dt)): EE position vs the commanded step, task frame [m]."""
-    predicted = env.buffers.prev_ee_pos_t + env.commands.ee.lin_vel * env.step_dt
-    return phi(env.robot.ee_pos_t - predicted, s)
+    """Phi(r_EE,t - (r_EE,t-1 + v_hat dt)): EE position vs the commanded step, task frame [m] (mdp.errors)."""
+    return phi(errors.ee_step_error(env)[0], s)
 
 
 def ee_orient_exp(env: "LocoManipEnv", s: float = 0.01) -> torch.Tensor:
-    """Phi(R_EE,t boxminus (R_EE,t-1 boxplus w_hat dt)): EE orientation vs the commanded step [rad]."""
-    predicted = lie.boxplus(env.buffers.prev_ee_quat_t, env.commands.ee.ang_vel * env.step_dt)
-    return phi(lie.boxminus(env.robot.ee_quat_t, predicted), s)
+    """Phi(R_EE,t boxminus (R_EE,t-1 boxplus w_hat dt)): EE orientation vs the commanded step [rad] (mdp.errors)."""
+    return phi(errors.ee_step_error(env)[1], s)
 
 
 def undesired_arm_contacts(env: "LocoManipEnv", threshold: float = 1.0) -> torch.Tensor:
@@ -110,22 +126,22 @@ def undesired_arm_contacts(env: "LocoManipEnv", threshold: float = 1.0) -> torch
     return (env.robot.arm_contact_force > threshold).sum(dim=-1).float()
 
 
-def arm_action_rate_exp(env: "LocoManipEnv", s: float = 0.5) -> torch.Tensor:
+def arm_action_rate_exp(env: "LocoManipEnv", s: float = 0.5, joints: Joints = "arm") -> torch.Tensor:
     """Phi(a_arm,t - a_arm,t-1)."""
-    return phi(env.buffers.actions[:, :NUM_ARM] - env.buffers.prev_actions[:, :NUM_ARM], s)
+    return action_rate_exp(env, s, joints)
 
 
-def arm_torque_exp(env: "LocoManipEnv", s: float = 40.0) -> torch.Tensor:
+def arm_torque_exp(env: "LocoManipEnv", s: float = 40.0, joints: Joints = "arm") -> torch.Tensor:
     """Phi(tau_arm) [N m]."""
-    return phi(env.robot.joint_torque[:, :NUM_ARM], s)
+    return joint_torque_exp(env, s, joints)
 
 
-def arm_joint_vel_exp(env: "LocoManipEnv", s: float = 4.0) -> torch.Tensor:
+def arm_joint_vel_exp(env: "LocoManipEnv", s: float = 4.0, joints: Joints = "arm") -> torch.Tensor:
     """Phi(qdot_arm) [rad/s]."""
-    return phi(env.robot.joint_vel[:, :NUM_ARM], s)
+    return joint_vel_exp(env, s, joints)
 
 
-def arm_joint_limits(env: "LocoManipEnv", soft_ratio: float = 0.95) -> torch.Tensor:
+def arm_joint_limits(env: "LocoManipEnv", soft_ratio: float = 0.95, joints: Joints = "arm") -> torch.Tensor:
     """sum_j max(0, q_j - u_j) + max(0, l_j - q_j) over the arm joints [rad], a penalty (negative weight).
 
     [l_j, u_j] is the joint range shrunk about its middle m_j to ``soft_ratio`` of its width:
@@ -133,8 +149,9 @@ def arm_joint_limits(env: "LocoManipEnv", soft_ratio: float = 0.95) -> torch.Ten
     the wrist drifting onto its stops (with q5 = 0 the axes of q4 and q6 align, so q4 - q6 costs nothing
     in the tracking rewards until q5 moves and q6 sits on its limit).
     """
-    q = env.robot.joint_pos[:, :NUM_ARM]
-    lo, hi = env.scene.joint_lower[:NUM_ARM], env.scene.joint_upper[:NUM_ARM]
+    j = env.scene.joint_ids(joints)
+    q = env.robot.joint_pos[:, j]
+    lo, hi = env.scene.joint_lower[j], env.scene.joint_upper[j]
     mid, half = (hi + lo) / 2, soft_ratio * (hi - lo) / 2
     return ((q - (mid + half)).clamp_min(0.0) + ((mid - half) - q).clamp_min(0.0)).sum(dim=-1)
 
@@ -147,7 +164,7 @@ def feet_contact_schedule(env: "LocoManipEnv", s_force: float = 1.0, s_height: f
     Swing feet are rewarded for no force and the commanded height; stance feet for being loaded without
     slipping. F [N], h [m], v [m/s].
     """
-    desired = env.commands.gait.desired_contact  # C_f (N, 4)
+    desired = env.commands.gait.desired_contact  # C_f (N, F)
     force = env.robot.foot_force_w
     height_error = env.commands.gait.swing_height - env.robot.foot_height
     swing = (1 - desired) * phi(force, s_force) * phi_scalar(height_error, s_height)

@@ -23,7 +23,7 @@ def terminated(cfg: TerminationsCfg, robot: RobotData, floating_base: bool, min_
     low = robot.base_height < min_base_height
     done = tilted | low
     if cfg.torso_contact:
-        done |= robot.robot_contact_force[:, 0] > cfg.contact_force  # index 0: the torso
+        done |= robot.torso_contact_force > cfg.contact_force
     return done
 
 

@@ -7,7 +7,7 @@ import torch
 from scipy.spatial.transform import Rotation
 
 import envs
-from cfg import load_task
+from envs.tasks import load_task
 from deploy import se3
 from deploy.controller import Controller
 from envs import lie
@@ -38,10 +38,12 @@ def env_data(env, i):
 
 
 # the CPU recipe has arm gravity compensation and its own default arm pose (wrist bent, which moves the
-# joint-position observations); the last case bends the wrist the other way
+# joint-position observations); the third case bends the wrist the other way; the last is the second robot
+# (17 joints, a 5-DoF arm: robots/quadruped_arm5.py), which no code in deploy/ knows
 @pytest.mark.parametrize("task,frame,extra", [
     ("anymal_d_arm_stand", "base", []), ("anymal_d_arm", "control", []),
-    ("anymal_d_arm_stand_cpu", "base", ["env.robot.default_arm_pos=[0.0, -0.7, 1.4, 0.0, 0.8, 0.0]"])])
+    ("anymal_d_arm_stand_cpu", "base", ["env.robot.default_arm_pos=[0.0, -0.7, 1.4, 0.0, 0.8, 0.0]"]),
+    ("quadruped_arm5_stand", "control", [])])
 def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, task, frame, extra):
     """From a reset, the controller runs beside the env for 40 ticks on the env's own MuJoCo state with its own
     update rules (joint history, last action, gait phase, contacts, air times); only the commands (inputs)

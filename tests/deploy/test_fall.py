@@ -11,7 +11,7 @@ import torch
 
 import play
 import robots
-from cfg import load_task
+from envs.tasks import load_task
 from deploy import fall, se3
 from deploy.controller import Controller
 

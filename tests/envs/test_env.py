@@ -6,12 +6,25 @@ import pytest
 import torch
 
 import envs
-from cfg import TASKS, load_task
+from cfg import TASKS
+from envs.tasks import load_task
 from envs import lie
 from envs.env import LocoManipEnv
-from envs.mdp.observations import POLICY_TERMS, PRIVILEGED_TERMS, layout
 
-POL, PRIV = layout(POLICY_TERMS), layout(PRIVILEGED_TERMS)
+POLICY = ["joint_pos_history", "projected_gravity", "base_lin_vel", "base_ang_vel", "joint_pos", "joint_vel", "actions",
+          "base_velocity_command", "ee_twist_command", "ee_goal_pose_command", "swing_height_command"]
+POLICY_DIMS = [72, 3, 3, 3, 18, 18, 18, 3, 6, 7, 4]  # ANYmal-D + 6-DoF arm: 18 joints, 4 feet, 4 history steps
+PRIVILEGED = ["feet_contact", "feet_friction", "feet_air_time", "base_wrench", "base_push", "base_mass", "ee_wrench",
+              "ee_mass"]
+PRIVILEGED_DIMS = [4, 4, 4, 6, 6, 1, 6, 1]
+
+
+def slices(dims):
+    ends = np.cumsum(dims)
+    return [slice(int(e - d), int(e)) for d, e in zip(dims, ends)]
+
+
+POL, PRIV = dict(zip(POLICY, slices(POLICY_DIMS))), dict(zip(PRIVILEGED, slices(PRIVILEGED_DIMS)))
 
 
 def make_env(task="anymal_d_arm_stand", n=4, overrides=()):
@@ -24,16 +37,16 @@ def test_observation_dimensions_and_order():
     env = make_env()
     obs = env.obs
     assert obs["policy"].shape == (4, 155) and obs["privileged"].shape == (4, 32)
-    assert list(POL) == ["joint_pos_history", "projected_gravity", "base_lin_vel", "base_ang_vel", "joint_pos",
-                         "joint_vel", "actions", "commands"]
-    assert [s.stop - s.start for s in POL.values()] == [72, 3, 3, 3, 18, 18, 18, 20]
-    assert list(PRIV) == ["feet_contact", "feet_friction", "feet_air_time", "base_wrench", "base_push", "base_mass",
-                          "ee_wrench", "ee_mass"]
+    assert env.observations.slices == {"policy": POL, "privileged": PRIV}  # inferred from the terms' outputs
     p, robot = obs["policy"], env.robot
     torch.testing.assert_close(p[:, POL["joint_pos"]], robot.joint_pos - env.scene.default_joint_pos)
     torch.testing.assert_close(p[:, POL["projected_gravity"]], torch.tensor([0.0, 0, -1]).expand(4, 3), atol=1e-5,
                                rtol=0)
-    torch.testing.assert_close(p[:, POL["commands"]], env.commands.vector(robot))
+    torch.testing.assert_close(p[:, POL["base_velocity_command"]], env.commands.base_velocity.command)
+    torch.testing.assert_close(p[:, POL["swing_height_command"]], env.commands.gait.swing_height)
+    lin, ang, pos, quat = env.commands.ee_command_in_frame(robot, env.curriculum.use_control_frame)
+    torch.testing.assert_close(p[:, POL["ee_twist_command"]], torch.cat((lin, ang), -1))
+    torch.testing.assert_close(p[:, POL["ee_goal_pose_command"]], torch.cat((pos, quat), -1))
     # right after the reset the history holds the reset pose
     torch.testing.assert_close(p[:, POL["joint_pos_history"]], (robot.joint_pos - env.scene.default_joint_pos).repeat(1, 4))
     actions = 0.1 * torch.randn(4, 18)
@@ -53,7 +66,7 @@ def test_noise_only_when_configured():
     for name, bound in noisy.cfg.observations.noise_ranges.items():
         d = diff[:, POL[name]].abs()
         assert d.max() <= bound + 1e-6 and d.max() > 0.3 * bound
-    for name in ("actions", "commands"):
+    for name in ("actions", "base_velocity_command", "ee_twist_command", "ee_goal_pose_command"):
         assert diff[:, POL[name]].abs().max() == 0
     torch.testing.assert_close(obs["privileged"], noisy.observations.compute(noisy)["privileged"])
 
@@ -162,15 +175,15 @@ def test_broken_actions_reset_their_env_and_large_ones_move_by_the_clamp():
 
 def test_frame_curriculum_switch_and_mixture():
     env = make_env("anymal_d_arm_fixed", n=200, overrides=["env.curriculum.switch_iteration=10"])
-    assert not env.commands.use_control_frame.any()
+    assert not env.curriculum.use_control_frame.any()
     env.set_iteration(9)
-    assert not env.commands.use_control_frame.any()
+    assert not env.curriculum.use_control_frame.any()
     env.set_iteration(10)
-    assert env.commands.use_control_frame.all()
+    assert env.curriculum.use_control_frame.all()
     mix = make_env("anymal_d_arm_fixed", n=400, overrides=["env.curriculum.command_frame=mixture"])
-    assert abs(mix.commands.use_control_frame.float().mean().item() - 0.5) < 0.08
+    assert abs(mix.curriculum.use_control_frame.float().mean().item() - 0.5) < 0.08
     ctrl = make_env("anymal_d_arm_fixed", n=4, overrides=["env.curriculum.command_frame=control"])
-    assert ctrl.commands.use_control_frame.all()
+    assert ctrl.curriculum.use_control_frame.all()
 
 
 @pytest.mark.parametrize("task", TASKS.names())
@@ -179,10 +192,10 @@ def test_every_task_steps_through_both_adapters(task):
     obs = vec.get_observations()
     g = torch.Generator().manual_seed(1)
     for _ in range(200):
-        obs, reward, dones, extras = vec.step(torch.randn(4, 18, generator=g))
+        obs, reward, dones, extras = vec.step(torch.randn(4, vec.num_actions, generator=g))
         assert torch.isfinite(obs["policy"]).all() and torch.isfinite(obs["privileged"]).all()
         assert torch.isfinite(reward).all() and reward.shape == (4,)
-        torch.testing.assert_close(extras["reward_groups"].sum(dim=1), reward)
+        assert extras["reward_groups"].shape == (4, len(vec.reward_group_names))
     venv = gymnasium.make_vec(TASKS.get(task).gym_id, num_envs=3)
     obs, _ = venv.reset(seed=0)
     assert venv.observation_space.contains(obs)
@@ -233,3 +246,21 @@ def test_env_applies_the_reward_schedule_of_the_curriculum_and_checks_it_at_cons
     assert env.rewards._terms[k][1] == {"s": 0.05} and env.rewards.weights[k].item() == pytest.approx(2.0 * env.step_dt)
     with pytest.raises(ValueError, match="no reward term 'mani/ee_orient'"):
         make_env(n=1, overrides=["env.curriculum.reward_changes=[{iteration: 5, term: mani/ee_orient}]"])
+
+
+def test_a_new_observation_term_is_one_function_plus_config(tmp_path, monkeypatch):
+    """A term function in its own module, added to a group by an override: its size is inferred from its
+    output, its parameters are checked, and it lands where the config puts it."""
+    (tmp_path / "my_obs.py").write_text(
+        "def ee_height_above(env, offset=0.0):\n    return env.robot.ee_pos_w[:, 2:3] - offset\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    env = make_env(n=2, overrides=["env.observations.groups.privileged.ee_z={func: 'my_obs:ee_height_above', "
+                                   "params: {offset: 0.5}}"])
+    cols = env.observations.slices["privileged"]["ee_z"]
+    assert (cols.start, cols.stop) == (32, 33) and env.obs["privileged"].shape == (2, 33)
+    torch.testing.assert_close(env.obs["privileged"][:, 32], env.robot.ee_pos_w[:, 2] - 0.5)
+    with pytest.raises(ValueError, match="has no parameter 'ofset'; valid: \\['offset'\\]"):
+        make_env(n=1, overrides=["env.observations.groups.privileged.ee_z={func: 'my_obs:ee_height_above', "
+                                 "params: {ofset: 0.5}}"])
+    with pytest.raises(ValueError, match="closest: \\['joint_vel'"):
+        make_env(n=1, overrides=["env.observations.groups.policy.joint_vl={}"])

@@ -6,7 +6,7 @@ import sys
 import torch
 
 import envs
-from cfg import load_task
+from envs.tasks import load_task
 from multicritic_ppo import Runner, to_rsl_rl
 
 

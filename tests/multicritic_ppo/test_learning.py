@@ -11,7 +11,7 @@ reached 0.229 -> 0.242, which the margin rejects.)
 import torch
 
 import envs
-from cfg import load_task
+from envs.tasks import load_task
 from multicritic_ppo import Runner, to_rsl_rl
 
 

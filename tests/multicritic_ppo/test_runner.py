@@ -8,7 +8,7 @@ import pytest
 import torch
 
 import envs
-from cfg import load_task
+from envs.tasks import load_task
 from multicritic_ppo import CheckpointMismatch, Runner, to_rsl_rl
 
 SMALL = ["train.actor.hidden_dims=[32, 32]", "train.critic.hidden_dims=[32, 32]", "train.num_steps_per_env=8",

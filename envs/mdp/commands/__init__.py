@@ -2,8 +2,7 @@
 
 from .base_velocity import BaseVelocityCommand
 from .ee_trajectory import EeTrajectoryCommand
-from .gait import GAITS, Gait, GaitCommand
-from .manager import COMMAND_DIM, CommandManager
+from .gait import GaitCommand, foot_offsets
+from .manager import CommandManager
 
-__all__ = ["COMMAND_DIM", "GAITS", "BaseVelocityCommand", "CommandManager", "EeTrajectoryCommand", "Gait",
-           "GaitCommand"]
+__all__ = ["BaseVelocityCommand", "CommandManager", "EeTrajectoryCommand", "GaitCommand", "foot_offsets"]

@@ -1,53 +1,50 @@
 """Gait phase, desired swing heights and desired contacts (SPEC 4.4).
 
-A gait is (foot phase offsets, swing fraction d). With the gait phase phi advancing at ``frequency``,
+A gait is (foot phase offsets, swing fraction d), from the configured gait table (``GaitCfg.gaits``, one
+per task; the deployment card carries it). With the gait phase phi advancing at ``frequency``,
 foot f has phase theta_f = frac(phi - offset_f), i.e. offset_f is the phase at which foot f starts its
 swing [decision: the sign that gives the listed sequences, e.g. the static walk LF, RH, RF, LH], and
     swing  while theta_f < d:  h_f = h_max sin(pi theta_f / d),  C_f = 0
     stance otherwise:          h_f = 0,                          C_f = 1
 (the paper's h_max sin(2 pi theta_f) is the d = 1/2 case with negative lobes cut to stance).
-Foot order LF, LH, RF, RH.
+Feet in the robot description's order; the table names them.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Sequence
 
 import torch
 
-from ...env_cfg import GaitCfg
+from ...env_cfg import GaitCfg, GaitShapeCfg
 
 
-@dataclass(frozen=True)
-class Gait:
-    offsets: tuple[float, float, float, float]  # LF, LH, RF, RH phase offsets in cycles
-    swing_fraction: float  # d: fraction of the cycle each foot swings
-
-
-GAITS = {
-    # static walk (the training gait): LF, RH, RF, LH swing one after the other
-    "static_walk": Gait(offsets=(0.0, 0.75, 0.5, 0.25), swing_fraction=0.25),
-    # trot (evaluation only): diagonal pairs LF+RH, then RF+LH
-    "trot": Gait(offsets=(0.0, 0.5, 0.5, 0.0), swing_fraction=0.5),
-    "stand": Gait(offsets=(0.0, 0.0, 0.0, 0.0), swing_fraction=0.0),
-}
+def foot_offsets(gait: GaitShapeCfg, feet: Sequence[str], name: str) -> list[float]:
+    """The gait's phase offsets in the order of ``feet``; the table must name exactly those feet."""
+    if set(gait.offsets) != set(feet):
+        raise ValueError(f"gait '{name}' gives offsets for feet {sorted(gait.offsets)}, the robot's feet are "
+                         f"{list(feet)}")
+    return [float(gait.offsets[f]) for f in feet]
 
 
 class GaitCommand:
-    def __init__(self, cfg: GaitCfg, num_envs: int, dt: float, gen: torch.Generator, device: torch.device):
-        self.cfg, self.dt, self.gen = cfg, dt, gen
+    def __init__(self, cfg: GaitCfg, feet: Sequence[str], num_envs: int, dt: float, gen: torch.Generator,
+                 device: torch.device):
+        self.cfg, self.feet, self.dt, self.gen = cfg, tuple(feet), dt, gen
+        for name, gait in cfg.gaits.items():  # every gait of the table must fit the robot, fail now if not
+            foot_offsets(gait, self.feet, name)
         self.phase = torch.zeros(num_envs, device=device)  # phi in [0, 1)
-        self.swing_height = torch.zeros(num_envs, 4, device=device)  # h_f [m]
-        self.desired_contact = torch.ones(num_envs, 4, device=device)  # C_f
+        self.swing_height = torch.zeros(num_envs, len(feet), device=device)  # h_f [m]
+        self.desired_contact = torch.ones(num_envs, len(feet), device=device)  # C_f
         self.stepping = torch.zeros(num_envs, dtype=torch.bool, device=device)  # the env's gait has swings
         self.set_gait(cfg.gait)
 
     def set_gait(self, name: str) -> None:
         """Command another gait (e.g. a trot to a policy trained on the static walk)."""
-        if name not in GAITS:
-            raise KeyError(f"unknown gait '{name}'; valid: {sorted(GAITS)}")
-        gait = GAITS[name]
-        self.offsets = torch.tensor(gait.offsets, device=self.phase.device)
+        if name not in self.cfg.gaits:
+            raise KeyError(f"unknown gait '{name}'; valid: {sorted(self.cfg.gaits)}")
+        gait = self.cfg.gaits[name]
+        self.offsets = torch.tensor(foot_offsets(gait, self.feet, name), device=self.phase.device)
         self.swing_fraction = gait.swing_fraction
 
     def reset(self, ids: torch.Tensor) -> None:

@@ -1,10 +1,15 @@
-"""The command manager: base velocity, EE trajectory/twist, gait; the 20-d command vector (SPEC 4.4).
+"""The command manager: base velocity, EE trajectory/twist, gait (SPEC 4.4), then any further command terms
+of the config (``commands.terms``). The policy observes them through the observation terms
+``base_velocity_command`` (v_b, 3), ``ee_twist_command`` (v_EE, w_EE, 6), ``ee_goal_pose_command`` (goal
+position 3, quaternion w x y z 4), ``swing_height_command`` (one per foot) and ``command`` (a further term's).
 
-    c = [v_b (3) | v_EE, w_EE (6) | goal position (3), goal quaternion w x y z (4) | swing heights (4)]
+A further command term is a small class (``CommandTerm``): built as ``Class(num_envs, dt, gen, device,
+**params)``, it holds ``command`` (N, d), and ``reset(ids, robot)`` / ``step(advance, robot)`` draw and
+advance it (``advance`` (N,): the envs whose time moves this step).
 
 The base velocity is always in the base frame B. The EE twist and goal pose are computed in the task
 frame T and expressed in the command frame F of each env: the control frame C or the base frame B
-(chosen by the curriculum manager, ``use_control_frame``). T and C share the torso yaw, so vectors are
+(chosen per env by the curriculum manager, passed as ``use_control_frame``). T and C share the torso yaw, so vectors are
 the same in both; B differs from C by the torso roll and pitch q_rp (q_base = q_yaw q_rp):
     x_C = x_T,   x_B = R(q_rp)^T x_C,   goal position in C = p_T - (0, 0, z_torso - z_T),
     goal orientation in C = q_T,  in B = q_rp^-1 q_T.
@@ -12,32 +17,79 @@ the same in both; B differs from C by the torso roll and pitch q_rp (q_base = q_
 
 from __future__ import annotations
 
+import importlib
+import inspect
+from typing import Protocol
+
 import torch
 
+from cfg.loader import closest
+
 from ... import lie
-from ...env_cfg import CommandsCfg
+from ...env_cfg import CommandsCfg, CommandTermCfg
 from ...scene import RobotData
 from .base_velocity import BaseVelocityCommand
 from .ee_trajectory import EeTrajectoryCommand
 from .gait import GaitCommand
 
-COMMAND_DIM = 20
+
+class CommandTerm(Protocol):
+    command: torch.Tensor  # (N, d) what the policy observes
+
+    def reset(self, ids: torch.Tensor, robot: RobotData) -> None: ...
+
+    def step(self, advance: torch.Tensor, robot: RobotData) -> None: ...
+
+
+def command_class(name: str, where: str) -> type:
+    """The class of a command term: ``"package.module:Class"`` or a name in ``envs.mdp.commands``."""
+    if ":" in name:
+        module, attr = name.split(":", 1)
+        try:
+            found = getattr(importlib.import_module(module), attr, None)
+        except ImportError as err:
+            raise ValueError(f"{where}: cannot import '{module}' ({err})") from None
+    else:
+        from .. import commands
+
+        found = getattr(commands, name, None)
+        if found is None:
+            classes = [n for n, c in vars(commands).items() if inspect.isclass(c)]
+            raise ValueError(f"{where}: no command class '{name}' in envs.mdp.commands; closest: "
+                             f"{closest(name, classes)} (or give 'package.module:Class')")
+    if not inspect.isclass(found):
+        raise ValueError(f"{where}: '{name}' is not a class")
+    return found
+
+
+def build_command_term(cfg: CommandTermCfg, num_envs: int, dt: float, gen: torch.Generator,
+                       device: torch.device, where: str) -> CommandTerm:
+    cls = command_class(cfg.cls, where)
+    accepted = [p for p in inspect.signature(cls).parameters if p not in ("num_envs", "dt", "gen", "device")]
+    unknown = [k for k in cfg.params if k not in accepted]
+    if unknown:
+        raise ValueError(f"{where}: {cls.__name__} has no parameters {unknown}; valid: {accepted}")
+    return cls(num_envs, dt, gen, device, **cfg.params)
 
 
 class CommandManager:
-    def __init__(self, cfg: CommandsCfg, num_envs: int, shoulder_t: torch.Tensor, task_frame_height: float,
-                 dt: float, gen: torch.Generator):
+    def __init__(self, cfg: CommandsCfg, feet: tuple[str, ...], num_envs: int, shoulder_t: torch.Tensor,
+                 task_frame_height: float, dt: float, gen: torch.Generator):
         device = shoulder_t.device
         self.ee = EeTrajectoryCommand(cfg.ee, num_envs, shoulder_t, -task_frame_height, dt, gen)
         self.base_velocity = BaseVelocityCommand(cfg.base_velocity, num_envs, dt, gen, device)
-        self.gait = GaitCommand(cfg.gait, num_envs, dt, gen, device)
+        self.gait = GaitCommand(cfg.gait, feet, num_envs, dt, gen, device)
         self.stand_when_zero = cfg.gait.stand_when_zero_command
-        self.use_control_frame = torch.zeros(num_envs, dtype=torch.bool, device=device)
+        self.terms: dict[str, CommandTerm] = {
+            name: build_command_term(t, num_envs, dt, gen, device, f"commands.terms.{name}")
+            for name, t in cfg.terms.items()}
 
     def reset(self, ids: torch.Tensor, robot: RobotData) -> None:
         self.ee.reset(ids, robot.ee_pos_t, robot.ee_quat_t)
         self.base_velocity.reset(ids)
         self.gait.reset(ids)
+        for term in self.terms.values():
+            term.reset(ids, robot)
 
     def step(self, robot: RobotData, advance: torch.Tensor) -> None:
         """Stage 8: advance the envs in ``advance`` by one control step; recompute every command."""
@@ -45,21 +97,19 @@ class CommandManager:
         standing = self.base_velocity.is_zero if self.stand_when_zero else torch.zeros_like(advance)
         self.gait.step(advance, standing)
         self.ee.step(advance, robot.ee_pos_t, robot.ee_quat_t, robot)
+        for term in self.terms.values():
+            term.step(advance, robot)
 
-    def ee_command_in_frame(self, robot: RobotData) -> tuple[torch.Tensor, ...]:
-        """Observed EE linear and angular velocity, goal position and orientation in each env's command frame."""
+    def ee_command_in_frame(self, robot: RobotData, use_control_frame: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        """Observed EE linear and angular velocity, goal position and orientation in each env's command frame
+        (``use_control_frame`` (N,): C, else B)."""
         ee, q_rp = self.ee, robot.roll_pitch_quat
         lin_t, ang_t = ee.observed_twist
         goal_pos_c = ee.goal_pos.clone()
         goal_pos_c[:, 2] -= robot.base_pos_w[:, 2] - robot.task_origin_w[:, 2]
-        to_b = ~self.use_control_frame.unsqueeze(-1)
+        to_b = ~use_control_frame.unsqueeze(-1)
         lin = torch.where(to_b, lie.quat_apply_inv(q_rp, lin_t), lin_t)
         ang = torch.where(to_b, lie.quat_apply_inv(q_rp, ang_t), ang_t)
         pos = torch.where(to_b, lie.quat_apply_inv(q_rp, goal_pos_c), goal_pos_c)
         quat = torch.where(to_b, lie.quat_mul(lie.quat_conj(q_rp), ee.goal_quat), ee.goal_quat)
         return lin, ang, pos, lie.quat_canonical(quat)
-
-    def vector(self, robot: RobotData) -> torch.Tensor:
-        """The command c_t (N, 20) observed by the policy."""
-        lin, ang, pos, quat = self.ee_command_in_frame(robot)
-        return torch.cat((self.base_velocity.command, lin, ang, pos, quat, self.gait.swing_height), dim=-1)

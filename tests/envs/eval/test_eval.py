@@ -91,7 +91,7 @@ def test_unknown_suite_names_the_valid_ones():
 def test_rollout_keeps_the_task_gait_unless_a_run_names_one():
     import torch
 
-    from cfg import load_task
+    from envs.tasks import load_task
     from envs.env import LocoManipEnv
     from envs.eval import rollout
 

@@ -3,18 +3,16 @@
 import pytest
 import torch
 
-from cfg import load_task
+from envs.tasks import load_task
 from deploy import fall
 from envs.env import LocoManipEnv
 from deploy import trajectories as tr
 from envs.eval import Run, rollout, with_starts
 from envs.eval.perturb import Perturbation, parse, robustness_table
 from envs.eval.suites import WALK_COMMAND
-from envs.mdp.observations import POLICY_TERMS, PRIVILEGED_TERMS, layout
+
 
 EVAL = ["env.randomization.enabled=false", "env.terrain.type=plane", *fall.env_overrides()]  # as play.make_env
-PRIV = layout(PRIVILEGED_TERMS)
-POL = layout(POLICY_TERMS)
 
 
 def make_env(spec: str, n: int = 2, task: str = "anymal_d_arm_stand_cpu") -> LocoManipEnv:
@@ -63,7 +61,7 @@ def test_nominal_randomization_simulates_the_unperturbed_evaluation():
         torch.testing.assert_close(env.backend.state.qpos, envs[0].backend.state.qpos, rtol=0, atol=1e-5)
         # every observation but the sampled commands, which the env draws after the randomizer's draws (the
         # evaluation's commands are its own: test_every_perturbation_starts_from_the_same_state_and_commands)
-        state = slice(0, POL["commands"].start)
+        state = slice(0, env.observations.slices["policy"]["base_velocity_command"].start)
         torch.testing.assert_close(env.obs["policy"][:, state], envs[0].obs["policy"][:, state], rtol=0, atol=1e-4)
 
 
@@ -77,8 +75,8 @@ def test_push_has_the_given_size_every_interval_and_the_privileged_observation_o
     push = seen.randomizer.push
     torch.testing.assert_close(push[:, :2].norm(dim=-1), torch.full((8,), 0.5))
     assert (push[:, 2:] == 0).all() and push[:, 0].std() > 0.1  # horizontal, random directions
-    torch.testing.assert_close(seen.obs["privileged"][:, PRIV["base_push"]][:, :3].norm(dim=-1), torch.full((8,), 0.5))
-    assert (hidden.obs["privileged"][:, PRIV["base_push"]] == 0).all()
+    torch.testing.assert_close(seen.obs["privileged"][:, seen.observations.slices["privileged"]["base_push"]][:, :3].norm(dim=-1), torch.full((8,), 0.5))
+    assert (hidden.obs["privileged"][:, hidden.observations.slices["privileged"]["base_push"]] == 0).all()
 
 
 def _hold_default(env: LocoManipEnv) -> torch.Tensor:
@@ -101,7 +99,7 @@ def test_payload_weight_reaches_the_foot_contact_forces_despite_arm_gravity_comp
     """CPU recipe (arm gravcomp 1): 2 kg at the EE add 2 kg x 9.81 m/s^2 = 19.6 N to the feet."""
     base, loaded = make_env("none"), make_env("payload=2")
     assert base.cfg.robot.arm_gravity_compensation == 1.0
-    torch.testing.assert_close(loaded.obs["privileged"][:, PRIV["ee_mass"]], torch.full((2, 1), 2.0))
+    torch.testing.assert_close(loaded.obs["privileged"][:, loaded.observations.slices["privileged"]["ee_mass"]], torch.full((2, 1), 2.0))
     diff = _mean_foot_load(loaded) - _mean_foot_load(base)
     torch.testing.assert_close(diff, torch.full((2,), 2.0 * 9.81), rtol=0.03, atol=0.0)
 
@@ -115,7 +113,7 @@ def test_friction_and_noise_reach_the_model_and_the_observations():
     bound = 2.0 * env.cfg.observations.noise_ranges["joint_vel"]
     clean = env.observations.compute(env)  # with noise: two draws differ by at most 2 x the bound
     again = env.observations.compute(env)
-    d = (clean["policy"] - again["policy"])[:, POL["joint_vel"]].abs()
+    d = (clean["policy"] - again["policy"])[:, env.observations.slices["policy"]["joint_vel"]].abs()
     assert d.max() <= 2 * bound + 1e-5 and d.max() > bound
 
 

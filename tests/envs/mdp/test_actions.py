@@ -3,7 +3,7 @@
 import pytest
 import torch
 
-from cfg import load_task
+from envs.tasks import load_task
 from envs.env import LocoManipEnv
 from envs.mdp.actions import TargetDelay
 

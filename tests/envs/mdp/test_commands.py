@@ -17,6 +17,7 @@ CFG = EeCommandCfg()
 SHOULDER = torch.tensor([0.1425, 0.0, 0.3015])
 GROUND = -0.538
 DT = 0.02
+FEET = ("LF", "LH", "RF", "RH")
 
 
 def gen(seed=0):
@@ -103,13 +104,12 @@ def test_same_command_in_base_and_control_frame_differs_by_roll_and_pitch():
     roll, pitch, yaw = torch.tensor([0.2, 0.2]), torch.tensor([-0.3, -0.3]), torch.tensor([1.1, 1.1])
     base_quat = lie.quat_from_euler_xyz(roll, pitch, yaw)
     robot = _robot(n, base_quat)
-    manager = CommandManager(CommandsCfg(), n, SHOULDER, 0.538, DT, gen())
+    manager = CommandManager(CommandsCfg(), FEET, n, SHOULDER, 0.538, DT, gen())
     manager.reset(torch.arange(n), robot)
     manager.step(robot, torch.ones(n, dtype=torch.bool))
     for name in ("lin_vel", "ang_vel", "goal_pos", "goal_quat"):  # the same command in both envs
         getattr(manager.ee, name)[1] = getattr(manager.ee, name)[0]
-    manager.use_control_frame[:] = torch.tensor([False, True])  # env 0 in B, env 1 in C
-    lin, ang, pos, quat = manager.ee_command_in_frame(robot)
+    lin, ang, pos, quat = manager.ee_command_in_frame(robot, torch.tensor([False, True]))  # env 0 in B, env 1 in C
     q_rp = lie.quat_from_euler_xyz(roll[:1], pitch[:1], torch.zeros(1))
     torch.testing.assert_close(lin[1], manager.ee.lin_vel[1])  # C shares T's axes
     torch.testing.assert_close(lin[0], lie.quat_apply_inv(q_rp, lin[1:])[0], atol=1e-5, rtol=1e-5)
@@ -118,7 +118,6 @@ def test_same_command_in_base_and_control_frame_differs_by_roll_and_pitch():
     assert lie.quat_angle(quat[0:1], lie.quat_mul(lie.quat_conj(q_rp), quat[1:])).item() < 1e-4
     # the goal position in C is measured from the torso, which is 0.062 m above the task frame origin
     torch.testing.assert_close(pos[1], manager.ee.goal_pos[1] - torch.tensor([0.0, 0.0, 0.062]))
-    assert manager.vector(robot).shape == (n, 20)
 
 
 def test_trajectory_timing_hold_and_resample():
@@ -155,7 +154,7 @@ def test_local_trajectories_replan_from_the_current_pose():
 
 def test_gaits_swing_patterns():
     def swings(gait, standing=False, steps=50):
-        g = GaitCommand(GaitCfg(gait=gait, frequency=1.0), 1, DT, gen(), torch.device("cpu"))
+        g = GaitCommand(GaitCfg(gait=gait, frequency=1.0), FEET, 1, DT, gen(), torch.device("cpu"))
         out, heights = [], []
         for _ in range(steps):  # one cycle at 1 Hz
             g.step(torch.ones(1, dtype=torch.bool), torch.tensor([standing]))
@@ -188,3 +187,56 @@ def test_base_velocity_ranges_and_zero_probability():
     assert cmd.command.abs().max() <= 0.25
     assert cmd.is_zero.float().mean().item() == pytest.approx(0.25, abs=0.03)
     assert ((cmd.time_left >= 4.0) & (cmd.time_left <= 8.0)).all()
+
+
+HEADING_TERM = '''
+import math
+import torch
+
+
+class HeadingCommand:
+    """A yaw-rate-free heading target: U(-max_angle, max_angle) at reset, held, observed as (cos, sin)."""
+
+    def __init__(self, num_envs, dt, gen, device, max_angle=math.pi):
+        self.gen, self.max_angle = gen, max_angle
+        self.angle = torch.zeros(num_envs, device=device)
+        self.steps = torch.zeros(num_envs, dtype=torch.long, device=device)
+
+    @property
+    def command(self):
+        return torch.stack((self.angle.cos(), self.angle.sin()), dim=-1)
+
+    def reset(self, ids, robot):
+        u = torch.rand(len(ids), generator=self.gen, device=self.angle.device)
+        self.angle[ids] = (2 * u - 1) * self.max_angle
+        self.steps[ids] = 0
+
+    def step(self, advance, robot):
+        self.steps += advance.long()
+'''
+
+
+def test_a_new_command_term_is_one_file_plus_config(tmp_path, monkeypatch):
+    """A command class in its own module, configured by overrides only: the manager builds, resets and steps
+    it and the policy observes it through the ``command`` observation term, sized from its output."""
+    from envs.env import LocoManipEnv
+    from envs.tasks import load_task
+
+    (tmp_path / "my_heading.py").write_text(HEADING_TERM)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    cfg = load_task("anymal_d_arm_fixed", ["env.sim.num_envs=3",
+                                           "env.commands.terms.heading={cls: 'my_heading:HeadingCommand', params: {max_angle: 0.5}}",
+                                           "env.observations.groups.policy.heading={func: command, params: {term: heading}}"])
+    env = LocoManipEnv(cfg.env)
+    obs = env.reset()
+    term = env.commands.terms["heading"]
+    cols = env.observations.slices["policy"]["heading"]
+    assert cols.stop - cols.start == 2 and cols.stop == obs["policy"].shape[1]  # appended after the paper's terms
+    torch.testing.assert_close(obs["policy"][:, cols], torch.stack((term.angle.cos(), term.angle.sin()), -1))
+    assert (term.angle.abs() <= 0.5).all() and (term.angle != 0).all()
+    env.step(torch.zeros(3, env.num_actions))
+    env.step(torch.zeros(3, env.num_actions))
+    assert term.steps.tolist() == [2, 2, 2]
+    bad = load_task("anymal_d_arm_fixed", ["env.sim.num_envs=1", "env.commands.terms.x={cls: GaitComand}"])
+    with pytest.raises(ValueError, match="closest: \\['GaitCommand'"):
+        LocoManipEnv(bad.env)

@@ -12,6 +12,7 @@ from envs.mdp import rewards as R
 from envs.mdp.reward_manager import RewardManager
 
 DT = 0.02
+JOINT_IDS = {"arm": torch.arange(6), "legs": torch.arange(6, 18)}  # the selections of a 6-DoF arm + 12 leg joints
 
 
 def make_env(**over):
@@ -52,7 +53,7 @@ def make_env(**over):
                 stepping=torch.tensor([True, False])),
     )
     env = NS(robot=robot, buffers=buffers, commands=commands, terminated=torch.tensor([False, True]),
-             step_dt=DT, scene=NS(robot=NS(nominal_base_height=0.538)))
+             step_dt=DT, scene=NS(robot=NS(nominal_base_height=0.538), joint_ids=JOINT_IDS.__getitem__))
     for k, v in over.items():
         setattr(env, k, v)
     return env
@@ -165,7 +166,7 @@ def test_arm_joint_limits_counts_the_distance_past_the_soft_limits():
 
     lo, hi = torch.tensor(ARM_LIMITS).T
     q = torch.tensor([[0.0, 0.0, 1.0, 0.0, 1.82, -1.57], list(DEFAULT_ARM_POS)])
-    env = make_env(scene=NS(joint_lower=lo, joint_upper=hi))
+    env = make_env(scene=NS(joint_lower=lo, joint_upper=hi, joint_ids=JOINT_IDS.__getitem__))
     env.robot.joint_pos = torch.cat([q, torch.zeros(2, 12)], dim=1)
     value = R.arm_joint_limits(env, soft_ratio=0.95)
     torch.testing.assert_close(value, torch.tensor([0.091 + 0.157, 0.0]), rtol=1e-4, atol=1e-5)

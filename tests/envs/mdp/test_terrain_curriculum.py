@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import torch
 
-from cfg import load_task
+from envs.tasks import load_task
 from envs.env_cfg import CurriculumCfg, TerrainCfg
 from envs.mdp.curriculum import CurriculumManager
 from envs.mdp.terrain import rough_terrain
@@ -66,6 +66,25 @@ def test_terrain_levels_move_with_tracking():
     assert 0 <= cur.level[3] < 3  # beyond the top level: a random level
 
 
+def test_terrain_promotion_band_clamping_and_tile_resampling():
+    """promote_error 0.1, demote_error 0.2: below 0.1 up, in [0.1, 0.2] stay, above 0.2 (or a fall) down; never
+    below level 0; every env that finished an episode draws a new tile, the others keep theirs."""
+    gen = torch.Generator().manual_seed(3)
+    cur = CurriculumManager(CurriculumCfg(), TerrainCfg(num_levels=4, promote_error=0.1, demote_error=0.2), 4, 50,
+                            7, gen, torch.device("cpu"))
+    cur.level[:] = torch.tensor([1, 1, 1, 1, 0, 0, 2])
+    tiles = cur.tile.clone()
+    ids = torch.arange(6)  # env 6 did not finish
+    cur.update_terrain(ids, torch.tensor([0.099, 0.1, 0.2, 0.201, 0.3, 0.05]),
+                       torch.tensor([False, False, False, False, False, True]))
+    assert cur.level.tolist() == [2, 1, 1, 0, 0, 0, 2]  # up, stay, stay, down, clamped at 0, fell at 0
+    assert cur.tile[6] == tiles[6] and (cur.tile[:6] != tiles[:6]).any()  # 50 tiles: 6 same draws ~ 1e-10
+    frozen = CurriculumManager(CurriculumCfg(), TerrainCfg(curriculum=False), 4, 5, 2, gen, torch.device("cpu"))
+    before = frozen.level.clone()
+    frozen.update_terrain(torch.arange(2), torch.zeros(2), torch.zeros(2, dtype=torch.bool))
+    assert frozen.level.tolist() == before.tolist()  # curriculum off: nobody moves
+
+
 def _ramp(start, iterations, final=0.40):
     cfg = CurriculumCfg(min_base_height_start=start, min_base_height_iterations=iterations)
     return CurriculumManager(cfg, TerrainCfg(), 1, 1, 2, torch.Generator().manual_seed(0), torch.device("cpu"), final)
@@ -100,7 +119,7 @@ def test_termination_uses_the_given_torso_height():
     from envs.mdp.terminations import terminated
 
     robot = SimpleNamespace(base_pos_w=torch.zeros(3, 3), base_quat_w=torch.tensor([[1.0, 0, 0, 0]] * 3),
-                            base_height=torch.tensor([0.30, 0.45, 0.20]), robot_contact_force=torch.zeros(3, 5))
+                            base_height=torch.tensor([0.30, 0.45, 0.20]), torso_contact_force=torch.zeros(3))
     cfg = TerminationsCfg(min_base_height=0.25)
     assert terminated(cfg, robot, True, cfg.min_base_height).tolist() == [False, False, True]
     assert terminated(cfg, robot, True, min_base_height=0.40).tolist() == [True, False, True]

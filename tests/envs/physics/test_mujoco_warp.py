@@ -16,7 +16,7 @@ import pytest
 import torch
 
 import robots
-from cfg import load_task
+from envs.tasks import load_task
 from envs.env import LocoManipEnv
 from envs.physics import MujocoCpuBackend, make_backend
 

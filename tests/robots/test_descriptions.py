@@ -1,0 +1,79 @@
+"""Every registered robot description agrees with its MJCF (names, orders, limits, gains, masses) and its
+measured heights: what envs/ and deploy/ read from a description is what MuJoCo simulates."""
+
+import mujoco
+import numpy as np
+import pytest
+
+import robots
+
+OBJ = mujoco.mjtObj
+
+
+@pytest.fixture(scope="module", params=sorted(robots.ROBOTS))
+def robot(request):
+    desc = robots.ROBOTS[request.param]
+    return desc, mujoco.MjModel.from_xml_path(desc.xml_path)
+
+
+def test_actuators_joints_and_groups_follow_the_description(robot):
+    r, m = robot
+    actuated = [mujoco.mj_id2name(m, OBJ.mjOBJ_JOINT, j) for j in m.actuator_trnid[:, 0]]
+    assert tuple(actuated) == r.joint_names and m.nu == r.num_joints
+    assert set(r.arm_joints) | set(r.leg_joints) == set(r.joint_names) and not set(r.arm_joints) & set(r.leg_joints)
+    assert [m.joint(j).qposadr[0] for j in r.joint_names] == list(range(7, 7 + r.num_joints))
+    np.testing.assert_allclose(m.jnt_range[[m.joint(j).id for j in r.joint_names]], r.joint_limits)
+    np.testing.assert_allclose(m.actuator_gainprm[:, 0], r.kp)
+    np.testing.assert_allclose(-m.actuator_biasprm[:, 2], r.kd)
+    np.testing.assert_allclose(m.actuator_forcerange[:, 1], r.torque_limits)
+    assert sum(m.body_mass) == pytest.approx(r.total_mass, abs=1e-6)
+
+
+def test_every_named_element_exists_with_one_entry_per_foot(robot):
+    r, m = robot
+    for name in (r.base_body, r.arm_base_body, r.ee_payload_body, *r.robot_contact_bodies, *r.arm_contact_bodies):
+        assert mujoco.mj_name2id(m, OBJ.mjOBJ_BODY, name) >= 0, name
+    for name in (r.ee_site, r.shoulder_site, r.imu_site, *r.foot_sites):
+        assert mujoco.mj_name2id(m, OBJ.mjOBJ_SITE, name) >= 0, name
+    for name in (*r.foot_contact_sensors, *r.robot_contact_sensors, *r.arm_contact_sensors, *r.foot_vel_sensors,
+                 r.ee_linvel_sensor, r.ee_angvel_sensor):
+        assert mujoco.mj_name2id(m, OBJ.mjOBJ_SENSOR, name) >= 0, name
+    f = len(r.feet)
+    assert len(r.foot_sites) == len(r.foot_geoms) == len(r.foot_contact_sensors) == len(r.foot_vel_sensors) == f
+    assert r.base_body in r.robot_contact_bodies
+
+
+def _default_data(r, m, height):
+    d = mujoco.MjData(m)
+    d.qpos[:7] = [0, 0, height, 1, 0, 0, 0]
+    d.qpos[7:] = d.ctrl[:] = r.default_joint_pos
+    mujoco.mj_forward(m, d)
+    return d
+
+
+def test_spawn_and_nominal_heights_are_measured_ones_and_the_ee_starts_in_front_above_the_shoulder(robot):
+    r, m = robot
+    d = _default_data(r, m, r.spawn_base_height)
+    soles = [d.geom_xpos[m.geom(g).id][2] - m.geom_size[m.geom(g).id][0] for g in r.foot_geoms]
+    assert min(soles) == pytest.approx(0.0, abs=2e-3)  # the rigid default pose touches the ground
+    ee, shoulder = d.site_xpos[m.site(r.ee_site).id], d.site_xpos[m.site(r.shoulder_site).id]
+    assert ee[0] > shoulder[0] + 0.1 and ee[2] > shoulder[2] + 0.1
+    # as tests/robots/test_model.py: 2 s to settle under PD at the default targets, then 5 s standing still
+    for _ in range(800):
+        mujoco.mj_step(m, d)
+    feet0 = np.array([d.site_xpos[m.site(s).id][:2] for s in r.foot_sites])
+    h0 = d.qpos[2]
+    for _ in range(2000):
+        mujoco.mj_step(m, d)
+    slip = np.linalg.norm(np.array([d.site_xpos[m.site(s).id][:2] for s in r.foot_sites]) - feet0, axis=1).max()
+    assert abs(d.qpos[2] - h0) < 5e-3 and slip < 5e-3
+    assert d.qpos[2] == pytest.approx(r.nominal_base_height, abs=5e-3)
+
+
+def test_joint_selections_by_name(robot):
+    r, _ = robot
+    assert [r.joint_names[i] for i in r.joint_indices("arm")] == list(r.arm_joints)
+    assert [r.joint_names[i] for i in r.joint_indices("legs")] == list(r.leg_joints)
+    assert [r.joint_names[i] for i in r.joint_indices([".*_HAA"])] == [f"{f}_HAA" for f in r.feet]
+    with pytest.raises(ValueError, match="closest: \\['LF_HAA'"):
+        r.joint_indices("LF_HA")
