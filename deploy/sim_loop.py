@@ -103,7 +103,8 @@ def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base
     data = mujoco.MjData(model)
     data.qpos[:], data.ctrl[:] = initial_state(model, robot, card.env["robot"], card.env["sim"].get("seed", 0), start)
     mujoco.mj_forward(model, data)
-    dt = card.env["sim"]["decimation"] * 0.0025  # the policy's control period
+    sim = card.env["sim"]  # the policy's control period: decimation x its training timestep (the MJCF's if unset)
+    dt = sim["decimation"] * (sim.get("timestep") or mujoco.MjModel.from_xml_path(robot.xml_path).opt.timestep)
     decimation = max(1, round(dt / physics.timestep))
     ctrl = Controller(onnx_path, model, dt=dt)
     ctrl.reset_state(data)

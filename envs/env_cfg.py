@@ -19,6 +19,12 @@ class SimCfg:
     backend: Literal["mujoco", "warp"] = "mujoco"
     nthread: int = 0  # MuJoCo threads for the CPU backend; 0 = every CPU of this process
     decimation: int = 8  # physics steps per control step: 400 Hz / 50 Hz
+    # physics settings over the robot model's (null: the MJCF's: 400 Hz, Newton, 100 iterations, tolerance 1e-8);
+    # the control period is decimation * timestep (benchmarks/physics_profile.py --candidates measures them)
+    timestep: float | None = None  # [s]
+    solver: Literal["newton", "cg", "pgs"] | None = None
+    iterations: int | None = None
+    tolerance: float | None = None
     episode_length_s: float = 20.0  # [s] time-out (a truncation)
     seed: int = 0
 
@@ -27,7 +33,10 @@ class SimCfg:
             ("env.sim.num_envs", self.num_envs, self.num_envs >= 1, ">= 1"),
             ("env.sim.decimation", self.decimation, self.decimation >= 1, ">= 1"),
             ("env.sim.episode_length_s", self.episode_length_s, self.episode_length_s > 0, "> 0"),
-            ("env.sim.nthread", self.nthread, self.nthread >= 0, ">= 0 (0: every CPU)")) if not ok]
+            ("env.sim.nthread", self.nthread, self.nthread >= 0, ">= 0 (0: every CPU)"),
+            ("env.sim.timestep", self.timestep, self.timestep is None or self.timestep > 0, "> 0"),
+            ("env.sim.iterations", self.iterations, self.iterations is None or self.iterations >= 1, ">= 1"),
+            ("env.sim.tolerance", self.tolerance, self.tolerance is None or self.tolerance >= 0, ">= 0")) if not ok]
         if bad:
             raise ValueError("; ".join(bad))
 

@@ -62,7 +62,24 @@ def build_model(cfg: EnvCfg, robot: RobotDescription, terrain: Terrain) -> mujoc
     r = cfg.robot
     spec = robot_spec(robot, r.fixed_base, r.fixed_base_height, r.arm_gravity_compensation)
     add_to_spec(spec, terrain)
-    return spec.compile()
+    model = spec.compile()
+    apply_physics(model, cfg.sim)
+    return model
+
+
+SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG, "pgs": mujoco.mjtSolver.mjSOL_PGS}
+
+
+def apply_physics(model: mujoco.MjModel, sim) -> None:
+    """The task's physics settings (``env.sim``: timestep, solver, iterations, tolerance) over the model's."""
+    if sim.timestep is not None:
+        model.opt.timestep = sim.timestep
+    if sim.solver is not None:
+        model.opt.solver = SOLVERS[sim.solver]
+    if sim.iterations is not None:
+        model.opt.iterations = sim.iterations
+    if sim.tolerance is not None:
+        model.opt.tolerance = sim.tolerance
 
 
 class Scene:

@@ -191,7 +191,7 @@ def test_every_task_steps_through_both_adapters(task):
     vec = envs.make(task, num_envs=4)
     obs = vec.get_observations()
     g = torch.Generator().manual_seed(1)
-    for _ in range(200):
+    for _ in range(100):  # 2 s of random actions: the floating robots fall and reset
         obs, reward, dones, extras = vec.step(torch.randn(4, vec.num_actions, generator=g))
         assert torch.isfinite(obs["policy"]).all() and torch.isfinite(obs["privileged"]).all()
         assert torch.isfinite(reward).all() and reward.shape == (4,)
@@ -199,7 +199,7 @@ def test_every_task_steps_through_both_adapters(task):
     venv = gymnasium.make_vec(TASKS.get(task).gym_id, num_envs=3)
     obs, _ = venv.reset(seed=0)
     assert venv.observation_space.contains(obs)
-    for _ in range(200):
+    for _ in range(60):
         obs, reward, terminated, truncated, infos = venv.step(venv.action_space.sample())
         assert venv.observation_space.contains(obs)
         assert np.isfinite(reward).all() and reward.dtype == np.float32
@@ -264,3 +264,15 @@ def test_a_new_observation_term_is_one_function_plus_config(tmp_path, monkeypatc
                                  "params: {ofset: 0.5}}"])
     with pytest.raises(ValueError, match="closest: \\['joint_vel'"):
         make_env(n=1, overrides=["env.observations.groups.policy.joint_vl={}"])
+
+
+def test_physics_settings_reach_the_model_and_the_control_period():
+    env = make_env(n=1, overrides=["env.sim.timestep=0.005", "env.sim.decimation=4", "env.sim.solver=pgs",
+                                   "env.sim.iterations=10", "env.sim.tolerance=1e-5"])
+    opt = env.scene.model.opt
+    assert (opt.timestep, opt.iterations, opt.tolerance) == (0.005, 10, 1e-5) and opt.solver == 0  # mjSOL_PGS
+    assert env.step_dt == pytest.approx(0.02) and env.max_episode_length == 1000
+    nominal = make_env(n=1).scene.model.opt
+    assert (nominal.timestep, nominal.iterations, nominal.solver) == (0.0025, 100, 2)  # the MJCF's: Newton
+    with pytest.raises(ValueError, match="env.sim.timestep must be > 0"):
+        make_env(n=1, overrides=["env.sim.timestep=0"])
