@@ -6,6 +6,13 @@ reported. The thread settings compare torch's thread count while collecting (the
 and while learning; MuJoCo always uses every CPU.
 
     python benchmarks/train_throughput.py --task anymal_d_arm --num-envs 256 1024
+    python benchmarks/train_throughput.py --compare --tasks anymal_d_arm anymal_d_arm_stand_cpu --num-envs 512 \
+        --new env.sim.timestep=0.005 env.sim.decimation=4 env.sim.solver=pgs env.sim.iterations=10
+
+``--compare`` builds, per task, one runner with the task's defaults ("previous") and one with the ``--new``
+overrides added ("new"), runs them interleaved --repeats times (--iterations each, collect and learn on every
+CPU) in this one process, and prints the medians and, last, one line ``speedup: <ratio>x`` per task (env steps
+per second, new / previous); each runner uses its own config's torch thread settings.
 """
 
 from __future__ import annotations
@@ -46,20 +53,53 @@ def measure(runner: Runner, iterations: int, collect_threads: int, learn_threads
     return times["collect"] / iterations, times["learn"] / iterations
 
 
+def make_runner(task: str, n: int, overrides) -> tuple[Runner, int]:
+    cfg = load_task(task, [f"env.sim.num_envs={n}", *overrides])
+    runner = Runner(envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env)), to_rsl_rl(cfg.train), log_dir=None, meta={"task": task})
+    return runner, n * cfg.train.num_steps_per_env
+
+
+def compare(args) -> None:
+    """Previous defaults vs the --new overrides, interleaved, per task; a speed-up line per task, last."""
+    print(f"# {os.cpu_count()} CPUs, N = {args.num_envs[0]}, {args.iterations} iterations x {args.repeats} "
+          f"interleaved repeats, medians; new = defaults + {' '.join(args.new) or '(nothing)'}")
+    print(f"{'task':>24} {'setting':>9} {'collect [s]':>12} {'learn [s]':>10} {'env steps/s':>12}")
+    speedups = {}
+    for task in args.tasks:
+        runners = {name: make_runner(task, args.num_envs[0], o) for name, o in (("previous", []), ("new", args.new))}
+        results = {name: [] for name in runners}
+        threads = {name: (r.cfg["collect_torch_threads"], r.cfg["torch_threads"]) for name, (r, _) in runners.items()}
+        for name, (runner, _) in runners.items():
+            measure(runner, 1, *threads[name])  # warm-up
+        for _ in range(args.repeats):
+            for name, (runner, _) in runners.items():  # each with its own config's thread settings
+                results[name].append(measure(runner, args.iterations, *threads[name]))
+        rate = {}
+        for name, rs in results.items():
+            collect, learn = statistics.median(r[0] for r in rs), statistics.median(r[1] for r in rs)
+            rate[name] = runners[name][1] / (collect + learn)
+            print(f"{task:>24} {name:>9} {collect:>12.2f} {learn:>10.2f} {rate[name]:>12.0f}", flush=True)
+        speedups[task] = rate["new"] / rate["previous"]
+    for task, ratio in speedups.items():
+        print(f"speedup: {ratio:.2f}x ({task})")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--task", default="anymal_d_arm")
     parser.add_argument("--num-envs", type=int, nargs="+", default=[256, 1024])
     parser.add_argument("--iterations", type=int, default=3)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--compare", action="store_true", help="previous defaults vs --new, per --tasks")
+    parser.add_argument("--tasks", nargs="+", default=["anymal_d_arm", "anymal_d_arm_stand_cpu"])
+    parser.add_argument("--new", nargs="*", default=[], help="--compare: the overrides of the new settings")
     args = parser.parse_args()
+    if args.compare:
+        return compare(args)
     print(f"# task {args.task}, {os.cpu_count()} CPUs, {args.iterations} iterations x {args.repeats} repeats, medians")
     print(f"{'N':>6} {'setting':>24} {'collect [s]':>12} {'learn [s]':>10} {'env steps/s':>12}")
     for n in args.num_envs:
-        cfg = load_task(args.task, [f"env.sim.num_envs={n}"])
-        runner = Runner(envs.make(args.task, num_envs=n), to_rsl_rl(cfg.train), log_dir=None,
-                        meta={"task": args.task})
-        steps = n * cfg.train.num_steps_per_env
+        runner, steps = make_runner(args.task, n, [])
         results = {name: [] for name in SETTINGS}
         measure(runner, 1, 1, 0)  # warm-up
         for _ in range(args.repeats):

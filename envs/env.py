@@ -140,7 +140,8 @@ class LocoManipEnv:
     def refresh_commands(self) -> TensorDict:
         """Recompute every command without advancing time, e.g. after an evaluation driver replaced the EE
         trajectory or the base command; returns the new observations."""
-        self.commands.step(self.robot, torch.zeros(self.num_envs, dtype=torch.bool, device=self.device))
+        self.commands.step(self.robot, torch.zeros(self.num_envs, dtype=torch.bool, device=self.device),
+                           self.curriculum.use_control_frame)
         self.obs = self.observations.compute(self)
         return self.obs
 
@@ -183,7 +184,7 @@ class LocoManipEnv:
         self.num_diverged += int(diverged.sum())
         log["sim/diverged_envs"] = float(diverged.sum())
         # 8. commands
-        self.commands.step(self.robot, ~done)
+        self.commands.step(self.robot, ~done, self.curriculum.use_control_frame)
         # 9. observations
         self.obs = self.observations.compute(self)
         info = {"log": log, "diverged": diverged}

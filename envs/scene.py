@@ -114,12 +114,14 @@ class Scene:
         self.fixed_base_pos = torch.tensor([0.0, 0.0, cfg.robot.fixed_base_height], device=device)
         self._joint_ids: dict[tuple, torch.Tensor] = {}
 
-    def joint_ids(self, joints: str | Sequence[str] | None) -> torch.Tensor:
-        """Actuator-order indices (a tensor) of a joint selection by name (``RobotDescription.joint_indices``:
-        None, "arm", "legs" or joint-name regular expressions); cached per selection."""
+    def joint_ids(self, joints: str | Sequence[str] | None) -> torch.Tensor | slice:
+        """Actuator-order indices of a joint selection by name (``RobotDescription.joint_indices``: None, "arm",
+        "legs" or joint-name regular expressions), as a slice when they are contiguous, else a tensor; cached."""
         key = joints if joints is None or isinstance(joints, str) else tuple(joints)
         if key not in self._joint_ids:
-            self._joint_ids[key] = torch.tensor(self.robot.joint_indices(joints), device=self.device)
+            ids = self.robot.joint_indices(joints)
+            contiguous = ids == list(range(ids[0], ids[-1] + 1))  # a slice indexes as a view, no gather
+            self._joint_ids[key] = slice(ids[0], ids[-1] + 1) if contiguous else torch.tensor(ids, device=self.device)
         return self._joint_ids[key]
 
     def _sensor_index(self, names: tuple[str, ...]) -> torch.Tensor:

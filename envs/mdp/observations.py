@@ -81,13 +81,13 @@ def base_velocity_command(env: "LocoManipEnv") -> torch.Tensor:
 
 def ee_twist_command(env: "LocoManipEnv") -> torch.Tensor:
     """The observed EE twist command (v_EE, w_EE) in each env's command frame (commands.manager)."""
-    lin, ang, _, _ = env.commands.ee_command_in_frame(env.robot, env.curriculum.use_control_frame)
+    lin, ang, _, _ = env.commands.ee_observed  # computed at stage 8 (commands.manager)
     return torch.cat((lin, ang), dim=-1)
 
 
 def ee_goal_pose_command(env: "LocoManipEnv") -> torch.Tensor:
     """The EE goal position and orientation (w x y z, w >= 0) in each env's command frame."""
-    _, _, pos, quat = env.commands.ee_command_in_frame(env.robot, env.curriculum.use_control_frame)
+    _, _, pos, quat = env.commands.ee_observed
     return torch.cat((pos, quat), dim=-1)
 
 

@@ -80,6 +80,8 @@ class CommandManager:
         self.base_velocity = BaseVelocityCommand(cfg.base_velocity, num_envs, dt, gen, device)
         self.gait = GaitCommand(cfg.gait, feet, num_envs, dt, gen, device)
         self.stand_when_zero = cfg.gait.stand_when_zero_command
+        z = torch.zeros(num_envs, 3, device=device)
+        self.ee_observed = (z, z.clone(), z.clone(), torch.tensor([1.0, 0, 0, 0], device=device).repeat(num_envs, 1))
         self.terms: dict[str, CommandTerm] = {
             name: build_command_term(t, num_envs, dt, gen, device, f"commands.terms.{name}")
             for name, t in cfg.terms.items()}
@@ -91,14 +93,16 @@ class CommandManager:
         for term in self.terms.values():
             term.reset(ids, robot)
 
-    def step(self, robot: RobotData, advance: torch.Tensor) -> None:
-        """Stage 8: advance the envs in ``advance`` by one control step; recompute every command."""
+    def step(self, robot: RobotData, advance: torch.Tensor, use_control_frame: torch.Tensor) -> None:
+        """Stage 8: advance the envs in ``advance`` by one control step; recompute every command, and the EE
+        command as observed in each env's command frame (``ee_observed``, ``ee_command_in_frame``)."""
         self.base_velocity.step(advance)
         standing = self.base_velocity.is_zero if self.stand_when_zero else torch.zeros_like(advance)
         self.gait.step(advance, standing)
         self.ee.step(advance, robot.ee_pos_t, robot.ee_quat_t, robot)
         for term in self.terms.values():
             term.step(advance, robot)
+        self.ee_observed = self.ee_command_in_frame(robot, use_control_frame)
 
     def ee_command_in_frame(self, robot: RobotData, use_control_frame: torch.Tensor) -> tuple[torch.Tensor, ...]:
         """Observed EE linear and angular velocity, goal position and orientation in each env's command frame

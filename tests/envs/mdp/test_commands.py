@@ -106,7 +106,7 @@ def test_same_command_in_base_and_control_frame_differs_by_roll_and_pitch():
     robot = _robot(n, base_quat)
     manager = CommandManager(CommandsCfg(), FEET, n, SHOULDER, 0.538, DT, gen())
     manager.reset(torch.arange(n), robot)
-    manager.step(robot, torch.ones(n, dtype=torch.bool))
+    manager.step(robot, torch.ones(n, dtype=torch.bool), torch.zeros(n, dtype=torch.bool))
     for name in ("lin_vel", "ang_vel", "goal_pos", "goal_quat"):  # the same command in both envs
         getattr(manager.ee, name)[1] = getattr(manager.ee, name)[0]
     lin, ang, pos, quat = manager.ee_command_in_frame(robot, torch.tensor([False, True]))  # env 0 in B, env 1 in C
