@@ -190,6 +190,7 @@ class Controller:
     # ---------------------------------------------------------------------------------- observation
     def observation(self, data: mujoco.MjData) -> np.ndarray:
         """The actor's input: its groups' terms, in the card's order."""
+        self.ee_observed = self.ee_command_in_frame(data)  # once per tick, read by two terms (as the env's stage 8)
         parts = [term(self, data, **params) for g in self.card.obs_groups for term, params in self.groups[g]]
         obs = np.concatenate(parts).astype(np.float32)
         if obs.shape[0] != self.card.input_dim:

@@ -62,12 +62,12 @@ def base_velocity_command(c: "Controller", data: mujoco.MjData) -> np.ndarray:
 
 
 def ee_twist_command(c: "Controller", data: mujoco.MjData) -> np.ndarray:
-    lin, ang, _, _ = c.ee_command_in_frame(data)
+    lin, ang, _, _ = c.ee_observed
     return np.concatenate((lin, ang))
 
 
 def ee_goal_pose_command(c: "Controller", data: mujoco.MjData) -> np.ndarray:
-    _, _, pos, quat = c.ee_command_in_frame(data)
+    _, _, pos, quat = c.ee_observed
     return np.concatenate((pos, quat))
 
 

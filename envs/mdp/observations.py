@@ -32,12 +32,11 @@ from tensordict import TensorDict
 
 from .. import lie
 from ..env_cfg import ObservationsCfg
-from .terms import resolve_term
+from .terms import Joints, resolve_term
 
 if TYPE_CHECKING:
     from ..env import LocoManipEnv
 
-Joints = str | tuple[str, ...] | list[str] | None  # a joint selection (envs.scene.Scene.joint_ids)
 
 
 # ------------------------------------------------------------------------------------- policy terms

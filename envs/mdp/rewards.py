@@ -15,11 +15,11 @@ import torch
 
 from .. import lie
 from . import errors
+from .terms import Joints
 
 if TYPE_CHECKING:
     from ..env import LocoManipEnv
 
-Joints = str | tuple[str, ...] | list[str] | None  # a joint selection (envs.scene.Scene.joint_ids)
 
 def phi(v: torch.Tensor, s: float) -> torch.Tensor:
     """exp(-|v|^2 / s), |v| over the last axis."""

@@ -15,6 +15,8 @@ from types import ModuleType
 
 from cfg.loader import closest
 
+Joints = str | tuple[str, ...] | list[str] | None  # a joint selection of a term (envs.scene.Scene.joint_ids)
+
 
 def term_functions(module: ModuleType) -> dict[str, Callable]:
     """The term functions of ``module``: its own public functions whose first parameter is ``env``."""
