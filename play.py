@@ -120,9 +120,13 @@ def eval_env_cfg(task_cfg, num_envs: int, perturbation=None):
     from cfg.loader import to_dict
     from deploy import fall
     from envs.tasks import task_from_dict
+    from robots import ROBOTS
+    from robots.spec import physics_timestep
 
+    sim = task_cfg.env.sim
+    timestep = physics_timestep(ROBOTS[task_cfg.env.robot.name], sim.timestep)
     overrides = [*EVAL_OVERRIDES, *fall.env_overrides(), f"env.sim.num_envs={num_envs}",
-                 *(perturbation.overrides() if perturbation is not None else [])]
+                 *(perturbation.overrides(timestep, sim.decimation) if perturbation is not None else [])]
     return task_from_dict(to_dict(task_cfg), overrides).env
 
 

@@ -93,7 +93,26 @@ def profile(env, fallen: bool, seconds: float, seed: int) -> dict:
             "ncon": contacts / n, "nefc": rows / n, "diverged": diverged}
 
 
-# name -> (timestep [s], model.opt changes); the control period stays 20 ms (decimation = 0.02 / timestep)
+def feet_only_on_the_ground(model: mujoco.MjModel) -> None:
+    """Only the feet touch the ground (torso, legs and arm keep touching each other): what the foot contact
+    terms need, not what the torso-contact termination and the undesired-contact penalties read."""
+    import robots
+
+    feet = {model.geom(g).id for g in robots.ANYMAL_D_ARM.foot_geoms}
+    for g in range(model.ngeom):
+        if g not in feet and model.geom_bodyid[g] != 0:  # the robot's geoms; the ground is the world body's
+            model.geom_conaffinity[g] &= ~1  # no longer the ground's (contype 1) partner
+            model.geom_contype[g] &= ~1
+
+
+def no_arm_body_contacts(model: mujoco.MjModel) -> None:
+    """The arm collides with the ground only, not with the torso and legs (the arm links' contype bit 2)."""
+    for g in range(model.ngeom):
+        model.geom_contype[g] &= ~2
+
+
+# name -> (timestep [s], model.opt changes[, model edit]); the control period stays 20 ms (decimation = 0.02 / dt)
+PGS10 = {"solver": mujoco.mjtSolver.mjSOL_PGS, "iterations": 10}
 CANDIDATES = {
     "paper: 400 Hz x 8, Newton, elliptic, impratio 100": (0.0025, {}),
     "200 Hz x 4": (0.005, {}),
@@ -101,17 +120,24 @@ CANDIDATES = {
     "400 Hz x 8, Newton 10 it / 5 ls": (0.0025, {"iterations": 10, "ls_iterations": 5}),
     "400 Hz x 8, Newton tol 1e-5": (0.0025, {"tolerance": 1e-5}),
     "400 Hz x 8, CG": (0.0025, {"solver": mujoco.mjtSolver.mjSOL_CG}),
-    "400 Hz x 8, PGS 10 it": (0.0025, {"solver": mujoco.mjtSolver.mjSOL_PGS, "iterations": 10}),
+    "400 Hz x 8, PGS 10 it": (0.0025, PGS10),
     "400 Hz x 8, pyramidal, impratio 1": (0.0025, {"cone": mujoco.mjtCone.mjCONE_PYRAMIDAL, "impratio": 1.0}),
     "200 Hz x 4, Newton tol 1e-5": (0.005, {"tolerance": 1e-5}),
-    "200 Hz x 4, PGS 10 it": (0.005, {"solver": mujoco.mjtSolver.mjSOL_PGS, "iterations": 10}),
+    "200 Hz x 4, PGS 10 it (adopted)": (0.005, PGS10),
+    "200 Hz x 4, PGS 5 it": (0.005, {**PGS10, "iterations": 5}),
+    "200 Hz x 4, PGS 10 it, dense Jacobian": (0.005, {**PGS10, "jacobian": mujoco.mjtJacobian.mjJAC_DENSE}),
+    "200 Hz x 4, PGS 10 it, only feet touch the ground": (0.005, PGS10, feet_only_on_the_ground),
+    "200 Hz x 4, PGS 10 it, no arm-body contacts": (0.005, PGS10, no_arm_body_contacts),
 }
+GEOM_FIELDS = ("geom_contype", "geom_conaffinity")
 
 
-def configure(model: mujoco.MjModel, timestep: float, changes: dict) -> None:
+def configure(model: mujoco.MjModel, timestep: float, changes: dict, edit=None) -> None:
     model.opt.timestep = timestep
     for key, value in changes.items():
         setattr(model.opt, key, value)
+    if edit is not None:
+        edit(model)
 
 
 def stance(env) -> tuple[float, float]:
@@ -139,14 +165,21 @@ def candidates(robots: int, seconds: float, repeats: int) -> None:
     envs_ = {terrain: scene(terrain, robots) for terrain in ("plane", "rough")}
     nominal = {t: (e.scene.model.opt.timestep, {k: getattr(e.scene.model.opt, k) for k in
                                                  ("solver", "iterations", "ls_iterations", "tolerance", "cone",
-                                                  "impratio")}) for t, e in envs_.items()}
+                                                  "impratio", "jacobian")}) for t, e in envs_.items()}
+    geoms = {t: {f: getattr(e.scene.model, f).copy() for f in GEOM_FIELDS} for t, e in envs_.items()}
+
+    def restore(t):
+        configure(envs_[t].scene.model, *nominal[t])
+        for f, v in geoms[t].items():
+            getattr(envs_[t].scene.model, f)[:] = v
+
     times = {(name, t): [] for name in CANDIDATES for t in envs_}
     diverged = {(name, t): 0 for name in CANDIDATES for t in envs_}
     for _ in range(repeats):
-        for name, (dt, changes) in CANDIDATES.items():
+        for name, (dt, *changes) in CANDIDATES.items():
             for t, env in envs_.items():
-                configure(env.scene.model, *nominal[t])
-                configure(env.scene.model, dt, changes)
+                restore(t)
+                configure(env.scene.model, dt, *changes)
                 env.decimation = int(round(0.02 / dt))
                 result = profile(env, False, seconds, seed=0)
                 times[name, t].append(result["step_us"] * env.decimation)
@@ -155,9 +188,9 @@ def candidates(robots: int, seconds: float, repeats: int) -> None:
           "| stance drift / slip [mm] |")
     print("|---|---|---|---|---|---|")
     base = {t: statistics.median(times[next(iter(CANDIDATES)), t]) for t in envs_}
-    for name, (dt, changes) in CANDIDATES.items():
-        configure(envs_["plane"].scene.model, *nominal["plane"])
-        configure(envs_["plane"].scene.model, dt, changes)
+    for name, (dt, *changes) in CANDIDATES.items():
+        restore("plane")
+        configure(envs_["plane"].scene.model, dt, *changes)
         drift, slip = stance(envs_["plane"])
         med = {t: statistics.median(times[name, t]) for t in envs_}
         print(f"| {name} | {med['plane']:.0f} | {med['rough']:.0f} | {base['plane'] / med['plane']:.2f}x / "

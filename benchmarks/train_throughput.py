@@ -6,13 +6,16 @@ reported. The thread settings compare torch's thread count while collecting (the
 and while learning; MuJoCo always uses every CPU.
 
     python benchmarks/train_throughput.py --task anymal_d_arm --num-envs 256 1024
-    python benchmarks/train_throughput.py --compare --tasks anymal_d_arm anymal_d_arm_stand_cpu --num-envs 512 \
-        --new env.sim.timestep=0.005 env.sim.decimation=4 env.sim.solver=pgs env.sim.iterations=10
+    python benchmarks/train_throughput.py --compare                      # issue 20: the defaults vs CPU_SETTINGS
+    python benchmarks/train_throughput.py --compare --tasks anymal_d_arm --new train.algorithm.num_mini_batches=2
 
-``--compare`` builds, per task, one runner with the task's defaults ("previous") and one with the ``--new``
-overrides added ("new"), runs them interleaved --repeats times (--iterations each, collect and learn on every
-CPU) in this one process, and prints the medians and, last, one line ``speedup: <ratio>x`` per task (env steps
-per second, new / previous); each runner uses its own config's torch thread settings.
+``--compare`` builds, per task (default anymal_d_arm and anymal_d_arm_stand_cpu, N = 512), one runner with
+the task's settings as the shipped recipe trained ("previous": the task's config + ``PREVIOUS``, today the
+task's own defaults: the paper's 400 Hz x 8 Newton physics, 8 epochs) and one with the ``--new`` overrides
+added (default ``CPU_SETTINGS``, issue 20's candidate), runs them interleaved --repeats times (--iterations
+each, collect and learn on every CPU) in this one process, and prints the medians and, last, one line
+``speedup: <ratio>x (<task>)`` per task (env steps per second, new / previous); each runner uses its own
+config's torch thread settings.
 """
 
 from __future__ import annotations
@@ -31,6 +34,20 @@ from envs.tasks import load_task  # noqa: E402
 from multicritic_ppo import Runner, to_rsl_rl  # noqa: E402
 
 SETTINGS = {"collect 1 / learn all": (1, 0), "collect all / learn all": (0, 0)}
+# issue 20's candidate CPU settings (not adopted: README "Performance"): 200 Hz x 4 PGS 10 physics, actor
+# [256, 128], critics [128, 128], 5 epochs
+CPU_SETTINGS = ["env.sim.timestep=0.005", "env.sim.decimation=4", "env.sim.solver=pgs", "env.sim.iterations=10",
+                "train.actor.hidden_dims=[256, 128]", "train.critic.hidden_dims=[128, 128]",
+                "train.algorithm.num_learning_epochs=5"]
+# the settings the tasks' shipped or documented runs trained with, as overrides of the task configs (today
+# equal to the tasks' defaults; they keep --compare's baseline fixed if the defaults change)
+PAPER_PHYSICS = ["env.sim.timestep=null", "env.sim.decimation=8", "env.sim.solver=null", "env.sim.iterations=null"]
+PREVIOUS = {
+    "anymal_d_arm": [*PAPER_PHYSICS, "train.actor.hidden_dims=[512, 256, 128]",
+                     "train.critic.hidden_dims=[512, 256, 128]", "train.algorithm.num_learning_epochs=8"],
+    "anymal_d_arm_stand_cpu": [*PAPER_PHYSICS, "train.actor.hidden_dims=[256, 128]",
+                               "train.critic.hidden_dims=[256, 128]", "train.algorithm.num_learning_epochs=8"],
+}
 
 
 def measure(runner: Runner, iterations: int, collect_threads: int, learn_threads: int) -> tuple[float, float]:
@@ -60,13 +77,17 @@ def make_runner(task: str, n: int, overrides) -> tuple[Runner, int]:
 
 
 def compare(args) -> None:
-    """Previous defaults vs the --new overrides, interleaved, per task; a speed-up line per task, last."""
+    """Previous defaults vs the current ones (+ --new), interleaved, per task; a speed-up line per task, last."""
+    unknown = [t for t in args.tasks if t not in PREVIOUS]
+    if unknown:
+        raise SystemExit(f"error: no previous defaults recorded for {unknown}; --compare knows {sorted(PREVIOUS)}")
     print(f"# {os.cpu_count()} CPUs, N = {args.num_envs[0]}, {args.iterations} iterations x {args.repeats} "
           f"interleaved repeats, medians; new = defaults + {' '.join(args.new) or '(nothing)'}")
     print(f"{'task':>24} {'setting':>9} {'collect [s]':>12} {'learn [s]':>10} {'env steps/s':>12}")
     speedups = {}
     for task in args.tasks:
-        runners = {name: make_runner(task, args.num_envs[0], o) for name, o in (("previous", []), ("new", args.new))}
+        runners = {name: make_runner(task, args.num_envs[0], o) for name, o in (("previous", PREVIOUS[task]),
+                                                                                ("new", args.new))}
         results = {name: [] for name in runners}
         threads = {name: (r.cfg["collect_torch_threads"], r.cfg["torch_threads"]) for name, (r, _) in runners.items()}
         for name, (runner, _) in runners.items():
@@ -87,13 +108,15 @@ def compare(args) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--task", default="anymal_d_arm")
-    parser.add_argument("--num-envs", type=int, nargs="+", default=[256, 1024])
+    parser.add_argument("--num-envs", type=int, nargs="+", help="default: 256 1024 (--compare: 512)")
     parser.add_argument("--iterations", type=int, default=3)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--compare", action="store_true", help="previous defaults vs --new, per --tasks")
     parser.add_argument("--tasks", nargs="+", default=["anymal_d_arm", "anymal_d_arm_stand_cpu"])
-    parser.add_argument("--new", nargs="*", default=[], help="--compare: the overrides of the new settings")
+    parser.add_argument("--new", nargs="*", default=CPU_SETTINGS,
+                        help="--compare: the overrides of the new settings (default: CPU_SETTINGS)")
     args = parser.parse_args()
+    args.num_envs = args.num_envs or ([512] if args.compare else [256, 1024])
     if args.compare:
         return compare(args)
     print(f"# task {args.task}, {os.cpu_count()} CPUs, {args.iterations} iterations x {args.repeats} repeats, medians")

@@ -1,12 +1,14 @@
 """A plain MuJoCo loop around the ONNX controller, as a robot's onboard computer would run it, and a
-sim-to-sim check: the same runs at the training settings (400 Hz, Newton) and at other physics settings
-(e.g. 1 kHz and the CG solver), with the paper's metrics for both. numpy + mujoco + onnxruntime only.
+sim-to-sim check: the same runs at the policy's training physics (read from the ONNX card), at the paper's
+400 Hz Newton and at another setting (default 1 kHz Newton), with the paper's metrics for each and the change
+of the mean dr and dtheta against the training physics (issue 20's gate: within 20 %). numpy + mujoco +
+onnxruntime only.
 
     python play.py --onnx exports/policy.onnx --eval linear,circle [--timestep 0.001 --solver cg]
 
 Each run starts from random start k (``initial_state``: the training reset distribution, the default pose
 with U(+-init_joint_noise) joint offsets and a U(+-init_yaw_range) heading, drawn by numpy from (seed, k), so
-the two physics settings of a sim-to-sim check start alike; not the env suites' torch draws), on flat ground;
+every physics setting of a sim-to-sim check starts alike; not the env suites' torch draws), on flat ground;
 the EE follows the approach (6 s), settle (1 s) and the path (``deploy.trajectories``) at the run's speed;
 metrics and torso height over the path phase as in ``envs.eval``. A run ends early (and is counted as a fall,
 during the approach or not) at the evaluation's fall (``deploy.fall``). World-frame paths are anchored at the
@@ -26,7 +28,7 @@ import onnxruntime as ort
 
 import robots
 from cfg.files import write_text
-from robots.spec import robot_spec
+from robots.spec import SOLVERS, apply_physics, physics_timestep, robot_spec
 
 from . import se3
 from . import trajectories as tr
@@ -39,15 +41,26 @@ SPEEDS = {"linear": (0.05, 0.1), "circle": (0.05, 0.1, 0.2), "semicircle": (0.1,
           "rotation": (1.0,), "turning_line": (1.0,)}
 
 
-@dataclass
+@dataclass(frozen=True)
 class Physics:
+    """A physics setting of the deploy loop; None: the MJCF's (the paper's 400 Hz Newton, 100 iterations)."""
+
     timestep: float = 0.0025  # [s]
     solver: str = "newton"  # newton | cg | pgs
     iterations: int | None = None
+    tolerance: float | None = None
 
     @property
     def label(self) -> str:
-        return f"{1 / self.timestep:.0f} Hz {self.solver}"
+        extra = "".join(f" {k} {v:g}" for k, v in (("it", self.iterations), ("tol", self.tolerance)) if v is not None)
+        return f"{1 / self.timestep:.0f} Hz {self.solver}{extra}"
+
+    @staticmethod
+    def trained(sim: dict, robot) -> "Physics":
+        """The physics a policy was trained with: its card's ``env.sim`` over the robot's MJCF."""
+        mjcf_solver = mujoco.MjModel.from_xml_path(robot.xml_path).opt.solver
+        solver = sim.get("solver") or next(k for k, v in SOLVERS.items() if v == mjcf_solver)
+        return Physics(physics_timestep(robot, sim.get("timestep")), solver, sim.get("iterations"), sim.get("tolerance"))
 
 
 def build_model(robot, physics: Physics, robot_cfg: dict) -> mujoco.MjModel:
@@ -55,11 +68,7 @@ def build_model(robot, physics: Physics, robot_cfg: dict) -> mujoco.MjModel:
     spec = robot_spec(robot, robot_cfg["fixed_base"], robot_cfg["fixed_base_height"],
                       robot_cfg.get("arm_gravity_compensation", 0.0))
     model = spec.compile()
-    model.opt.timestep = physics.timestep
-    model.opt.solver = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG,
-                        "pgs": mujoco.mjtSolver.mjSOL_PGS}[physics.solver]
-    if physics.iterations:
-        model.opt.iterations = physics.iterations
+    apply_physics(model, physics.timestep, physics.solver, physics.iterations, physics.tolerance)
     return model
 
 
@@ -104,7 +113,7 @@ def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base
     data.qpos[:], data.ctrl[:] = initial_state(model, robot, card.env["robot"], card.env["sim"].get("seed", 0), start)
     mujoco.mj_forward(model, data)
     sim = card.env["sim"]  # the policy's control period: decimation x its training timestep (the MJCF's if unset)
-    dt = sim["decimation"] * (sim.get("timestep") or mujoco.MjModel.from_xml_path(robot.xml_path).opt.timestep)
+    dt = sim["decimation"] * physics_timestep(robot, sim.get("timestep"))
     decimation = max(1, round(dt / physics.timestep))
     ctrl = Controller(onnx_path, model, dt=dt)
     ctrl.reset_state(data)
@@ -183,23 +192,28 @@ def _cell(recs, key, spec) -> str:
     return f"{format(float(np.mean(vals)), spec)} ± {format(float(np.std(vals)), spec)}" if vals else "-"
 
 
-def sim_to_sim(onnx_path: str, suites, other: Physics, out_dir: str | None = None, max_runs: int | None = None,
+def sim_to_sim(onnx_path: str, suites, others=(Physics(),), out_dir: str | None = None, max_runs: int | None = None,
                max_duration: float | None = None, paths=(), starts: int = 1) -> dict[str, list[dict]]:
-    """The runs at the training physics and at ``other`` (the same starts); a side-by-side table of mean ± std
-    over the starts and falls/starts per run."""
-    results = {}
-    for physics in (Physics(), other):
-        results[physics.label] = run_suites(onnx_path, suites, physics, max_runs, max_duration, paths, starts)
-    a_label, b_label = results
-    lines = [f"| run | dr [m] {a_label} | dr [m] {b_label} | dtheta [deg] {a_label} | dtheta [deg] {b_label} | "
-             f"torso h min [m] {a_label} / {b_label} | falls/starts {a_label} / {b_label} |",
-             "|---|---|---|---|---|---|---|"]
-    for name in dict.fromkeys(r["name"] for r in results[a_label]):
-        a, b = ([r for r in results[label] if r["name"] == name] for label in (a_label, b_label))
-        low = [min((r["height_min"] for r in rs if r.get("height_min") is not None), default=float("nan")) for rs in (a, b)]
-        lines.append(f"| {name} | {_cell(a, 'dr', '.4f')} | {_cell(b, 'dr', '.4f')} | {_cell(a, 'dtheta', '.2f')} | "
-                     f"{_cell(b, 'dtheta', '.2f')} | {low[0]:.3f} / {low[1]:.3f} | "
-                     f"{sum(r['falls'] for r in a)}/{len(a)} / {sum(r['falls'] for r in b)}/{len(b)} |")
+    """The runs at the policy's training physics (its card) and at each of ``others`` (the same starts): a
+    side-by-side table of mean ± std over the starts and falls/starts per run, and per other setting the change
+    of the mean dr and dtheta over every run against the training physics."""
+    card = Card.from_session(ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"]))
+    trained = Physics.trained(card.env["sim"], robots.ROBOTS[card.env["robot"]["name"]])
+    settings = list(dict.fromkeys((trained, *others)))
+    results = {p.label: run_suites(onnx_path, suites, p, max_runs, max_duration, paths, starts) for p in settings}
+    labels = list(results)
+    head = " | ".join(f"{q} {label}" for q in ("dr [m]", "dtheta [deg]") for label in labels)
+    lines = [f"| run | {head} | torso h min [m] {' / '.join(labels)} | falls/starts {' / '.join(labels)} |",
+             "|---|" + "---|" * (2 * len(labels) + 2)]
+    for name in dict.fromkeys(r["name"] for r in results[labels[0]]):
+        runs = [[r for r in results[label] if r["name"] == name] for label in labels]
+        low = [min((r["height_min"] for r in rs if r.get("height_min") is not None), default=float("nan")) for rs in runs]
+        cells = [_cell(rs, key, spec) for key, spec in (("dr", ".4f"), ("dtheta", ".2f")) for rs in runs]
+        falls = [f"{sum(r['falls'] for r in rs)}/{len(rs)}" for rs in runs]
+        lines.append(f"| {name} | {' | '.join(cells)} | {' / '.join(f'{h:.3f}' for h in low)} | {' / '.join(falls)} |")
+    lines.append("")
+    lines += [f"{label} against the training physics ({labels[0]}): {change_line(results[labels[0]], results[label])}"
+              for label in labels[1:]]
     table = "\n".join(lines) + "\n"
     print(table)
     if out_dir:
@@ -209,9 +223,24 @@ def sim_to_sim(onnx_path: str, suites, other: Physics, out_dir: str | None = Non
     return results
 
 
+def mean_change(reference: list[dict], other: list[dict], key: str) -> float:
+    """Relative change of the mean ``key`` over every scored run: mean(other) / mean(reference) - 1."""
+    ref, oth = ([r[key] for r in recs if r.get(key) is not None] for recs in (reference, other))
+    return float(np.mean(oth) / np.mean(ref) - 1.0) if ref and oth else float("nan")
+
+
+def change_line(reference: list[dict], other: list[dict]) -> str:
+    dr, dtheta = mean_change(reference, other, "dr"), mean_change(reference, other, "dtheta")
+    falls = [sum(r["falls"] for r in recs) for recs in (reference, other)]
+    ok = max(abs(dr), abs(dtheta)) <= 0.2 and falls[1] <= falls[0]
+    return (f"mean dr {dr:+.1%}, mean dtheta {dtheta:+.1%}, falls {falls[1]} vs {falls[0]} "
+            f"({'within' if ok else 'NOT within'} 20 %)")
+
+
 def main_from_play(args) -> None:
-    """``play.py --onnx``: the deployment loop at the training physics and at 1 kHz (sim-to-sim)."""
+    """``play.py --onnx``: the deployment loop at the training physics, at the paper's 400 Hz Newton and at
+    ``--timestep`` / ``--solver`` (default 1 kHz Newton): the sim-to-sim check."""
     paths = [tr.load_path(f) for f in getattr(args, "path", [])]
     suites = [s for s in (args.eval or ("" if paths else "linear")).split(",") if s]
-    other = Physics(timestep=args.timestep, solver=args.solver)
-    sim_to_sim(args.onnx, suites, other, args.out, max_duration=args.max_duration, paths=paths, starts=args.starts)
+    others = (Physics(), Physics(timestep=args.timestep, solver=args.solver))
+    sim_to_sim(args.onnx, suites, others, args.out, max_duration=args.max_duration, paths=paths, starts=args.starts)

@@ -2,8 +2,8 @@
 
 ``LocoManipEnv.step`` runs one 50 Hz control step for all envs, in this order, each stage in one place:
   1. actions -> joint position targets; interval disturbances and pushes     (mdp.actions, mdp.randomization)
-  2. physics: ``decimation`` substeps at 400 Hz with the targets held (after   (physics backend)
-     any configured latency, mdp.actions.TargetDelay)
+  2. physics: ``decimation`` substeps (``env.sim``, the paper's 8 x 2.5 ms) with (physics backend)
+     the targets held (after any configured latency, mdp.actions.TargetDelay)
   3. read the state into named torch tensors                                  (scene.Scene.read)
   4. update what terms read: contact timers, air times, histories             (mdp.buffers; stage 1 records
      the step's action and the EE pose its twist command was made from)
@@ -226,7 +226,7 @@ class LocoManipEnv:
         override = self._initial_override
         qpos, qvel = self._initial_state(ids) if override is None else (override[0][ids], override[1][ids])
         self.backend.reset(ids, qpos, qvel)
-        self.robot = self.scene.read(self.backend.state)
+        self.robot = self.robot.with_rows(ids, self.scene.read(self.backend.state.rows(ids)))  # the others as read
         self.target_delay.reset(ids, self.robot.joint_pos[ids])
         self.buffers.reset(ids, self.robot)
         self.curriculum.reset_frames(ids)

@@ -37,6 +37,9 @@ class SimCfg:
             ("env.sim.timestep", self.timestep, self.timestep is None or self.timestep > 0, "> 0"),
             ("env.sim.iterations", self.iterations, self.iterations is None or self.iterations >= 1, ">= 1"),
             ("env.sim.tolerance", self.tolerance, self.tolerance is None or self.tolerance >= 0, ">= 0")) if not ok]
+        if self.backend == "warp" and self.solver == "pgs":
+            bad.append("env.sim.solver pgs is not in MuJoCo Warp (Newton and CG only): use env.sim.solver=newton "
+                       "(or null: the MJCF's) with the warp backend")
         if bad:
             raise ValueError("; ".join(bad))
 

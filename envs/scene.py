@@ -15,7 +15,7 @@ import mujoco
 import torch
 
 from robots import RobotDescription
-from robots.spec import robot_spec
+from robots.spec import apply_physics, robot_spec
 
 from . import lie
 from .env_cfg import EnvCfg
@@ -56,6 +56,11 @@ class RobotData:
     torso_contact_force: torch.Tensor  # (N,) |contact force| of the base body with the ground [N]
     arm_contact_force: torch.Tensor  # (N, L) |contact force| on each of arm_contact_bodies [N]
 
+    def with_rows(self, ids: torch.Tensor, rows: "RobotData") -> "RobotData":
+        """A copy with the rows ``ids`` replaced by ``rows`` (the state of those envs only, e.g. after a reset);
+        the tensors of ``self`` are not modified."""
+        return RobotData(**{k: v.index_copy(0, ids, getattr(rows, k)) for k, v in vars(self).items()})
+
 
 def build_model(cfg: EnvCfg, robot: RobotDescription, terrain: Terrain) -> mujoco.MjModel:
     """Compile the task's model: the robot MJCF, optionally with a fixed base, on the terrain."""
@@ -63,23 +68,8 @@ def build_model(cfg: EnvCfg, robot: RobotDescription, terrain: Terrain) -> mujoc
     spec = robot_spec(robot, r.fixed_base, r.fixed_base_height, r.arm_gravity_compensation)
     add_to_spec(spec, terrain)
     model = spec.compile()
-    apply_physics(model, cfg.sim)
+    apply_physics(model, cfg.sim.timestep, cfg.sim.solver, cfg.sim.iterations, cfg.sim.tolerance)
     return model
-
-
-SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG, "pgs": mujoco.mjtSolver.mjSOL_PGS}
-
-
-def apply_physics(model: mujoco.MjModel, sim) -> None:
-    """The task's physics settings (``env.sim``: timestep, solver, iterations, tolerance) over the model's."""
-    if sim.timestep is not None:
-        model.opt.timestep = sim.timestep
-    if sim.solver is not None:
-        model.opt.solver = SOLVERS[sim.solver]
-    if sim.iterations is not None:
-        model.opt.iterations = sim.iterations
-    if sim.tolerance is not None:
-        model.opt.tolerance = sim.tolerance
 
 
 class Scene:
@@ -144,7 +134,8 @@ class Scene:
         return self.fixed_base_pos.expand(n, 3), quat, zeros, zeros
 
     def read(self, state: PhysicsState) -> RobotData:
-        """Stage 3 of the step: named robot quantities from the raw backend state."""
+        """Stage 3 of the step: named robot quantities from the raw backend state (row by row: the state of a
+        subset of envs, ``PhysicsState.rows``, reads as those envs' rows)."""
         pos, quat, lin_w, ang_b = self._base(state)
         quat = lie.normalize(quat)
         gravity = torch.tensor(GRAVITY_W, device=self.device).expand_as(lin_w)

@@ -37,3 +37,24 @@ def compensate_arm_gravity(spec: mujoco.MjSpec, robot: RobotDescription, fractio
         body = stack.pop()
         body.gravcomp = 0.0 if body.name == robot.ee_payload_body else fraction
         stack.extend(body.bodies)
+
+
+SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG, "pgs": mujoco.mjtSolver.mjSOL_PGS}
+
+
+def apply_physics(model: mujoco.MjModel, timestep: float | None = None, solver: str | None = None,
+                  iterations: int | None = None, tolerance: float | None = None) -> None:
+    """Physics settings over the model's (None: keep the MJCF's), for training (``env.sim``) and the deploy loop."""
+    if timestep is not None:
+        model.opt.timestep = timestep
+    if solver is not None:
+        model.opt.solver = SOLVERS[solver]
+    if iterations is not None:
+        model.opt.iterations = iterations
+    if tolerance is not None:
+        model.opt.tolerance = tolerance
+
+
+def physics_timestep(robot: RobotDescription, timestep: float | None = None) -> float:
+    """[s] the physics step of a setting: ``timestep``, or the MJCF's when None."""
+    return float(timestep) if timestep is not None else float(mujoco.MjModel.from_xml_path(robot.xml_path).opt.timestep)

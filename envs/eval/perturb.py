@@ -11,6 +11,7 @@ training config can ask for the same thing:
                     compensation never cancels a payload: robots.spec)
     latency=K       joint targets reach the drives K control steps late         env.actions.latency_steps
     latency_sub=S   ... and S physics substeps late (< decimation)              env.actions.latency_substeps
+    latency_ms=T    T ms late, in the task's control steps and substeps        both (rounded to a substep)
     noise=X         the student observation noise at X times its ranges        env.observations.noise*
 
 The randomization-based keys switch the randomizer on with every other range at its nominal value (null
@@ -41,11 +42,12 @@ KEYS = {  # key: (type, lower bound, bound included, meaning)
     "payload": (float, 0.0, True, "EE payload [kg]"),
     "latency": (int, 0, True, "action latency [control steps]"),
     "latency_sub": (int, 0, True, "action latency [physics substeps]"),
+    "latency_ms": (float, 0.0, True, "action latency [ms]"),
     "noise": (float, 0.0, True, "observation noise [x the student ranges]"),
 }
 DEFAULT_PUSH_EVERY = 3.0  # [s]
 STANDARD = ("push=0.3,every=3", "push=0.3,every=3,push_obs=0", "friction=0.4", "payload=1.5", "latency=1",
-            "latency_sub=4", "noise=1")
+            "latency_ms=10", "noise=1")  # 10 ms: half a control step, whatever the physics step
 ROBUSTNESS_SUITE = ("linear", 0.1)  # the 30 cm lines along x, y, z of T at 0.1 m/s: 10 s per run
 NOMINAL_RANDOMIZATION = ("enabled=true", "foot_friction=null", "foot_dynamic_friction=null",
                          "torso_mass_delta=[0.0, 0.0]", "ee_mass=[0.0, 0.0]", "torso_force=0.0", "torso_torque=0.0",
@@ -66,10 +68,18 @@ class Perturbation:
     def get(self, key: str, default=None):
         return dict(self.values).get(key, default)
 
-    def overrides(self) -> list[str]:
-        """The env config overrides that simulate this perturbation (after the evaluation's own)."""
+    def overrides(self, timestep: float | None = None, decimation: int | None = None) -> list[str]:
+        """The env config overrides that simulate this perturbation (after the evaluation's own); ``latency_ms``
+        needs the task's physics ``timestep`` [s] and ``decimation`` (substeps per control step)."""
         v = dict(self.values)
         out = []
+        if "latency_ms" in v:
+            if timestep is None or decimation is None:
+                raise ValueError(f"perturbation '{self.name}': latency_ms needs the task's timestep and decimation")
+            if {"latency", "latency_sub"} & set(v):
+                raise ValueError(f"perturbation '{self.name}': give latency_ms or latency / latency_sub, not both")
+            # T ms = k control steps + s substeps of the task's physics
+            v["latency"], v["latency_sub"] = divmod(round(v["latency_ms"] / 1000.0 / timestep), decimation)
         if {"push", "friction", "payload"} & set(v):
             out += [f"env.randomization.{o}" for o in NOMINAL_RANDOMIZATION]
         if "push" in v:

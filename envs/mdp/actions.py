@@ -47,6 +47,11 @@ class JointOffsetAction:
         offset = self.scale * torch.clamp(actions / self.sigma, -1.0, 1.0)
         return torch.clamp(joint_pos + offset, self.lower, self.upper)
 
+    def actions_for(self, targets: torch.Tensor, joint_pos: torch.Tensor) -> torch.Tensor:
+        """The actions (N, J) whose targets are ``targets`` at ``joint_pos``: a = sigma clamp((q* - q) / s, -1, 1)
+        (a target further than s from q becomes q +- s), for controllers that compute joint targets."""
+        return self.sigma * torch.clamp((targets - joint_pos) / self.scale, -1.0, 1.0)
+
 
 class TargetDelay:
     """The queue of computed targets between the policy and the drives (N envs, J joints)."""

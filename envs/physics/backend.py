@@ -35,6 +35,10 @@ class PhysicsState:
     sensordata: torch.Tensor
     actuator_force: torch.Tensor
 
+    def rows(self, ids: torch.Tensor) -> "PhysicsState":
+        """The state of envs ``ids`` only (copies)."""
+        return PhysicsState(**{k: v[ids] for k, v in vars(self).items()})
+
 
 class PhysicsBackend(ABC):
     """N simulations of one model: step with held targets, reset subsets, per-env parameters and wrenches."""

@@ -267,12 +267,27 @@ def test_a_new_observation_term_is_one_function_plus_config(tmp_path, monkeypatc
 
 
 def test_physics_settings_reach_the_model_and_the_control_period():
-    env = make_env(n=1, overrides=["env.sim.timestep=0.005", "env.sim.decimation=4", "env.sim.solver=pgs",
-                                   "env.sim.iterations=10", "env.sim.tolerance=1e-5"])
+    env = make_env(n=1, overrides=["env.sim.timestep=0.004", "env.sim.decimation=5", "env.sim.solver=cg",
+                                   "env.sim.iterations=20", "env.sim.tolerance=1e-5"])
     opt = env.scene.model.opt
-    assert (opt.timestep, opt.iterations, opt.tolerance) == (0.005, 10, 1e-5) and opt.solver == 0  # mjSOL_PGS
+    assert (opt.timestep, opt.iterations, opt.tolerance) == (0.004, 20, 1e-5) and opt.solver == 1  # mjSOL_CG
     assert env.step_dt == pytest.approx(0.02) and env.max_episode_length == 1000
     nominal = make_env(n=1).scene.model.opt
     assert (nominal.timestep, nominal.iterations, nominal.solver) == (0.0025, 100, 2)  # the MJCF's: Newton
     with pytest.raises(ValueError, match="env.sim.timestep must be > 0"):
         make_env(n=1, overrides=["env.sim.timestep=0"])
+
+
+def test_a_reset_rereads_only_the_reset_envs_and_the_state_equals_a_full_read():
+    """Stage 7 reads the reset envs' rows only (PhysicsState.rows / RobotData.with_rows): after steps with
+    resets, every field of env.robot equals a fresh read of the whole backend state."""
+    env = make_env(n=6)
+    gen = torch.Generator().manual_seed(0)
+    resets = 0
+    for _ in range(40):
+        _, _, _, terminated, time_out, _ = env.step(3.0 * torch.randn(6, 18, generator=gen))  # flailing: falls
+        resets += int((terminated | time_out).sum())
+        full = env.scene.read(env.backend.state)
+        for name, value in vars(env.robot).items():
+            torch.testing.assert_close(value, getattr(full, name), rtol=0, atol=0, msg=name)
+    assert resets > 0

@@ -70,6 +70,29 @@ def test_spawn_and_nominal_heights_are_measured_ones_and_the_ee_starts_in_front_
     assert d.qpos[2] == pytest.approx(r.nominal_base_height, abs=5e-3)
 
 
+def test_stands_at_the_cpu_candidate_physics(robot):
+    """The stance check at issue 20's candidate CPU physics (200 Hz, PGS 10 iterations: benchmarks/
+    train_throughput.py CPU_SETTINGS): 2 s to settle, 5 s standing, torso drift and foot slip < 5 mm, settled
+    height within 5 mm of the one measured at the MJCF's 400 Hz Newton, no MuJoCo warning."""
+    from robots.spec import apply_physics
+
+    r = robot[0]
+    m = mujoco.MjModel.from_xml_path(r.xml_path)  # a copy of its own: the fixture's model stays the MJCF's
+    apply_physics(m, timestep=0.005, solver="pgs", iterations=10)
+    d = _default_data(r, m, r.spawn_base_height)
+    per_s = round(1.0 / m.opt.timestep)
+    for _ in range(2 * per_s):
+        mujoco.mj_step(m, d)
+    feet0, h0, heights = np.array([d.site_xpos[m.site(s).id][:2] for s in r.foot_sites]), d.qpos[2], []
+    for _ in range(5 * per_s):
+        mujoco.mj_step(m, d)
+        heights.append(d.qpos[2])
+    slip = np.linalg.norm(np.array([d.site_xpos[m.site(s).id][:2] for s in r.foot_sites]) - feet0, axis=1).max()
+    assert np.abs(np.array(heights) - h0).max() < 5e-3 and slip < 5e-3
+    assert h0 == pytest.approx(r.nominal_base_height, abs=5e-3)
+    assert sum(w.number for w in d.warning) == 0
+
+
 def test_joint_selections_by_name(robot):
     r, _ = robot
     assert [r.joint_names[i] for i in r.joint_indices("arm")] == list(r.arm_joints)

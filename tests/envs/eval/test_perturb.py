@@ -25,6 +25,16 @@ def test_parse_names_keys_and_rejects_bad_input():
     p = parse("every=2, push=0.5")
     assert p.name == "push=0.5,every=2" and p.get("push") == 0.5 and parse("none") == Perturbation()
     assert "env.actions.latency_steps=2" in parse("latency=2").overrides()
+    # 10 ms = 4 substeps of 2.5 ms (the paper's physics) = 2 substeps of 5 ms (the CPU tasks'); 30 ms at 5 ms x 4:
+    # 6 substeps = 1 control step + 2 substeps
+    for ms, timestep, decimation, (steps, sub) in ((10, 0.0025, 8, (0, 4)), (10, 0.005, 4, (0, 2)),
+                                                    (30, 0.005, 4, (1, 2)), (0, 0.005, 4, (0, 0))):
+        assert parse(f"latency_ms={ms}").overrides(timestep, decimation) == [
+            f"env.actions.latency_steps={steps}", f"env.actions.latency_substeps={sub}"]
+    with pytest.raises(ValueError, match="latency_ms needs the task's timestep"):
+        parse("latency_ms=10").overrides()
+    with pytest.raises(ValueError, match="not both"):
+        parse("latency_ms=10,latency=1").overrides(0.005, 4)
     for spec, message in (("frction=0.3", r"unknown key 'frction' \(did you mean friction\?\)"),
                           ("latency=1.5", "must be an integer >= 0"), ("friction=0", "must be a number > 0"),
                           ("every=3", "need a push"), ("push=1,push_obs=2", "must be 0 or 1"),

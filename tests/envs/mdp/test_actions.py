@@ -22,6 +22,9 @@ def test_target_delay_segments_by_hand():
         TargetDelay(0, 8, 8, 1, 1, "cpu")
 
 
+DECIMATION = load_task("anymal_d_arm_stand").env.sim.decimation  # 8 (400 Hz x 8)
+
+
 def _applied_targets(latency_steps: int, latency_substeps: int, steps: int = 6):
     """The (targets, substeps) every physics call of an env received, and the targets the action pipeline
     computed per control step, for one fixed random action sequence."""
@@ -44,14 +47,14 @@ def _applied_targets(latency_steps: int, latency_substeps: int, steps: int = 6):
 @pytest.mark.parametrize("k", [1, 3])
 def test_latency_of_k_steps_delays_the_applied_targets_by_exactly_k_steps(k):
     reset_pos, calls, computed = _applied_targets(k, 0)
-    assert [n for _, n in calls] == [8] * 6  # one physics call per control step
+    assert [n for _, n in calls] == [DECIMATION] * 6  # one physics call per control step
     for t, (targets, _) in enumerate(calls):
         torch.testing.assert_close(targets, computed[t - k] if t >= k else reset_pos)
 
 
 def test_sub_step_latency_splits_the_control_step():
     reset_pos, calls, computed = _applied_targets(0, 3)
-    assert [n for _, n in calls] == [3, 5] * 6
+    assert [n for _, n in calls] == [3, DECIMATION - 3] * 6  # 3 substeps of the old targets, then the new
     for t in range(6):
         torch.testing.assert_close(calls[2 * t][0], computed[t - 1] if t >= 1 else reset_pos)
         torch.testing.assert_close(calls[2 * t + 1][0], computed[t])

@@ -27,6 +27,14 @@ def test_action_mapping_scales_clamps_and_clips_to_the_joint_limits():
     a = torch.tensor([[1.0, -6.0, 1.0]])  # a / sigma = 0.5, -3 (clamped to -1), 0.5
     expected = torch.tensor([[0.1 + 0.75 * 0.5, 0.2 - 0.5, 0.2]])  # the last one clipped from 0.375 to 0.2
     torch.testing.assert_close(mapping.targets(a, q), expected)
+    # the inverse, for controllers that compute targets: a = sigma clamp((q* - q) / s, -1, 1)
+    wanted = torch.tensor([[0.4, -0.1, 0.15]])  # offsets 0.3 (leg), -0.3 (arm), 0.15 (leg)
+    a = mapping.actions_for(wanted, q)
+    torch.testing.assert_close(a, torch.tensor([[2.0 * 0.3 / 0.75, 2.0 * -0.3 / 0.5, 2.0 * 0.15 / 0.75]]))
+    torch.testing.assert_close(mapping.targets(a, q), wanted)
+    far = mapping.actions_for(torch.tensor([[1.0, 1.0, 0.0]]), q)  # offsets 0.9 > 0.75 and 0.8 > 0.5: clamped
+    torch.testing.assert_close(far, torch.tensor([[2.0, 2.0, 0.0]]))
+    torch.testing.assert_close(mapping.targets(far, q), torch.tensor([[0.1 + 0.75, 0.2 + 0.5, 0.0]]))
 
 
 def test_contact_and_air_time_timers_over_time():

@@ -77,6 +77,8 @@ def test_subset_reset_and_parameters(backends):
 
 def test_env_on_both_backends_agrees():
     overrides = ["env.sim.num_envs=2", "env.randomization.enabled=false"]
+    with pytest.raises(ValueError, match="pgs is not in MuJoCo Warp"):  # MuJoCo Warp has no PGS solver
+        load_task("anymal_d_arm_stand", ["env.sim.backend=warp", "env.sim.solver=pgs"])
     envs_ = [LocoManipEnv(load_task("anymal_d_arm_stand", [*overrides, f"env.sim.backend={b}"]).env)
              for b in ("mujoco", "warp")]
     outs = []

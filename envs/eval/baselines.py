@@ -1,0 +1,63 @@
+"""Model-based controllers (``deploy.baselines``, torch-free) as policies of the evaluation env (issue 22).
+
+Each env gets its own controller; per control step it reads the env's measured state and the step's EE
+command -- the waypoint the env's twist command moves to (``commands.ee.waypoint_pos/quat``, task frame T)
+-- in world axes, with the waypoints' own velocity as the feed-forward twist, and returns joint targets.
+They become the actions the env's action mapping turns into exactly those targets
+(``JointOffsetAction.actions_for``), so the env, its suites, starts, falls and metrics are the policy's.
+A controller restarts when its env does (episode length 0).
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+import torch
+
+from deploy import se3
+from deploy.baselines.kinematics import Kinematics, quat_to_rotation
+
+
+class ControllerPolicy:
+    """``policy(obs) -> actions`` for the evaluation rollout, from one model-based controller per env."""
+
+    def __init__(self, env, make: Callable, legs: Callable | None = None):
+        """``make(kinematics, dt)`` builds a controller with ``joints`` (the actuator-order joints it drives),
+        ``reset(q)`` and ``step(q, v, pos, rot, lin_vel, ang_vel) -> targets`` of those joints; ``legs`` (a
+        policy on the observations), if given, moves every other joint (the decoupled baseline); else they
+        hold their measured positions."""
+        self.env, self.legs = env, legs
+        self.kin = Kinematics(env.robot_desc)
+        self.controllers = [make(self.kin, env.step_dt) for _ in range(env.num_envs)]
+        self._previous: tuple[np.ndarray, np.ndarray] | None = None  # last step's desired poses (world)
+
+    def desired(self) -> tuple[np.ndarray, np.ndarray]:
+        """(positions (N, 3), quaternions (N, 4)) of the next waypoint in world axes."""
+        robot, ee = self.env.robot, self.env.commands.ee
+        yaw = robot.yaw_quat_w.double().numpy()
+        pos = robot.task_origin_w.double().numpy() + se3.quat_apply(yaw, ee.waypoint_pos.double().numpy())
+        return pos, se3.quat_mul(yaw, ee.waypoint_quat.double().numpy())
+
+    def __call__(self, obs) -> torch.Tensor:
+        env, robot = self.env, self.env.robot
+        pos, quat = self.desired()
+        restart = (env.episode_length == 0).numpy()
+        previous = self._previous or (pos, quat)
+        lin_vel = np.where(restart[:, None], 0.0, (pos - previous[0]) / env.step_dt)  # the waypoints' velocity
+        ang_vel = np.where(restart[:, None], 0.0, se3.boxminus(quat, previous[1]) / env.step_dt)
+        self._previous = (pos, quat)
+        state = {k: getattr(robot, k).double().numpy() for k in
+                 ("base_pos_w", "base_quat_w", "base_lin_vel_w", "base_ang_vel_b", "joint_pos", "joint_vel")}
+        targets = robot.joint_pos.double().numpy().copy()
+        if self.legs is not None:
+            targets = env.action.targets(self.legs(obs), robot.joint_pos).double().numpy()
+        for i, ctrl in enumerate(self.controllers):
+            q = self.kin.configuration(state["base_pos_w"][i], state["base_quat_w"][i], state["joint_pos"][i])
+            v = self.kin.velocity(state["base_quat_w"][i], state["base_lin_vel_w"][i], state["base_ang_vel_b"][i],
+                                  state["joint_vel"][i])
+            if restart[i]:
+                ctrl.reset(q)
+            targets[i, ctrl.joints] = ctrl.step(q, v, pos[i], quat_to_rotation(quat[i]), lin_vel[i], ang_vel[i])
+        targets = torch.as_tensor(targets, dtype=robot.joint_pos.dtype)
+        return env.action.actions_for(targets, robot.joint_pos)

@@ -1,0 +1,88 @@
+"""The whole-body IK baseline (deploy.baselines.wbik): the feet stay within 5 mm while the EE moves, the EE
+reaches its goal, joint limits hold, and every step gives finite targets for random states."""
+
+import numpy as np
+import pinocchio as pin
+
+import robots
+from deploy.baselines.arm_ik import ArmIk
+from deploy.baselines.kinematics import Kinematics
+from deploy.baselines.wbik import WholeBodyIk
+
+R = robots.ANYMAL_D_ARM
+KIN = Kinematics(R)
+DT = 0.02
+
+
+def standing_q(yaw=0.6):
+    return KIN.configuration([0.2, 0.1, R.nominal_base_height], [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)],
+                             R.default_joint_pos)
+
+
+def kinematic_run(ik, q, goal_pos, goal_rot, steps):
+    """The drives reach the targets every step and the torso moves as the IK's velocity says (no dynamics)."""
+    ik.reset(q)
+    feet0 = _feet(q)
+    worst = 0.0
+    for _ in range(steps):
+        targets = ik.step(q, None, goal_pos, goal_rot)
+        q = pin.integrate(KIN.model, q, ik.nu * DT)
+        q[KIN.q_idx] = targets
+        worst = max(worst, np.abs(_feet(q) - feet0).max())
+    return q, worst
+
+
+def _feet(q):
+    KIN.update(q)
+    return np.array([KIN.pose(f)[0] for f in KIN.feet])
+
+
+def test_feet_stay_within_5_mm_while_the_ee_moves_to_its_goal():
+    q = standing_q()
+    KIN.update(q)
+    pos0, rot0 = KIN.pose(KIN.ee)
+    for offset in ([0.15, 0.0, -0.2], [0.0, 0.2, 0.1], [-0.1, -0.15, -0.3]):
+        goal = pos0 + np.array(offset)
+        final, worst = kinematic_run(WholeBodyIk(KIN, DT), q, goal, rot0, steps=300)
+        KIN.update(final)
+        pos, rot = KIN.pose(KIN.ee)
+        assert worst < 5e-3, offset
+        assert np.linalg.norm(pos - goal) < 2e-3 and np.degrees(np.linalg.norm(pin.log3(rot0 @ rot.T))) < 1.0, offset
+        joints = KIN.joint_positions(final)
+        assert np.all(joints >= KIN.lower - 1e-9) and np.all(joints <= KIN.upper + 1e-9)
+
+
+def test_the_torso_helps_reach_beyond_the_arm():
+    """A goal 0.25 m lower than the arm alone reaches from the torso's pose: the whole body gets closer than the
+    arm IK (torso fixed), with the feet still held."""
+    q = standing_q()
+    KIN.update(q)
+    pos0, rot0 = KIN.pose(KIN.ee)
+    goal = pos0 + np.array([0.35, 0.0, -0.9])  # far down in front: needs the torso to lean or crouch
+    final, worst = kinematic_run(WholeBodyIk(KIN, DT), q, goal, rot0, steps=400)
+    KIN.update(final)
+    whole = np.linalg.norm(KIN.pose(KIN.ee)[0] - goal)
+    arm_ik, joints = ArmIk(KIN, DT), q.copy()
+    arm = np.array(R.joint_indices("arm"))
+    arm_ik.reset(q)
+    for _ in range(400):
+        targets = arm_ik.step(joints, np.zeros(KIN.model.nv), goal, rot0)
+        joints[KIN.q_idx[arm]] = targets
+    KIN.update(joints)
+    arm_only = np.linalg.norm(KIN.pose(KIN.ee)[0] - goal)
+    assert worst < 5e-3 and whole < arm_only - 0.05
+
+
+def test_random_states_give_finite_targets_within_the_limits():
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        joints = np.array(R.default_joint_pos) + rng.uniform(-0.3, 0.3, R.num_joints)
+        joints = np.clip(joints, KIN.lower, KIN.upper)
+        quat = rng.normal(size=4)
+        q = KIN.configuration(rng.uniform(-1, 1, 3), quat / np.linalg.norm(quat), joints)
+        ik = WholeBodyIk(KIN, DT)
+        goal = rng.uniform(-1, 1, 3)
+        targets = ik.step(q, None, goal, np.eye(3), rng.normal(size=3), rng.normal(size=3))
+        assert targets.shape == (R.num_joints,) and np.all(np.isfinite(targets))
+        assert np.all(targets >= KIN.lower - 1e-9) and np.all(targets <= KIN.upper + 1e-9)
+        assert np.abs(targets - joints).max() <= 0.3 + 1e-9  # max_lead

@@ -1,0 +1,32 @@
+"""benchmarks/train_throughput.py --compare: the shipped recipe's settings against issue 20's CPU candidate."""
+
+import os
+import sys
+
+from cfg.loader import to_dict
+from envs.tasks import load_task
+from multicritic_ppo.runs import read_run_config
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "benchmarks"))
+import train_throughput  # noqa: E402
+
+
+def _settings(sim: dict, train: dict) -> tuple:
+    return ({k: sim.get(k) for k in ("timestep", "decimation", "solver", "iterations")},
+            list(train["actor"]["hidden_dims"]), list(train["critic"]["hidden_dims"]),
+            train["algorithm"]["num_learning_epochs"], train["algorithm"]["num_mini_batches"])
+
+
+def test_previous_settings_are_the_shipped_recipes_and_the_new_ones_the_cpu_candidate():
+    shipped = read_run_config(os.path.join(ROOT, "checkpoints", "anymal_d_arm_stand_cpu"))
+    previous = to_dict(load_task("anymal_d_arm_stand_cpu", train_throughput.PREVIOUS["anymal_d_arm_stand_cpu"]))
+    assert _settings(previous["env"]["sim"], previous["train"]) == _settings(shipped["env"]["sim"], shipped["train"])
+    task = to_dict(load_task("anymal_d_arm"))  # the paper's settings are anymal_d_arm's defaults
+    old = to_dict(load_task("anymal_d_arm", train_throughput.PREVIOUS["anymal_d_arm"]))
+    assert _settings(old["env"]["sim"], old["train"]) == _settings(task["env"]["sim"], task["train"])
+    assert _settings(task["env"]["sim"], task["train"])[0] == {"timestep": None, "decimation": 8, "solver": None,
+                                                               "iterations": None}
+    new = to_dict(load_task("anymal_d_arm", train_throughput.CPU_SETTINGS))
+    assert _settings(new["env"]["sim"], new["train"]) == (
+        {"timestep": 0.005, "decimation": 4, "solver": "pgs", "iterations": 10}, [256, 128], [128, 128], 5, 4)
