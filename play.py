@@ -9,6 +9,7 @@
     python play.py --onnx policy.onnx --task anymal_d_arm_stand --eval linear   # torch-free deployment loop
     python play.py --run <run> --eval circle --perturb push=0.5,every=3          # one perturbation
     python play.py --run <run> --robustness                                      # the standard robustness table
+    python play.py --compare policy,decoupled,wbik    # the paper's controller comparison (its Table 3)
 
 Evaluation runs every run of the suites (``envs.eval.suites``) from ``--starts`` random initial states
 (32 by default; one env each, batched) on flat ground without randomization, with the command frame the
@@ -19,6 +20,10 @@ results go to ``--out`` (default ``<run>/eval``): ``metrics.json`` (a record per
 e.g. ``eval_push=0.5_every=3``); ``--robustness`` (on by default when no
 suite, path, perturbation, export or video is asked for) writes ``robustness.md`` / ``robustness.json``: the
 lines at 0.1 m/s under each perturbation of a standard set and unperturbed, from the same starts.
+``--compare`` runs controllers side by side (``envs.eval.compare``: the policy, the decoupled baseline -- the
+legs-only policy of ``--legs`` with the DLS arm IK -- and the whole-body IK) on the same suites (default
+linear, circle, workspace sweep; standing and walking) and starts, and writes the Table-3-shaped
+``comparison.md`` with the paper's numbers beside ours (default output ``<run>/eval_compare``).
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ from cfg import ConfigError
 DEFAULT_CHECKPOINT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "checkpoints", "anymal_d_arm_stand_cpu",
                                   "model.pt")
 EVAL_OVERRIDES = ["env.randomization.enabled=false", "env.terrain.type=plane", "env.sim.episode_length_s=1000.0"]
+DEFAULT_LEGS = os.path.join(os.path.dirname(DEFAULT_CHECKPOINT), os.pardir, "anymal_d_arm_walk_cpu", "model.pt")
 DEFAULT_STARTS = 32  # random initial states per run: a 5 % fall rate shows as ~1.6 falls per path
 DEFAULT_DEPLOY_STARTS = 4  # the deployment loop: one env at a time, at two physics settings
 
@@ -51,7 +57,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--path", action="append", default=[], metavar="FILE",
                    help="an own EE path (YAML / CSV / npz of times, xyz, quaternions in the task frame; "
                         "deploy.trajectories.load_path), repeatable; alone it replaces the default suites")
-    p.add_argument("--states", default="standing", help="comma list of standing, walking")
+    p.add_argument("--states", help="comma list of standing, walking (default: standing; with --compare both)")
     p.add_argument("--starts", type=int,
                    help=f"random initial states per run (reset noise and yaw as in training; default {DEFAULT_STARTS}, "
                         f"with --onnx {DEFAULT_DEPLOY_STARTS})")
@@ -60,6 +66,10 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--robustness", nargs="?", const="standard", metavar="SPEC;SPEC",
                    help="the robustness table: the standard perturbations (or these, ';'-separated) against none")
     p.add_argument("--no-robustness", action="store_true", help="skip the robustness table of a plain `play.py`")
+    p.add_argument("--compare", metavar="LIST", help="controllers on the same suites and starts, the paper's Table 3: "
+                   "comma list of policy, decoupled, wbik (envs.eval.compare)")
+    p.add_argument("--legs", help="--compare: the decoupled baseline's legs-only checkpoint (trained with "
+                   "env.actions.hold_arm; default: the shipped checkpoints/anymal_d_arm_walk_cpu/model.pt)")
     p.add_argument("--out", help="output folder (default: <run>/eval; with --onnx: <onnx folder>/eval)")
     p.add_argument("--max-duration", type=float, help="cut every evaluation batch after this many seconds")
     p.add_argument("--video", help="write an mp4 of the first evaluation run")
@@ -67,6 +77,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--device", default="cpu")
     p.add_argument("--timestep", type=float, default=0.001, help="--onnx: physics step of the sim-to-sim run [s]")
     p.add_argument("--solver", default="newton", choices=["newton", "cg", "pgs"], help="--onnx: its solver")
+    p.add_argument("--controller", choices=["policy", "decoupled", "wbik"],
+                   help="--onnx: run a baseline in the deployment loop (decoupled: the ONNX is its legs-only policy; "
+                        "wbik: the ONNX's robot card only; deploy.baselines.loop; default policy)")
     p.add_argument("--allow-task-mismatch", action="store_true", help="load a checkpoint of another task")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("overrides", nargs="*", help="dotted overrides of the task config")
@@ -167,8 +180,9 @@ def load_checkpoint(args):
     return checkpoint, task, task_cfg, load_policy(args, task, task_cfg, checkpoint, args.device)
 
 
-def traces(args, policy, task_cfg, iteration: int, runs, perturbation, video_cb=None):
-    """The rollout traces of ``runs`` (one batch per gait) under ``perturbation``."""
+def traces(args, policy, task_cfg, iteration: int, runs, perturbation, video_cb=None, policy_for=None):
+    """The rollout traces of ``runs`` (one batch per gait) under ``perturbation``; ``policy_for(env)``, if
+    given, makes the policy of each batch's env (a controller that reads the env's state)."""
     from envs.eval import rollout
 
     for gait in sorted({r.gait for r in runs}, key=str):
@@ -177,7 +191,7 @@ def traces(args, policy, task_cfg, iteration: int, runs, perturbation, video_cb=
         gait = gait or f"{task_cfg.env.commands.gait.gait}, the task's"
         print(f"evaluating {len(batch) // args.starts} runs x {args.starts} starts (gait {gait}, perturbation "
               f"{perturbation.name}) for up to {max(r.total_duration for r in batch):.0f} s")
-        yield rollout(env, policy, batch, args.max_duration, progress=not args.no_progress,
+        yield rollout(env, policy_for(env) if policy_for else policy, batch, args.max_duration, progress=not args.no_progress,
                       on_step=video_cb(env) if video_cb else None, seed=task_cfg.env.sim.seed)
         video_cb = None  # the video shows the first batch only
 
@@ -202,7 +216,7 @@ def robustness(args, policy, task_cfg, iteration: int, out_dir: str) -> list[dic
     from cfg.files import write_text
     from envs.eval.report import write_json
 
-    runs = with_starts(robustness_runs([s for s in args.states.split(",") if s]), args.starts)
+    runs = with_starts(robustness_runs(states(args)), args.starts)
     recs = []
     for perturbation in (Perturbation(), *args.robustness_set):  # written after each condition: a long
         for trace in traces(args, policy, task_cfg, iteration, runs, perturbation):  # table is never all lost
@@ -216,16 +230,85 @@ def robustness(args, policy, task_cfg, iteration: int, out_dir: str) -> list[dic
     return recs
 
 
+def controller_policy(args, controller, policy, task_cfg, iteration: int):
+    """(task config, iteration, policy_for(env)) of one ``--compare`` controller (``envs.eval.compare``)."""
+    from deploy.baselines.arm_ik import ArmIk
+    from deploy.baselines.wbik import WholeBodyIk
+    from envs.eval.baselines import ControllerPolicy
+
+    if controller.name == "policy":
+        return task_cfg, iteration, lambda env: policy
+    if controller.name == "wbik":
+        return task_cfg, iteration, lambda env: ControllerPolicy(env, WholeBodyIk)
+    legs_task, legs_iteration = checkpoint_task(args.legs)
+    legs_dir = os.path.dirname(os.path.abspath(args.legs))
+    trained = load_config(legs_task, legs_dir, [])
+    if not trained.env.actions.hold_arm:
+        sys.exit(f"error: --legs {args.legs} (task {legs_task}) was not trained with env.actions.hold_arm: "
+                 "the decoupled baseline needs a legs-only policy (e.g. the task anymal_d_arm_walk_cpu)")
+    legs_cfg = load_config(legs_task, legs_dir, ["env.actions.hold_arm=false"])  # the arm IK moves the arm
+    legs, _, _ = load_policy(args, legs_task, legs_cfg, args.legs, args.device)
+    print(f"decoupled baseline: legs {args.legs} (task {legs_task}, iteration {legs_iteration}) + DLS arm IK")
+    return legs_cfg, legs_iteration, lambda env: ControllerPolicy(env, ArmIk, legs=legs)
+
+
+def compare(args, policy, task_cfg, iteration: int, out_dir: str) -> list[dict]:
+    """``--compare``: every controller on the same runs and starts (those of the states it supports; the
+    policy's walking runs only if its task commands base velocities); ``comparison.md`` / ``metrics.json``
+    are written after each controller."""
+    from cfg.files import write_text
+    from envs.eval import markdown_tables, records, with_starts
+    from envs.eval.compare import comparison_table
+    from envs.eval.report import write_json
+
+    runs = with_starts(eval_runs(args), args.starts)
+    recs = []
+    for controller in args.controllers:
+        allowed = set(controller.states)
+        if controller.name == "policy" and not commands_base_velocity(task_cfg):
+            allowed.discard("walking")  # a standing policy is not asked to walk
+        batch = [r for r in runs if r.state in allowed]
+        if not batch:
+            print(f"{controller.name}: no run of {states(args)} fits it (it runs {sorted(allowed)}); skipped")
+            continue
+        cfg_c, iteration_c, policy_for = controller_policy(args, controller, policy, task_cfg, iteration)
+        print(f"controller {controller.name}: {controller.label}")
+        for trace in traces(args, None, cfg_c, iteration_c, batch, args.perturbation, policy_for=policy_for):
+            recs += records(trace, extra={"controller": controller.name, "perturbation": args.perturbation.name})
+        table = comparison_table(recs, args.controllers)
+        per = "\n".join(f"### {c.name}\n\n" + markdown_tables([r for r in recs if r["controller"] == c.name])
+                         for c in args.controllers if any(r["controller"] == c.name for r in recs))
+        os.makedirs(out_dir, exist_ok=True)
+        write_json(recs, os.path.join(out_dir, "metrics.json"))
+        write_text(os.path.join(out_dir, "comparison.md"), table)
+        write_text(os.path.join(out_dir, "tables.md"), table + "\n" + per)
+    print(table)
+    print(f"wrote {out_dir}/comparison.md, tables.md and metrics.json ({len(recs)} records)")
+    return recs
+
+
+def commands_base_velocity(task_cfg) -> bool:
+    """Whether the task trains on base-velocity commands (else it is a standing policy)."""
+    bv = task_cfg.env.commands.base_velocity
+    return any(lo != 0.0 or hi != 0.0 for lo, hi in (bv.lin_vel_x, bv.lin_vel_y, bv.ang_vel_z))
+
+
+def states(args) -> list[str]:
+    return [s for s in (args.states or ("standing,walking" if args.compare else "standing")).split(",") if s]
+
+
 def eval_runs(args):
     """The runs of ``--eval``, ``--path`` and ``--states`` (a clear error for unknown names or bad files)."""
     from deploy.trajectories import load_path
     from envs.eval import SUITES, build_runs
 
-    default = "" if args.path else "linear,circle,semicircle"
+    from envs.eval.compare import DEFAULT_SUITES
+
+    default = "" if args.path else DEFAULT_SUITES if args.compare else "linear,circle,semicircle"
     suites = list(SUITES) if args.eval == "all" else [s for s in (args.eval or default).split(",") if s]
     try:
         paths = [load_path(f) for f in args.path]
-        return build_runs(suites, [s for s in args.states.split(",") if s], paths)
+        return build_runs(suites, states(args), paths)
     except (ValueError, OSError) as err:
         sys.exit(f"error: {err}")
 
@@ -257,8 +340,24 @@ def check_args(args) -> None:
     if args.robustness is not None and not [p for p in args.robustness_set if p.values]:
         sys.exit(f"error: --robustness '{args.robustness}' names no perturbation; e.g. --robustness "
                  "'push=0.5,every=3;latency=1' (the unperturbed baseline is always run)")
-    plain = not (args.eval or args.path or args.perturb or args.export or args.video or args.viewer or args.onnx)
+    if args.compare:
+        from envs.eval.compare import parse as parse_controllers
+
+        try:
+            args.controllers = parse_controllers(args.compare)
+        except ValueError as err:
+            sys.exit(f"error: {err}")
+        if args.onnx or args.robustness or args.video or args.viewer or args.export:
+            sys.exit("error: --compare runs in the env on its own: leave out --onnx, --robustness, --video, "
+                     "--viewer and --export")
+        args.legs = args.legs or DEFAULT_LEGS
+        if "decoupled" in args.compare.split(",") and not os.path.isfile(args.legs):
+            raise FileNotFoundError(f"--legs {args.legs}: no such file (the decoupled baseline's legs policy)")
+    plain = not (args.eval or args.path or args.perturb or args.export or args.video or args.viewer or args.onnx
+                 or args.compare)
     args.run_robustness = not args.no_robustness and (args.robustness is not None or plain)
+    if args.controller and not args.onnx:
+        sys.exit("error: --controller picks what the --onnx deployment loop runs; in the env use --compare")
     if args.onnx and (args.perturb or args.robustness):
         sys.exit("error: --perturb and --robustness evaluate in the env (--run / --checkpoint), not the --onnx loop")
 
@@ -276,6 +375,8 @@ def main(argv=None) -> None:
     for perturbation in (args.perturbation, *(args.robustness_set if args.run_robustness else [])):
         eval_env_cfg(task_cfg, 1, perturbation)  # every condition fits the task before any of them runs
     base = os.path.dirname(os.path.abspath(checkpoint))
+    if args.compare:
+        return compare(args, policy, task_cfg, iteration, args.out or os.path.join(base, "eval_compare"))
     if args.export:
         paths = runner.export(os.path.join(args.out or base, "exports"), args.export.split(","))
         print("exported (checked against torch): " + ", ".join(paths.values()))

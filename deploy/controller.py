@@ -69,6 +69,9 @@ class Controller:
         self.sigma = a["sigma"]
         self.scale = np.full(r.num_joints, a["leg_scale"])
         self.scale[r.joint_indices("arm")] = a["arm_scale"]
+        # env.actions.hold_arm (a legs-only policy): the arm targets its default pose, its actions observed as 0
+        self.held = np.zeros(r.num_joints, dtype=bool)
+        self.held[r.joint_indices("arm")] = a.get("hold_arm", False)
         self.history_length = env["observations"]["history_length"]
         ee = env["commands"]["ee"]
         self.max_lin, self.max_ang = ee["max_twist_lin"], ee["max_twist_ang"]
@@ -205,8 +208,10 @@ class Controller:
         if not (np.isfinite(action) & (np.abs(action) <= ACTION_LIMIT * self.sigma)).all():
             self.bad_actions += 1  # a broken policy output (as envs.mdp.actions.bad_actions): hold the joints
             action = np.zeros_like(action)
+        action[self.held] = 0.0
         q = data.qpos[self.qadr].copy()
         targets = np.clip(q + self.scale * np.clip(action / self.sigma, -1.0, 1.0), self.lower, self.upper)
+        targets[self.held] = self.default[self.held]
         self.history = np.roll(self.history, 1, axis=0)
         self.history[0] = q
         self.last_action = action

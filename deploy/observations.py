@@ -53,8 +53,8 @@ def joint_vel(c: "Controller", data: mujoco.MjData, joints=None) -> np.ndarray:
     return data.qvel[c.dadr[_joints(c, joints)]]
 
 
-def actions(c: "Controller", data: mujoco.MjData) -> np.ndarray:
-    return c.last_action
+def actions(c: "Controller", data: mujoco.MjData, joints=None) -> np.ndarray:
+    return c.last_action[_joints(c, joints)]
 
 
 def base_velocity_command(c: "Controller", data: mujoco.MjData) -> np.ndarray:

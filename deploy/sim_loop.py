@@ -5,6 +5,7 @@ of the mean dr and dtheta against the training physics (issue 20's gate: within 
 onnxruntime only.
 
     python play.py --onnx exports/policy.onnx --eval linear,circle [--timestep 0.001 --solver cg]
+    python play.py --onnx legs.onnx --controller decoupled     # a baseline (deploy.baselines.loop)
 
 Each run starts from random start k (``initial_state``: the training reset distribution, the default pose
 with U(+-init_joint_noise) joint offsets and a U(+-init_yaw_range) heading, drawn by numpy from (seed, k), so
@@ -103,9 +104,10 @@ def initial_state(model: mujoco.MjModel, robot, robot_cfg: dict, seed: int, star
 
 
 def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base_command=(0.0, 0.0, 0.0),
-             max_duration: float | None = None, start: int = 0) -> dict:
+             max_duration: float | None = None, start: int = 0, controller: str = "policy") -> dict:
     """One evaluation run from random start ``start`` in a fresh simulation (cut after ``max_duration`` s);
-    the record of SPEC 7 with the torso height."""
+    the record of SPEC 7 with the torso height. ``controller``: the ONNX policy, or a baseline
+    (``deploy.baselines.loop``: decoupled -- the ONNX is its legs policy --, wbik -- the ONNX's card only)."""
     card = Card.from_session(ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"]))
     robot = robots.ROBOTS[card.env["robot"]["name"]]
     model = build_model(robot, physics, card.env["robot"])
@@ -115,7 +117,12 @@ def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base
     sim = card.env["sim"]  # the policy's control period: decimation x its training timestep (the MJCF's if unset)
     dt = sim["decimation"] * physics_timestep(robot, sim.get("timestep"))
     decimation = max(1, round(dt / physics.timestep))
-    ctrl = Controller(onnx_path, model, dt=dt)
+    if controller == "policy":
+        ctrl = Controller(onnx_path, model, dt=dt)
+    else:
+        from .baselines.loop import BaselineController
+
+        ctrl = BaselineController(onnx_path, model, dt, controller)
     ctrl.reset_state(data)
     start_pose = ctrl.ee_pose_t(data)
     scored_from = tr.APPROACH_S + tr.SETTLE_S
@@ -144,7 +151,8 @@ def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base
               "start": start, "falls": int(fell), "bad_actions": ctrl.bad_actions,
               # as envs.eval.rollout: a fall before the scored phase (its first tick counts as scored)
               "approach_falls": int(fell and fell_at < scored_from - 0.5 * dt),
-              "duration_s": round(len(samples) * dt, 3), "name": f"{path.name}_{speed:g}", "physics": physics.label}
+              "duration_s": round(len(samples) * dt, 3), "name": f"{path.name}_{speed:g}", "physics": physics.label,
+              "controller": controller}
     if len(samples) > 2:
         pos, quat, pd, qd, height = (np.array(x) for x in zip(*samples))
         record.update(_metrics(pos, quat, pd, qd, dt))
@@ -169,7 +177,7 @@ def _desired(t, path, speed, start_pose, frames, anchor):
 
 
 def run_suites(onnx_path: str, suites, physics: Physics, max_runs: int | None = None,
-               max_duration: float | None = None, paths=(), starts: int = 1) -> list[dict]:
+               max_duration: float | None = None, paths=(), starts: int = 1, controller: str = "policy") -> list[dict]:
     """The runs of the path ``suites`` and of own ``paths`` (``PosePath``s, played as timed), each from
     ``starts`` random starts."""
     unknown = [s for s in suites if s not in PATHS]
@@ -180,7 +188,8 @@ def run_suites(onnx_path: str, suites, physics: Physics, max_runs: int | None = 
     recs = []
     for path, speed in runs[:max_runs]:
         for start in range(starts):
-            recs.append(run_path(onnx_path, path, speed, physics, max_duration=max_duration, start=start))
+            recs.append(run_path(onnx_path, path, speed, physics, max_duration=max_duration, start=start,
+                                 controller=controller))
             r = recs[-1]
             print(f"  [{physics.label}] {r['name']} start {start}: dr {r.get('dr', float('nan')):.4f} m, "
                   f"falls {r['falls']}", flush=True)
@@ -193,14 +202,16 @@ def _cell(recs, key, spec) -> str:
 
 
 def sim_to_sim(onnx_path: str, suites, others=(Physics(),), out_dir: str | None = None, max_runs: int | None = None,
-               max_duration: float | None = None, paths=(), starts: int = 1) -> dict[str, list[dict]]:
+               max_duration: float | None = None, paths=(), starts: int = 1,
+               controller: str = "policy") -> dict[str, list[dict]]:
     """The runs at the policy's training physics (its card) and at each of ``others`` (the same starts): a
     side-by-side table of mean ± std over the starts and falls/starts per run, and per other setting the change
     of the mean dr and dtheta over every run against the training physics."""
     card = Card.from_session(ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"]))
     trained = Physics.trained(card.env["sim"], robots.ROBOTS[card.env["robot"]["name"]])
     settings = list(dict.fromkeys((trained, *others)))
-    results = {p.label: run_suites(onnx_path, suites, p, max_runs, max_duration, paths, starts) for p in settings}
+    results = {p.label: run_suites(onnx_path, suites, p, max_runs, max_duration, paths, starts, controller)
+               for p in settings}
     labels = list(results)
     head = " | ".join(f"{q} {label}" for q in ("dr [m]", "dtheta [deg]") for label in labels)
     lines = [f"| run | {head} | torso h min [m] {' / '.join(labels)} | falls/starts {' / '.join(labels)} |",
@@ -239,8 +250,9 @@ def change_line(reference: list[dict], other: list[dict]) -> str:
 
 def main_from_play(args) -> None:
     """``play.py --onnx``: the deployment loop at the training physics, at the paper's 400 Hz Newton and at
-    ``--timestep`` / ``--solver`` (default 1 kHz Newton): the sim-to-sim check."""
+    ``--timestep`` / ``--solver`` (default 1 kHz Newton): the sim-to-sim check, of ``--controller``."""
     paths = [tr.load_path(f) for f in getattr(args, "path", [])]
     suites = [s for s in (args.eval or ("" if paths else "linear")).split(",") if s]
     others = (Physics(), Physics(timestep=args.timestep, solver=args.solver))
-    sim_to_sim(args.onnx, suites, others, args.out, max_duration=args.max_duration, paths=paths, starts=args.starts)
+    sim_to_sim(args.onnx, suites, others, args.out, max_duration=args.max_duration, paths=paths, starts=args.starts,
+               controller=getattr(args, "controller", None) or "policy")

@@ -83,7 +83,8 @@ class LocoManipEnv:
     def _build_managers(self) -> None:
         cfg, scene, n, dev, gen = self.cfg, self.scene, self.num_envs, self.device, self.gen
         desc = self.robot_desc
-        self.action = JointOffsetAction(cfg.actions, scene.joint_ids("arm"), scene.joint_lower, scene.joint_upper)
+        self.action = JointOffsetAction(cfg.actions, scene.joint_ids("arm"), scene.joint_lower, scene.joint_upper,
+                                        scene.default_joint_pos)
         self.target_delay = TargetDelay(cfg.actions.latency_steps, cfg.actions.latency_substeps, cfg.sim.decimation,
                                         n, desc.num_joints, dev)
         self.buffers = MdpBuffers(n, desc.num_joints, len(desc.feet), cfg.observations.history_length,
@@ -151,7 +152,7 @@ class LocoManipEnv:
         # divergence of its env: it is replaced by 0 for this step and the env is reset like a diverged one.
         actions = actions.to(self.device)
         bad_action = bad_actions(actions, self.cfg.actions.sigma)
-        actions = torch.where(bad_action.unsqueeze(-1), 0.0, actions)
+        actions = self.action.observed(torch.where(bad_action.unsqueeze(-1), 0.0, actions))
         self.buffers.begin_step(actions, self.robot)
         targets = self.action.targets(actions, self.robot.joint_pos)
         self.randomizer.step(self.robot.base_quat_w)

@@ -70,6 +70,9 @@ class ActionsCfg:
     # latency_steps control steps and latency_substeps physics substeps later (0, 0: at once, the paper's)
     latency_steps: int = 0
     latency_substeps: int = 0  # < sim.decimation
+    # the arm's PD targets are its default joint positions and its actions are ignored (observed as 0): the
+    # legs-only policy of the decoupled baseline (issue 22), whose arm a separate controller moves
+    hold_arm: bool = False
 
     def __post_init__(self) -> None:
         if self.latency_steps < 0 or self.latency_substeps < 0:

@@ -172,3 +172,33 @@ def test_perturbed_evaluation_and_robustness_table(checkpoint, tmp_path):
     assert "| none |" in table and "| push=0.3,every=1 |" in table and "| payload=1 |" in table
     with pytest.raises(SystemExit, match="unknown key 'pusj'"):
         play.main(["--run", str(checkpoint), "--perturb", "pusj=1"])
+
+
+def test_compare_runs_each_controller_on_the_same_starts(checkpoint, tmp_path):
+    """--compare: the policy (a standing task: standing runs only), the decoupled baseline (a legs-only
+    policy + the arm IK, standing and walking) and the whole-body IK (standing) on the same runs and starts;
+    the Table-3-shaped comparison.md names each with the paper's row. A legs checkpoint that was not trained
+    legs-only is a clear error."""
+    legs = tmp_path / "legs"
+    legs.mkdir()
+    cfg = load_task("anymal_d_arm_walk_cpu", ["env.sim.num_envs=2", *SMALL])
+    runner = Runner(envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env)), to_rsl_rl(cfg.train), log_dir=None,
+                    meta={"task": "anymal_d_arm_walk_cpu", "mode": "rl"})
+    runner.save(str(legs / "model_0.pt"))
+    from multicritic_ppo.runs import write_config
+    write_config(str(legs), cfg)
+    out = tmp_path / "compare"
+    play.main(["--run", str(checkpoint), "--compare", "policy,decoupled,wbik", "--legs", str(legs / "model_0.pt"),
+               "--eval", "linear", "--starts", "1", "--max-duration", "7.5", "--out", str(out), "--no-progress"])
+    recs = json.load(open(out / "metrics.json"))
+    seen = {(r["controller"], r["state"]) for r in recs}
+    assert seen == {("policy", "standing"), ("decoupled", "standing"), ("decoupled", "walking"), ("wbik", "standing")}
+    assert sum(r["controller"] == "wbik" for r in recs) == 6  # 3 axes x 2 speeds x 1 start
+    table = open(out / "comparison.md").read()
+    assert "| Linear | whole-body policy |" in table and "*paper: Ma [12]*" in table and "*paper: Whole-body MPC*" in table
+    assert "### wbik" in open(out / "tables.md").read()
+    with pytest.raises(SystemExit, match="not trained with env.actions.hold_arm"):
+        play.main(["--run", str(checkpoint), "--compare", "decoupled", "--legs", str(checkpoint / "model_0.pt"),
+                   "--out", str(tmp_path / "bad"), "--no-progress"])
+    with pytest.raises(SystemExit, match="unknown controller 'wbk'"):
+        play.main(["--run", str(checkpoint), "--compare", "policy,wbk"])

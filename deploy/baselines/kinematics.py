@@ -16,10 +16,14 @@ import pinocchio as pin
 class Kinematics:
     """One robot's Pinocchio model and data (floating base)."""
 
-    def __init__(self, robot):
+    def __init__(self, robot, arm_gravity_compensation: float = 0.0):
+        """``arm_gravity_compensation``: the fraction of the arm's weight the simulator cancels (the env's
+        ``robot.arm_gravity_compensation``, MuJoCo gravcomp of the arm bodies), left out of ``static_torques``."""
         self.robot = robot
         self.model = pin.buildModelFromMJCF(robot.xml_path)
         self.data = self.model.createData()
+        self.weight_model = _weight_model(self.model, robot, arm_gravity_compensation)
+        self.weight_data = self.weight_model.createData()
         if self.model.joints[1].shortname() != "JointModelFreeFlyer":
             raise ValueError(f"{robot.name}: the baselines need a floating base (a free joint in {robot.xml_path})")
         joints = [self.model.joints[self.model.getJointId(name)] for name in robot.joint_names]
@@ -59,9 +63,69 @@ class Kinematics:
         placement = self.data.oMf[frame]
         return placement.translation.copy(), placement.rotation.copy()
 
+    def static_torques(self, q: np.ndarray, contacts: list[int]) -> np.ndarray:
+        """Actuator-order joint torques (J,) that hold configuration q still on the ``contacts`` frames, after
+        ``update``: static balance g(q) = S^T tau + J_c^T f with the gravity g of ``weight_model``; the contact
+        forces f (world axes, 3 per contact) are the least-norm ones that carry the base rows,
+            f = (J_c,base^T)^+ g_base,    tau = g_joints - J_c,joints^T f."""
+        g, jc, forces = self._static_balance(q, contacts)
+        return g[self.v_idx] - jc[:, self.v_idx].T @ forces.ravel()
+
+    def static_forces(self, q: np.ndarray, contacts: list[int]) -> np.ndarray:
+        """(C, 3) the contact forces (world axes) of ``static_torques``."""
+        return self._static_balance(q, contacts)[2]
+
+    def _static_balance(self, q, contacts):
+        g = pin.computeGeneralizedGravity(self.weight_model, self.weight_data, q)
+        jc = np.concatenate([self.jacobian(c)[:3] for c in contacts])  # (3C, nv)
+        forces = np.linalg.pinv(jc[:, :6].T) @ g[:6]
+        return g, jc, forces.reshape(len(contacts), 3)
+
     def jacobian(self, frame: int) -> np.ndarray:
         """(6, nv) LOCAL_WORLD_ALIGNED Jacobian of a frame, after ``update``."""
         return pin.getFrameJacobian(self.model, self.data, frame, pin.LOCAL_WORLD_ALIGNED)
+
+
+def _weight_model(model: pin.Model, robot, fraction: float) -> pin.Model:
+    """A copy of ``model`` without ``fraction`` of the weight of the bodies the simulator gravity-compensates
+    (``robots.spec.compensate_arm_gravity``: the arm base body's subtree). Pinocchio merges bodies without a
+    joint into their parent joint's inertia: the arm joints' inertias are scaled by 1 - fraction, and the
+    mount bodies between the torso and the first arm joint are taken out of the torso's (mass and centre of
+    mass from MuJoCo's model of the same MJCF; only g(q) is computed with it). An EE payload's randomized mass
+    is not in the MJCF and keeps its weight, as in the simulator."""
+    import mujoco
+
+    out, keep = model.copy(), 1.0 - fraction
+    if fraction == 0.0:
+        return out
+    for name in robot.arm_joints:
+        jid = out.getJointId(name)
+        inertia = out.inertias[jid]
+        out.inertias[jid] = pin.Inertia(keep * inertia.mass, inertia.lever, keep * inertia.inertia)
+    mj = mujoco.MjModel.from_xml_path(robot.xml_path)
+    data = mujoco.MjData(mj)
+    mujoco.mj_forward(mj, data)
+    body = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_BODY, robot.arm_base_body)
+    torso = int(mj.body_parentid[body])
+    mounts = [b for b in range(mj.nbody) if _fixed_below(mj, b, body)]  # body itself included
+    torso_inertia = out.inertias[1]  # the free flyer's: the torso body frame
+    mass, moment = torso_inertia.mass, torso_inertia.mass * torso_inertia.lever
+    rot = data.xmat[torso].reshape(3, 3)
+    for b in mounts:
+        com = rot.T @ (data.xipos[b] - data.xpos[torso])  # in the torso frame
+        mass -= fraction * mj.body_mass[b]
+        moment -= fraction * mj.body_mass[b] * com
+    out.inertias[1] = pin.Inertia(mass, moment / mass, torso_inertia.inertia)
+    return out
+
+
+def _fixed_below(mj, b: int, root: int) -> bool:
+    """Whether body ``b`` hangs below ``root`` with no joint on the way (merged into root's parent joint)."""
+    while b != root and b > 0:
+        if mj.body_jntnum[b] > 0:
+            return False
+        b = int(mj.body_parentid[b])
+    return b == root and mj.body_jntnum[root] == 0
 
 
 def quat_to_rotation(quat_wxyz) -> np.ndarray:

@@ -6,6 +6,10 @@ command -- the waypoint the env's twist command moves to (``commands.ee.waypoint
 They become the actions the env's action mapping turns into exactly those targets
 (``JointOffsetAction.actions_for``), so the env, its suites, starts, falls and metrics are the policy's.
 A controller restarts when its env does (episode length 0).
+
+The decoupled baseline's legs are a policy trained with the arm held (``env.actions.hold_arm``) that
+observes no arm joint (the task anymal_d_arm_walk_cpu); its env is built from its own task (its
+observations), with the arm released, and its arm outputs are replaced by the controller's.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ import torch
 
 from deploy import se3
 from deploy.baselines.kinematics import Kinematics, quat_to_rotation
+from deploy.baselines.loop import waypoint_twist
 
 
 class ControllerPolicy:
@@ -28,9 +33,9 @@ class ControllerPolicy:
         policy on the observations), if given, moves every other joint (the decoupled baseline); else they
         hold their measured positions."""
         self.env, self.legs = env, legs
-        self.kin = Kinematics(env.robot_desc)
+        self.kin = Kinematics(env.robot_desc, env.cfg.robot.arm_gravity_compensation)
         self.controllers = [make(self.kin, env.step_dt) for _ in range(env.num_envs)]
-        self._previous: tuple[np.ndarray, np.ndarray] | None = None  # last step's desired poses (world)
+        self._previous: list = [None] * env.num_envs  # per env: last step's desired pose (world), None: restart
 
     def desired(self) -> tuple[np.ndarray, np.ndarray]:
         """(positions (N, 3), quaternions (N, 4)) of the next waypoint in world axes."""
@@ -43,10 +48,6 @@ class ControllerPolicy:
         env, robot = self.env, self.env.robot
         pos, quat = self.desired()
         restart = (env.episode_length == 0).numpy()
-        previous = self._previous or (pos, quat)
-        lin_vel = np.where(restart[:, None], 0.0, (pos - previous[0]) / env.step_dt)  # the waypoints' velocity
-        ang_vel = np.where(restart[:, None], 0.0, se3.boxminus(quat, previous[1]) / env.step_dt)
-        self._previous = (pos, quat)
         state = {k: getattr(robot, k).double().numpy() for k in
                  ("base_pos_w", "base_quat_w", "base_lin_vel_w", "base_ang_vel_b", "joint_pos", "joint_vel")}
         targets = robot.joint_pos.double().numpy().copy()
@@ -58,6 +59,9 @@ class ControllerPolicy:
                                   state["joint_vel"][i])
             if restart[i]:
                 ctrl.reset(q)
-            targets[i, ctrl.joints] = ctrl.step(q, v, pos[i], quat_to_rotation(quat[i]), lin_vel[i], ang_vel[i])
+                self._previous[i] = None
+            lin, ang = waypoint_twist(pos[i], quat[i], self._previous[i], env.step_dt)  # the waypoints' velocity
+            self._previous[i] = (pos[i], quat[i])
+            targets[i, ctrl.joints] = ctrl.step(q, v, pos[i], quat_to_rotation(quat[i]), lin, ang)
         targets = torch.as_tensor(targets, dtype=robot.joint_pos.dtype)
         return env.action.actions_for(targets, robot.joint_pos)

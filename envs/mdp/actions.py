@@ -4,7 +4,9 @@
     q_target = clip(q_t + s * clamp(a / sigma_a, -1, 1), q_min, q_max)
 
 with per-joint scale s (``arm_scale`` for the description's arm joints, ``leg_scale`` for the others). The
-simulator's PD servos track q_target for the ``decimation`` substeps of the control step.
+simulator's PD servos track q_target for the ``decimation`` substeps of the control step. With ``hold_arm``
+the arm joints' targets are their default positions q_0 and their actions are replaced by 0 before anything
+sees them (observations, action-rate rewards): a legs-only policy with the same 18-d interface.
 
 Action latency (``TargetDelay``, ``actions.latency_steps`` k and ``latency_substeps`` s): the targets reach the
 drives D = k * decimation + s physics substeps after they are computed. Substep i of control step t (substep
@@ -36,21 +38,35 @@ def bad_actions(actions: torch.Tensor, sigma: float) -> torch.Tensor:
 class JointOffsetAction:
     """Maps policy actions to joint position targets."""
 
-    def __init__(self, cfg: ActionsCfg, arm_ids: torch.Tensor, lower: torch.Tensor, upper: torch.Tensor):
+    def __init__(self, cfg: ActionsCfg, arm_ids: torch.Tensor, lower: torch.Tensor, upper: torch.Tensor,
+                 default_pos: torch.Tensor | None = None):
+        """``default_pos`` (J,): the held joints' targets (required with ``cfg.hold_arm``)."""
         self.sigma = cfg.sigma
         scale = torch.full(lower.shape, cfg.leg_scale, device=lower.device)
         scale[arm_ids] = cfg.arm_scale
         self.scale, self.lower, self.upper = scale, lower, upper
+        self.held = torch.zeros(lower.shape, dtype=torch.bool, device=lower.device)  # (J,) joints held at q_0
+        if cfg.hold_arm:
+            if default_pos is None:
+                raise ValueError("env.actions.hold_arm needs the default joint positions")
+            self.held[arm_ids] = True
+        self.default_pos = default_pos
+
+    def observed(self, actions: torch.Tensor) -> torch.Tensor:
+        """``actions`` (N, J) as the env keeps them: the held joints' components replaced by 0."""
+        return actions.masked_fill(self.held, 0.0) if self.held.any() else actions
 
     def targets(self, actions: torch.Tensor, joint_pos: torch.Tensor) -> torch.Tensor:
         """Joint position targets (N, J) for ``actions`` (N, J) at the current ``joint_pos``."""
         offset = self.scale * torch.clamp(actions / self.sigma, -1.0, 1.0)
-        return torch.clamp(joint_pos + offset, self.lower, self.upper)
+        targets = torch.clamp(joint_pos + offset, self.lower, self.upper)
+        return torch.where(self.held, self.default_pos, targets) if self.held.any() else targets
 
     def actions_for(self, targets: torch.Tensor, joint_pos: torch.Tensor) -> torch.Tensor:
         """The actions (N, J) whose targets are ``targets`` at ``joint_pos``: a = sigma clamp((q* - q) / s, -1, 1)
-        (a target further than s from q becomes q +- s), for controllers that compute joint targets."""
-        return self.sigma * torch.clamp((targets - joint_pos) / self.scale, -1.0, 1.0)
+        (a target further than s from q becomes q +- s), for controllers that compute joint targets; a held
+        joint's target is q_0 whatever its action (0 here)."""
+        return self.observed(self.sigma * torch.clamp((targets - joint_pos) / self.scale, -1.0, 1.0))
 
 
 class TargetDelay:

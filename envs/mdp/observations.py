@@ -67,10 +67,10 @@ def joint_vel(env: "LocoManipEnv", joints: Joints = None) -> torch.Tensor:
     return env.robot.joint_vel[:, env.scene.joint_ids(joints)]
 
 
-def actions(env: "LocoManipEnv") -> torch.Tensor:
+def actions(env: "LocoManipEnv", joints: Joints = None) -> torch.Tensor:
     """The last action applied, a_{t-1} relative to the action the policy is about to take (raw: within
-    +-ACTION_LIMIT sigma_a, larger ones reset their env, mdp.actions)."""
-    return env.buffers.actions
+    +-ACTION_LIMIT sigma_a, larger ones reset their env, mdp.actions), of the ``joints`` selected."""
+    return env.buffers.actions[:, env.scene.joint_ids(joints)]
 
 
 def base_velocity_command(env: "LocoManipEnv") -> torch.Tensor:

@@ -39,9 +39,10 @@ def env_data(env, i):
 
 # the CPU recipe has arm gravity compensation and its own default arm pose (wrist bent, which moves the
 # joint-position observations); the third case bends the wrist the other way; the last is the second robot
-# (17 joints, a 5-DoF arm: robots/quadruped_arm5.py), which no code in deploy/ knows
+# (17 joints, a 5-DoF arm: robots/quadruped_arm5.py), which no code in deploy/ knows; the walk recipe holds
+# its arm (env.actions.hold_arm) and observes the legs only (joint terms and last actions select joints)
 @pytest.mark.parametrize("task,frame,extra", [
-    ("anymal_d_arm_stand", "base", []), ("anymal_d_arm", "control", []),
+    ("anymal_d_arm_stand", "base", []), ("anymal_d_arm", "control", []), ("anymal_d_arm_walk_cpu", "base", []),
     ("anymal_d_arm_stand_cpu", "base", ["env.robot.default_arm_pos=[0.0, -0.7, 1.4, 0.0, 0.8, 0.0]"]),
     ("quadruped_arm5_stand", "control", [])])
 def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, task, frame, extra):
@@ -78,7 +79,7 @@ def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, task
         with torch.inference_mode():
             actions = policy(obs)
         targets = ctrl.act(data)  # the controller's own history / last-action / phase update
-        np.testing.assert_allclose(ctrl.last_action, actions[i].numpy(), atol=1e-5)
+        np.testing.assert_allclose(ctrl.last_action, env.action.observed(actions)[i].numpy(), atol=1e-5)
         np.testing.assert_allclose(targets, env.action.targets(actions, env.robot.joint_pos)[i].numpy(), atol=1e-5)
         obs, *_ = vec.step(actions)
         ctrl.update_contacts(env_data(env, i))

@@ -56,6 +56,24 @@ def test_observation_dimensions_and_order():
     torch.testing.assert_close(hist[:, 0], p[:, POL["joint_pos"]])  # the previous step comes first
 
 
+
+def test_legs_only_task_holds_the_arm_and_observes_the_legs():
+    """anymal_d_arm_walk_cpu: the arm's targets are its default pose whatever its actions, its actions are kept
+    as 0, and the policy's joint terms and last actions have the 12 leg joints only (48 + 3 + 3 + 3 + 12 + 12
+    + 12 + 3 + 4 = 100 values: no arm joint, no EE command)."""
+    env = make_env("anymal_d_arm_walk_cpu", n=2)
+    slices = env.observations.slices["policy"]
+    assert env.obs["policy"].shape == (2, 100) and slices["actions"] == slice(81, 93)
+    legs, arm = env.scene.joint_ids("legs"), env.scene.joint_ids("arm")
+    actions = 0.5 * torch.ones(2, 18)
+    targets = env.action.targets(env.action.observed(actions), env.robot.joint_pos)
+    torch.testing.assert_close(targets[:, arm], env.scene.default_joint_pos[arm].expand(2, -1))
+    env.step(actions)
+    assert (env.buffers.actions[:, arm] == 0).all() and (env.buffers.actions[:, legs] == 0.5).all()
+    torch.testing.assert_close(env.obs["policy"][:, slices["actions"]], torch.full((2, 12), 0.5))
+    torch.testing.assert_close(env.obs["policy"][:, slices["joint_pos"]],
+                               env.robot.joint_pos[:, legs] - env.scene.default_joint_pos[legs])
+
 def test_noise_only_when_configured():
     env = make_env()
     a, b = env.observations.compute(env), env.observations.compute(env)

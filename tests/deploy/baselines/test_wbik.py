@@ -1,5 +1,6 @@
 """The whole-body IK baseline (deploy.baselines.wbik): the feet stay within 5 mm while the EE moves, the EE
-reaches its goal, joint limits hold, and every step gives finite targets for random states."""
+reaches its goal, joint limits hold, every step gives finite targets for random states, and the static
+feed-forward carries the robot's weight (MuJoCo's masses) on the feet."""
 
 import numpy as np
 import pinocchio as pin
@@ -20,14 +21,15 @@ def standing_q(yaw=0.6):
 
 
 def kinematic_run(ik, q, goal_pos, goal_rot, steps):
-    """The drives reach the targets every step and the torso moves as the IK's velocity says (no dynamics)."""
+    """The drives reach the commanded joints every step (the targets' static feed-forward is what a loaded PD
+    drive lags by) and the torso moves as the IK's velocity says (no dynamics)."""
     ik.reset(q)
     feet0 = _feet(q)
     worst = 0.0
     for _ in range(steps):
-        targets = ik.step(q, None, goal_pos, goal_rot)
+        ik.step(q, None, goal_pos, goal_rot)
         q = pin.integrate(KIN.model, q, ik.nu * DT)
-        q[KIN.q_idx] = targets
+        q[KIN.q_idx] = ik.q_cmd
         worst = max(worst, np.abs(_feet(q) - feet0).max())
     return q, worst
 
@@ -85,4 +87,40 @@ def test_random_states_give_finite_targets_within_the_limits():
         targets = ik.step(q, None, goal, np.eye(3), rng.normal(size=3), rng.normal(size=3))
         assert targets.shape == (R.num_joints,) and np.all(np.isfinite(targets))
         assert np.all(targets >= KIN.lower - 1e-9) and np.all(targets <= KIN.upper + 1e-9)
-        assert np.abs(targets - joints).max() <= 0.3 + 1e-9  # max_lead
+        lead = np.where(ik.legs, ik.cfg.max_leg_lead, ik.cfg.max_lead)
+        assert np.all(np.abs(ik.q_cmd - joints) <= lead + 1e-9)
+        KIN.update(q)  # the targets are the commanded joints plus the static feed-forward, within the limits
+        expected = np.clip(ik.q_cmd + KIN.static_torques(q, KIN.feet) / np.array(R.kp), KIN.lower, KIN.upper)
+        np.testing.assert_allclose(targets, expected, atol=1e-9)
+
+
+def test_static_feet_forces_carry_the_weight():
+    """The least-norm foot forces of the static feed-forward carry the robot's weight: the sum of MuJoCo's
+    body masses x g (605 N), or without the arm's (505 N, tests/robots/test_model.py) when the simulator
+    compensates it; no net horizontal force, and an arm with no weight to carry needs no torque."""
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_path(R.xml_path)
+    arm_bodies = [b for b in range(model.nbody) if _in_arm(model, b)]
+    total = float(model.body_mass.sum()) * 9.81
+    arm = float(model.body_mass[arm_bodies].sum()) * 9.81
+    q = standing_q()
+    for fraction, weight in ((0.0, total), (1.0, total - arm)):
+        kin = Kinematics(R, fraction)
+        kin.update(q)
+        forces = kin.static_forces(q, kin.feet)
+        np.testing.assert_allclose(forces.sum(axis=0), [0.0, 0.0, weight], atol=1e-6 * weight)
+    tau = kin.static_torques(q, kin.feet)
+    np.testing.assert_allclose(tau[R.joint_indices("arm")], 0.0, atol=1e-9)
+
+
+def _in_arm(model, body: int) -> bool:
+    """Whether ``body`` is in the subtree of the arm's base body (the bodies the env gravity-compensates)."""
+    import mujoco
+
+    root = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, R.arm_base_body)
+    while body > 0:
+        if body == root:
+            return True
+        body = int(model.body_parentid[body])
+    return False

@@ -37,6 +37,21 @@ def test_action_mapping_scales_clamps_and_clips_to_the_joint_limits():
     torch.testing.assert_close(mapping.targets(far, q), torch.tensor([[0.1 + 0.75, 0.2 + 0.5, 0.0]]))
 
 
+
+def test_held_arm_targets_its_default_pose_and_is_observed_as_zero():
+    # joint 1 is the arm, held at q_0 = 0.3 whatever its action; the legs map as without hold_arm
+    cfg = ActionsCfg(sigma=1.0, arm_scale=0.5, leg_scale=0.75, hold_arm=True)
+    lower, upper = torch.full((3,), -1.0), torch.full((3,), 1.0)
+    mapping = JointOffsetAction(cfg, torch.tensor([1]), lower, upper, default_pos=torch.tensor([0.0, 0.3, 0.0]))
+    q = torch.tensor([[0.1, -0.4, 0.0]])
+    a = torch.tensor([[0.5, 0.8, -1.0]])
+    torch.testing.assert_close(mapping.targets(a, q), torch.tensor([[0.1 + 0.375, 0.3, -0.75]]))
+    torch.testing.assert_close(mapping.observed(a), torch.tensor([[0.5, 0.0, -1.0]]))
+    torch.testing.assert_close(mapping.actions_for(torch.tensor([[0.4, 0.9, 0.0]]), q),
+                               torch.tensor([[0.3 / 0.75, 0.0, 0.0]]))
+    with pytest.raises(ValueError, match="hold_arm"):
+        JointOffsetAction(cfg, torch.tensor([1]), lower, upper)
+
 def test_contact_and_air_time_timers_over_time():
     # one env, two feet; foot 0: contact, air, air, contact, contact; foot 1 always in contact
     buffers = MdpBuffers(1, 1, 2, 4, contact_force=1.0, device=torch.device("cpu"))

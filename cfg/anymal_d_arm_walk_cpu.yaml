@@ -1,0 +1,59 @@
+# The CPU recipe of the decoupled baseline's legs (issue 22): a locomotion-only policy. The arm is held at
+# its default pose by its PD targets (env.actions.hold_arm: its actions are ignored), the policy observes
+# neither the arm (its joint terms and last actions select the legs) nor an EE command, so a separate arm
+# controller can move the arm without feeding it inputs it never saw; only the locomotion and
+# contact-schedule groups reward it (two critics):
+# base velocity commands in the paper's ranges, the static walk (the stand gait on a zero command), flat
+# ground, full domain randomization. In the evaluation a Pinocchio arm controller drives the arm
+# (deploy.baselines.arm_ik, `play.py --compare`). The robot is the one of the CPU stand recipe
+# (anymal_d_arm_stand_cpu): the arm's weight compensated (the gravity feed-forward an arm controller would
+# add; an EE payload keeps its weight), the wrist bent away from its singularity, the sharper torso-height
+# term and the torso-height termination rising from 0.25 m to 0.40 m, so that the comparison runs every
+# controller on the same robot.
+task: {gym_id: AnymalDArmWalkCpu-v0, description: "legs-only locomotion policy (arm held at its default pose), the decoupled baseline's legs"}
+base: base.yaml
+env:
+  sim:
+    num_envs: 512
+  robot:
+    arm_gravity_compensation: 1.0
+    default_arm_pos: [0.0, -0.7, 1.4, 0.0, -1.0, 0.0]
+  actions:
+    hold_arm: true
+  terrain:
+    type: plane
+    curriculum: false
+  observations:
+    groups:  # the default groups (envs/env_cfg.py) less the EE commands, joint terms of the legs only (a
+      #        mapping given here replaces the default groups whole)
+      policy:
+        joint_pos_history: {params: {joints: legs}}
+        projected_gravity: {}
+        base_lin_vel: {}
+        base_ang_vel: {}
+        joint_pos: {params: {joints: legs}}
+        joint_vel: {params: {joints: legs}}
+        actions: {params: {joints: legs}}
+        base_velocity_command: {}
+        swing_height_command: {}
+      privileged: {feet_contact: {}, feet_friction: {}, feet_air_time: {}, base_wrench: {}, base_push: {},
+                   base_mass: {}, ee_wrench: {}, ee_mass: {}}
+  rewards:
+    mani: null
+    loco:
+      terms:
+        base_height_exp: {weight: 2.0, params: {s: 0.02}}
+  terminations:
+    min_base_height: 0.40
+  curriculum:
+    min_base_height_start: 0.25
+    min_base_height_iterations: [300, 600]
+train:
+  actor:
+    hidden_dims: [256, 128]
+  critic:
+    hidden_dims: [256, 128]
+  algorithm:
+    init_noise_std: 0.5
+  max_iterations: 1001
+  save_interval: 50
