@@ -258,11 +258,11 @@ def compare(args, policy, task_cfg, iteration: int, out_dir: str) -> list[dict]:
     are written after each controller."""
     from cfg.files import write_text
     from envs.eval import markdown_tables, records, with_starts
-    from envs.eval.compare import comparison_table
+    from envs.eval.compare import CONTROLLERS, comparison_table
     from envs.eval.report import write_json
 
     runs = with_starts(eval_runs(args), args.starts)
-    recs = []
+    recs = kept_records(out_dir, runs, args.controllers)
     for controller in args.controllers:
         allowed = set(controller.states)
         if controller.name == "policy" and not commands_base_velocity(task_cfg):
@@ -275,9 +275,10 @@ def compare(args, policy, task_cfg, iteration: int, out_dir: str) -> list[dict]:
         print(f"controller {controller.name}: {controller.label}")
         for trace in traces(args, None, cfg_c, iteration_c, batch, args.perturbation, policy_for=policy_for):
             recs += records(trace, extra={"controller": controller.name, "perturbation": args.perturbation.name})
-        table = comparison_table(recs, args.controllers)
+        present = [c for c in CONTROLLERS.values() if any(r["controller"] == c.name for r in recs)]
+        table = comparison_table(recs, present)
         per = "\n".join(f"### {c.name}\n\n" + markdown_tables([r for r in recs if r["controller"] == c.name])
-                         for c in args.controllers if any(r["controller"] == c.name for r in recs))
+                         for c in present)
         os.makedirs(out_dir, exist_ok=True)
         write_json(recs, os.path.join(out_dir, "metrics.json"))
         write_text(os.path.join(out_dir, "comparison.md"), table)
@@ -285,6 +286,24 @@ def compare(args, policy, task_cfg, iteration: int, out_dir: str) -> list[dict]:
     print(table)
     print(f"wrote {out_dir}/comparison.md, tables.md and metrics.json ({len(recs)} records)")
     return recs
+
+
+def kept_records(out_dir: str, runs, controllers) -> list[dict]:
+    """The records of ``out_dir/metrics.json`` of the controllers not run now, if they were run on these runs
+    and starts (so one controller can be (re-)run into an existing comparison); else none."""
+    import json
+
+    path = os.path.join(out_dir, "metrics.json")
+    if not os.path.isfile(path):
+        return []
+    key = lambda r: (r["suite"], r["state"], r["speed"], r["name"], r["start"])  # noqa: E731
+    wanted = {(r.suite, r.state, r.speed, r.name, r.start) for r in runs}
+    names = {c.name for c in controllers}
+    old = [r for r in json.load(open(path)) if r.get("controller") not in names]
+    if not old or any(key(r) not in wanted for r in old):
+        return []
+    print(f"kept {len(old)} records of {sorted({r['controller'] for r in old})} from {path} (the same runs and starts)")
+    return old
 
 
 def commands_base_velocity(task_cfg) -> bool:

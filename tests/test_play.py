@@ -197,6 +197,11 @@ def test_compare_runs_each_controller_on_the_same_starts(checkpoint, tmp_path):
     table = open(out / "comparison.md").read()
     assert "| Linear | whole-body policy |" in table and "*paper: Ma [12]*" in table and "*paper: Whole-body MPC*" in table
     assert "### wbik" in open(out / "tables.md").read()
+    # one controller again into the same comparison: the others' records are kept
+    play.main(["--run", str(checkpoint), "--compare", "wbik", "--eval", "linear", "--starts", "1", "--max-duration",
+               "7.5", "--out", str(out), "--no-progress"])
+    again = json.load(open(out / "metrics.json"))
+    assert sorted(map(json.dumps, again)) == sorted(map(json.dumps, recs))  # deterministic, nothing lost
     with pytest.raises(SystemExit, match="not trained with env.actions.hold_arm"):
         play.main(["--run", str(checkpoint), "--compare", "decoupled", "--legs", str(checkpoint / "model_0.pt"),
                    "--out", str(tmp_path / "bad"), "--no-progress"])
