@@ -85,8 +85,9 @@ class LocoManipEnv:
         desc = self.robot_desc
         self.action = JointOffsetAction(cfg.actions, scene.joint_ids("arm"), scene.joint_lower, scene.joint_upper,
                                         scene.default_joint_pos)
+        latency = cfg.randomization.latency_steps if cfg.randomization.enabled else None
         self.target_delay = TargetDelay(cfg.actions.latency_steps, cfg.actions.latency_substeps, cfg.sim.decimation,
-                                        n, desc.num_joints, dev)
+                                        n, desc.num_joints, dev, max_extra=latency[1] if latency else 0)
         self.buffers = MdpBuffers(n, desc.num_joints, len(desc.feet), cfg.observations.history_length,
                                   cfg.terminations.contact_force, dev)
         self.commands = CommandManager(cfg.commands, desc.feet, n, scene.shoulder_b, scene.task_frame_height,
@@ -228,7 +229,7 @@ class LocoManipEnv:
         qpos, qvel = self._initial_state(ids) if override is None else (override[0][ids], override[1][ids])
         self.backend.reset(ids, qpos, qvel)
         self.robot = self.robot.with_rows(ids, self.scene.read(self.backend.state.rows(ids)))  # the others as read
-        self.target_delay.reset(ids, self.robot.joint_pos[ids])
+        self.target_delay.reset(ids, self.robot.joint_pos[ids], self._extra_latency(len(ids)))
         self.buffers.reset(ids, self.robot)
         self.curriculum.reset_frames(ids)
         self.commands.reset(ids, self.robot)
@@ -238,6 +239,13 @@ class LocoManipEnv:
         self._ee_orient_error_sum[ids] = 0.0
         self._metric_steps[ids] = 0
         return log
+
+    def _extra_latency(self, n: int) -> torch.Tensor | None:
+        """U{low..high} extra latency steps for ``n`` reset envs (``randomization.latency_steps``), else None."""
+        latency = self.cfg.randomization.latency_steps if self.cfg.randomization.enabled else None
+        if latency is None:
+            return None
+        return torch.randint(latency[0], latency[1] + 1, (n,), generator=self.gen, device=self.device)
 
     def _initial_state(self, ids: torch.Tensor, gen: torch.Generator | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """Default pose with U(+-init_joint_noise) joint offsets; base on its terrain tile, random yaw."""

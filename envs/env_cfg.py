@@ -264,6 +264,14 @@ class RandomizationCfg:
     # direction (instead of U(+-push_lin_vel) per axis): the evaluation's pushes of a given size
     push_lin_speed: float | None = None
     push_interval_range: Range = (4.0, 8.0)  # [s] between pushes
+    # extra action latency per env, U{low..high} whole control steps drawn at reset and added to
+    # env.actions.latency_steps (null: none, the paper's): the delay of real drives, so the policy learns it
+    latency_steps: tuple[int, int] | None = None
+
+    def __post_init__(self) -> None:
+        if self.latency_steps is not None and not 0 <= self.latency_steps[0] <= self.latency_steps[1]:
+            raise ValueError(f"env.randomization.latency_steps must be [low, high] with 0 <= low <= high, got "
+                             f"{list(self.latency_steps)}")
 
 
 @dataclass(frozen=True)
