@@ -101,6 +101,8 @@ class LocoManipEnv:
                                             cfg.terminations.min_base_height)
         self.rewards.apply(cfg.curriculum.reward_changes)  # every scheduled change must resolve, fail now if not
         self.rewards.apply(self.curriculum.active_reward_changes())
+        self.commands.apply(cfg.curriculum.command_changes)  # every scheduled change must load, fail now if not
+        self.commands.apply(self.curriculum.active_command_changes())
 
     # ------------------------------------------------------------------------------------------ API
     @property
@@ -120,6 +122,7 @@ class LocoManipEnv:
         """The learning iteration, for the curricula (called by the runner once per iteration)."""
         self.curriculum.set_iteration(iteration)
         self.rewards.apply(self.curriculum.active_reward_changes())
+        self.commands.apply(self.curriculum.active_command_changes())
 
     @torch.inference_mode()
     def reset(self, initial_state: tuple[torch.Tensor, torch.Tensor] | None = None) -> TensorDict:

@@ -301,6 +301,17 @@ class RewardChangeCfg:
 
 
 @dataclass(frozen=True)
+class CommandChangeCfg:
+    """From learning iteration ``iteration`` on, the command ``command`` (ee | base_velocity) has ``params``
+    over its configured settings (a command curriculum, e.g. EE goals further away); draws after the change
+    use them."""
+
+    iteration: int
+    command: Literal["ee", "base_velocity"]
+    params: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
 class CurriculumCfg:
     command_frame: Literal["base", "control", "mixture", "curriculum"] = "curriculum"
     switch_iteration: int = 3000  # `curriculum`: base frame until this learning iteration, then control
@@ -312,6 +323,7 @@ class CurriculumCfg:
     min_base_height_iterations: tuple[int, int] = (0, 1)
     # reward changes by learning iteration, applied in iteration order (later ones win)
     reward_changes: tuple[RewardChangeCfg, ...] = ()
+    command_changes: tuple[CommandChangeCfg, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,8 @@ Torso-height termination (with ``min_base_height_start``): h_min(i) = h_0 + clam
 (h_final - h_0), so a policy may first learn to reach with a low torso and then has to stand tall.
 Rewards (``reward_changes``): from its iteration on, a change sets a term's weight and/or parameters (e.g. a
 kernel that sharpens, a term switched on); ``active_reward_changes`` lists those in force, in iteration order,
-for the reward manager. The runner reports the learning iteration with ``set_iteration`` once per iteration.
+for the reward manager; ``command_changes`` likewise set command settings (``active_command_changes``, for the
+command manager). The runner reports the learning iteration with ``set_iteration`` once per iteration.
 """
 
 from __future__ import annotations
@@ -61,6 +62,11 @@ class CurriculumManager:
     def active_reward_changes(self) -> list:
         """The reward changes in force at the current iteration, earliest first (later ones win)."""
         changes = sorted(self.cfg.reward_changes, key=lambda c: c.iteration)  # stable: file order within one
+        return [c for c in changes if c.iteration <= self.iteration]
+
+    def active_command_changes(self) -> list:
+        """The command changes in force at the current iteration, earliest first (later ones win)."""
+        changes = sorted(self.cfg.command_changes, key=lambda c: c.iteration)
         return [c for c in changes if c.iteration <= self.iteration]
 
     def control_frame_at(self, iteration: int) -> bool:

@@ -13,13 +13,18 @@ from ...env_cfg import BaseVelocityCfg
 
 class BaseVelocityCommand:
     def __init__(self, cfg: BaseVelocityCfg, num_envs: int, dt: float, gen: torch.Generator, device: torch.device):
-        self.cfg, self.dt, self.gen = cfg, dt, gen
+        self.dt, self.gen = dt, gen
         self.command = torch.zeros(num_envs, 3, device=device)  # (v_x [m/s], v_y [m/s], w_z [rad/s])
         self.time_left = torch.zeros(num_envs, device=device)  # [s] until the next resample
+        self.set_cfg(cfg)
+        self.fixed: torch.Tensor | None = None  # (3,) or (N, 3): a fixed command set by evaluation suites
+
+    def set_cfg(self, cfg: BaseVelocityCfg) -> None:
+        """New settings (a curriculum change): the next resamples draw from them."""
+        self.cfg, device = cfg, self.command.device
         ranges = (cfg.lin_vel_x, cfg.lin_vel_y, cfg.ang_vel_z)
         self._low = torch.tensor([r[0] for r in ranges], device=device)
         self._high = torch.tensor([r[1] for r in ranges], device=device)
-        self.fixed: torch.Tensor | None = None  # (3,) or (N, 3): a fixed command set by evaluation suites
 
     def _resample(self, ids: torch.Tensor) -> None:
         n, device, cfg = len(ids), self.command.device, self.cfg

@@ -125,6 +125,10 @@ class EeTrajectoryCommand:
         self.lin_vel, self.ang_vel = torch.zeros(n, 3, device=device), torch.zeros(n, 3, device=device)
         self.external: ExternalTrajectory | None = None  # set by evaluation suites
 
+
+    def set_cfg(self, cfg: EeCommandCfg) -> None:
+        """New settings (a curriculum change): trajectories sampled from now on use them."""
+        self.cfg = cfg
     def _new_trajectories(self, ids: torch.Tensor, ee_pos_t: torch.Tensor, ee_quat_t: torch.Tensor) -> None:
         """Start new trajectories for ``ids`` from the EE poses (n, 3), (n, 4)."""
         n, cfg, gen, device = len(ids), self.cfg, self.gen, self.shoulder_t.device

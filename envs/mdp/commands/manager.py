@@ -76,6 +76,7 @@ class CommandManager:
     def __init__(self, cfg: CommandsCfg, feet: tuple[str, ...], num_envs: int, shoulder_t: torch.Tensor,
                  task_frame_height: float, dt: float, gen: torch.Generator):
         device = shoulder_t.device
+        self.cfg = cfg
         self.ee = EeTrajectoryCommand(cfg.ee, num_envs, shoulder_t, -task_frame_height, dt, gen)
         self.base_velocity = BaseVelocityCommand(cfg.base_velocity, num_envs, dt, gen, device)
         self.gait = GaitCommand(cfg.gait, feet, num_envs, dt, gen, device)
@@ -85,6 +86,19 @@ class CommandManager:
         self.terms: dict[str, CommandTerm] = {
             name: build_command_term(t, num_envs, dt, gen, device, f"commands.terms.{name}")
             for name, t in cfg.terms.items()}
+
+    def apply(self, changes) -> None:
+        """The configured ee / base_velocity settings with ``changes`` (``CommandChangeCfg``s, in order: later
+        ones win) merged over them; a change naming an unknown setting or a bad value is a ConfigError."""
+        from cfg.loader import from_dict, to_dict
+
+        for name in ("ee", "base_velocity"):
+            configured = getattr(self.cfg, name)
+            merged = to_dict(configured)
+            for change in changes:
+                if change.command == name:
+                    merged.update(change.params)
+            getattr(self, name).set_cfg(from_dict(type(configured), merged, f"env.curriculum.command_changes ({name})"))
 
     def reset(self, ids: torch.Tensor, robot: RobotData) -> None:
         self.ee.reset(ids, robot.ee_pos_t, robot.ee_quat_t)

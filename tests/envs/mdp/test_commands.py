@@ -240,3 +240,26 @@ def test_a_new_command_term_is_one_file_plus_config(tmp_path, monkeypatch):
     bad = load_task("anymal_d_arm_fixed", ["env.sim.num_envs=1", "env.commands.terms.x={cls: GaitComand}"])
     with pytest.raises(ValueError, match="closest: \\['GaitCommand'"):
         LocoManipEnv(bad.env)
+
+
+def test_command_changes_of_the_curriculum_apply_from_their_iteration():
+    """curriculum.command_changes: the base command range and the EE goal distance change at iteration 10;
+    draws after the change use the new settings; a change of an unknown setting fails at construction."""
+    from envs.env import LocoManipEnv
+    from envs.tasks import load_task
+
+    changes = ("env.curriculum.command_changes=[{iteration: 10, command: base_velocity, params: "
+               "{lin_vel_x: [0.5, 0.5], lin_vel_y: [0.0, 0.0], ang_vel_z: [0.0, 0.0], zero_probability: 0.0}}, "
+               "{iteration: 10, command: ee, params: {max_goal_distance: 0.8}}]")
+    env = LocoManipEnv(load_task("anymal_d_arm", ["env.sim.num_envs=8", "env.terrain.type=plane", changes]).env)
+    env.reset()
+    assert env.commands.ee.cfg.max_goal_distance is None and env.commands.base_velocity.cfg.lin_vel_x == (-0.25, 0.25)
+    env.set_iteration(10)
+    assert env.commands.ee.cfg.max_goal_distance == 0.8
+    env.reset()  # new draws
+    torch.testing.assert_close(env.commands.base_velocity.command, torch.tensor([[0.5, 0.0, 0.0]]).expand(8, 3))
+    env.set_iteration(9)  # before the change (e.g. a resume from earlier): the configured settings again
+    assert env.commands.base_velocity.cfg.lin_vel_x == (-0.25, 0.25)
+    bad = "env.curriculum.command_changes=[{iteration: 5, command: ee, params: {max_goal_distanse: 0.8}}]"
+    with pytest.raises(Exception, match="max_goal_distanse.*max_goal_distance"):
+        LocoManipEnv(load_task("anymal_d_arm_stand", ["env.sim.num_envs=2", bad]).env)
