@@ -78,7 +78,8 @@ class Kinematics:
     def _static_balance(self, q, contacts):
         g = pin.computeGeneralizedGravity(self.weight_model, self.weight_data, q)
         jc = np.concatenate([self.jacobian(c)[:3] for c in contacts])  # (3C, nv)
-        forces = np.linalg.pinv(jc[:, :6].T) @ g[:6]
+        base = jc[:, :6].T  # (6, 3C): base rows of J_c^T; least-norm f of base f = g_base
+        forces = base.T @ np.linalg.solve(base @ base.T, g[:6])
         return g, jc, forces.reshape(len(contacts), 3)
 
     def jacobian(self, frame: int) -> np.ndarray:
@@ -145,9 +146,10 @@ def damped_pinv(jacobian: np.ndarray, damping: float, threshold: float) -> np.nd
     rows, cols = jacobian.shape
     if cols == 0:
         return np.zeros((0, rows))
-    sigma_min = np.linalg.svd(jacobian, compute_uv=False)[-1] if rows <= cols else 0.0
+    gram = jacobian @ jacobian.T  # its eigenvalues are the squared singular values (m <= n)
+    sigma_min = np.sqrt(max(np.linalg.eigvalsh(gram)[0], 0.0)) if rows <= cols else 0.0
     lam2 = 0.0 if sigma_min >= threshold else (1.0 - (sigma_min / threshold) ** 2) * damping ** 2
-    return np.linalg.solve(jacobian @ jacobian.T + lam2 * np.eye(rows), jacobian).T
+    return np.linalg.solve(gram + lam2 * np.eye(rows), jacobian).T
 
 
 def damped_pinv_solve(jacobian: np.ndarray, target: np.ndarray, damping: float, threshold: float) -> np.ndarray:

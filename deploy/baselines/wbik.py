@@ -123,14 +123,14 @@ class WholeBodyIk:
             self.reset(q)
         kin.update(q)
         nv = kin.model.nv
-        cols = np.diag(free.astype(float))  # held joints: zero columns
-        feet_j = np.concatenate([kin.jacobian(f)[:3] for f in kin.feet]) @ cols
+        cols = free.astype(float)  # held joints: zero columns (a column mask, broadcast)
+        feet_j = np.concatenate([kin.jacobian(f)[:3] for f in kin.feet]) * cols
         pos, rot = kin.pose(kin.ee)
         error = pose_error(pos_des, rot_des, pos, rot)
         error = np.concatenate([clamp_norm(error[:3], cfg.max_pos_error), clamp_norm(error[3:], cfg.max_rot_error)])
         ee_t = np.concatenate([lin_vel_des, ang_vel_des]) + np.repeat([cfg.pos_gain, cfg.rot_gain], 3) * error
-        tasks = [(feet_j, np.zeros(len(feet_j))), (kin.jacobian(kin.ee) @ cols, ee_t),
-                 (cols, cfg.posture_gain * self._posture_error(q))]
+        tasks = [(feet_j, np.zeros(len(feet_j))), (kin.jacobian(kin.ee) * cols, ee_t),
+                 (np.diag(cols), cfg.posture_gain * self._posture_error(q))]
         nu, null = np.zeros(nv), np.eye(nv)
         for level, (jac, target) in enumerate(tasks):
             projected = jac @ null
