@@ -20,7 +20,7 @@ from .metrics import _velocities, tracking_metrics  # noqa: E402
 from .rollout import Trace  # noqa: E402
 
 RECORD_KEYS = ("suite", "state", "speed", "start", "dr", "dtheta", "dr_dot", "dtheta_dot", "dr_rmse", "dtheta_rmse",
-               "height_mean", "height_min", "falls", "approach_falls", "duration_s")
+               "height_mean", "height_min", "vel_error", "falls", "approach_falls", "duration_s")
 PAPER_ROWS = (("linear", "Linear"), ("circle", "Circular"), ("semicircle", "Semicircular"),
               ("workspace_sweep", "Workspace sweep"), ("rotation", "Pure rotation"), ("turning_line", "Turning line"),
               ("path", "Own path"), ("chicken_head", "Chicken head"),
@@ -29,7 +29,8 @@ PAPER_ROWS = (("linear", "Linear"), ("circle", "Circular"), ("semicircle", "Semi
 
 def records(trace: Trace, extra: dict | None = None) -> list[dict]:
     """One record per run and start in SPEC 7's format, plus the name, the start, the RMSE of the velocities,
-    dr_max, the torso height (mean and minimum over the scored steps [m]) and whether a fall came during
+    dr_max, the torso height (mean and minimum over the scored steps [m]), the base velocity error
+    ``vel_error`` (mean |v_cmd,xy - v_xy| over the scored steps [m/s]: drift when standing) and whether a fall came during
     the approach (``approach_falls``; such a run has no scored steps and no errors); ``extra`` is added to
     every record (e.g. the perturbation)."""
     metrics = tracking_metrics(trace.pos, trace.quat, trace.pos_des, trace.quat_des, trace.scored, trace.dt)
@@ -37,12 +38,13 @@ def records(trace: Trace, extra: dict | None = None) -> list[dict]:
     for b, (run, m) in enumerate(zip(trace.runs, metrics)):
         scored = trace.scored[:, b]
         scored_s = float(scored.sum()) * trace.dt
-        height = {"height_mean": None, "height_min": None}
+        height = {"height_mean": None, "height_min": None, "vel_error": None}
         if scored_s == 0:  # fell (or was cut) before the scored phase: no errors to report
             m = {k: None for k in m}
         else:
             h = trace.height[scored, b]
-            height = {"height_mean": float(h.mean()), "height_min": float(h.min())}
+            vel = (trace.base_cmd[scored, b, :2] - trace.base_vel[scored, b, :2]).norm(dim=-1)
+            height = {"height_mean": float(h.mean()), "height_min": float(h.min()), "vel_error": float(vel.mean())}
         rec = {"suite": run.suite, "state": run.state, "speed": run.speed, "start": run.start, **m, **height,
                "falls": int(trace.fell[b]), "approach_falls": int(trace.fell_in_approach[b]),
                "duration_s": round(scored_s, 3), "name": run.name, **(extra or {})}
@@ -99,14 +101,14 @@ def markdown_tables(recs: list[dict]) -> str:
                 lines.append(f"| {label} | {state} | {speed:g} | {_spread(rs, 'dr_rmse', '.4f')} | "
                              f"{_spread(rs, 'dr_dot_rmse', '.4f')} | {_height(rs)} | {_falls(rs)} |")
     lines += ["", "| Type | State | dr [m] | dtheta [deg] | dr_dot [m/s] | dtheta_dot [rad/s] | torso h mean / min [m] "
-              "| falls/starts (approach) |", "|---|---|---|---|---|---|---|---|"]
+              "| base v error [m/s] | falls/starts (approach) |", "|---|---|---|---|---|---|---|---|---|"]
     for suite, label in PAPER_ROWS:
         for state in ("standing", "walking"):
             rs = [r for r in recs if r["suite"] == suite and r["state"] == state]
             if rs:
                 lines.append(f"| {label} | {state} | {_spread(rs, 'dr', '.4f')} | {_spread(rs, 'dtheta', '.2f')} | "
                              f"{_spread(rs, 'dr_dot', '.4f')} | {_spread(rs, 'dtheta_dot', '.4f')} | {_height(rs)} | "
-                             f"{_falls(rs)} |")
+                             f"{_spread(rs, 'vel_error', '.3f')} | {_falls(rs)} |")
     return "\n".join(lines) + "\n"
 
 

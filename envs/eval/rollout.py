@@ -26,6 +26,7 @@ class Trace:
     quat_des: torch.Tensor  # (T, B, 4)
     foot_height: torch.Tensor  # (T, B, 4) [m]
     base_vel: torch.Tensor  # (T, B, 3) base linear velocity, base frame
+    base_cmd: torch.Tensor  # (T, B, 3) the base velocity command (v_x, v_y, w_z) the step was taken under
     height: torch.Tensor  # (T, B) torso height above the ground [m]
     scored: torch.Tensor  # (T, B) steps of the scored phase, before any fall
     fell: torch.Tensor  # (B,) the run ended in a fall (deploy.fall: the env's terminations in the evaluation)
@@ -74,13 +75,15 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
     steps = math.ceil(min(duration, max_duration or duration) / env.step_dt)
     ends = torch.tensor([r.total_duration for r in runs], device=env.device)
     start = APPROACH_S + SETTLE_S
-    rec = {k: [] for k in ("pos", "quat", "pos_des", "quat_des", "foot_height", "base_vel", "height", "scored")}
+    rec = {k: [] for k in ("pos", "quat", "pos_des", "quat_des", "foot_height", "base_vel", "base_cmd", "height",
+                                                                                          "scored")}
     fell = torch.zeros(len(runs), dtype=torch.bool, device=env.device)
     fell_in_approach = torch.zeros_like(fell)
     for k in range(steps):
         with torch.inference_mode():
             actions = policy(obs)
         time_next = env.commands.ee.time + env.step_dt
+        base_cmd = env.commands.base_velocity.command.clone()  # the command the policy acted on
         env.commands.base_velocity.fixed = commander.base_commands(time_next)
         obs, _, _, terminated, _, _ = env.step(actions)
         fell_in_approach |= terminated & ~fell & (time_next < start - 0.5 * env.step_dt)
@@ -89,7 +92,8 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
         pos_des, quat_des = commander.desired(t, env.robot)
         for name, value in (("pos", env.robot.ee_pos_t), ("quat", env.robot.ee_quat_t),
                             ("pos_des", pos_des), ("quat_des", quat_des), ("foot_height", env.robot.foot_height),
-                            ("base_vel", env.robot.base_lin_vel_b), ("height", env.robot.base_height),
+                            ("base_vel", env.robot.base_lin_vel_b), ("base_cmd", base_cmd),
+                            ("height", env.robot.base_height),
                             ("scored", (t >= start) & (t <= ends) & ~fell)):
             rec[name].append(value.clone())
         if on_step is not None:

@@ -103,3 +103,21 @@ def test_rollout_keeps_the_task_gait_unless_a_run_names_one():
     standing = [r for r in build_runs(["linear"], ["standing"])][:1]
     assert standing[0].gait is None and swing_after(standing) == 0.0  # the stand task's stand gait
     assert swing_after(build_runs(["gait_transfer"])) == 0.5  # the trot the run commands
+
+
+def test_records_report_the_base_velocity_error_over_the_scored_steps():
+    """vel_error = mean |v_cmd,xy - v_xy| over the scored steps only: commands 0.2 m/s along x; measured
+    (0.1, 0) (error 0.1), (0.2, 0.05) (0.05), then a step outside the scored phase (0.0, 0.0) not counted."""
+    from envs.eval.report import records
+    from envs.eval.rollout import Trace
+
+    run = build_runs(["linear"], ["walking"])[0]
+    steps, z = 3, torch.zeros(3, 1, 3)
+    quat = torch.tensor([1.0, 0, 0, 0]).expand(3, 1, 4)
+    trace = Trace(runs=[run], dt=0.02, time=torch.arange(1, 4) * 0.02, pos=z, quat=quat, pos_des=z, quat_des=quat,
+                  foot_height=torch.zeros(steps, 1, 4), base_vel=torch.tensor([[[0.1, 0, 0]], [[0.2, 0.05, 0]], [[0.0, 0, 0]]]),
+                  base_cmd=torch.tensor([[0.2, 0.0, 0.0]]).expand(3, 1, 3), height=torch.full((3, 1), 0.5),
+                  scored=torch.tensor([[True], [True], [False]]), fell=torch.tensor([False]),
+                  fell_in_approach=torch.tensor([False]))
+    (rec,) = records(trace)
+    assert rec["vel_error"] == pytest.approx((0.1 + 0.05) / 2) and rec["dr"] == pytest.approx(0.0)
