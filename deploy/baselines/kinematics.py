@@ -71,6 +71,11 @@ class Kinematics:
         g, jc, forces = self._static_balance(q, contacts)
         return g[self.v_idx] - jc[:, self.v_idx].T @ forces.ravel()
 
+    def weight_com(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(centre of mass (3,), its Jacobian (3, nv)) of the weight the feet carry (``weight_model``)."""
+        jac = pin.jacobianCenterOfMass(self.weight_model, self.weight_data, q)
+        return self.weight_data.com[0].copy(), jac
+
     def static_forces(self, q: np.ndarray, contacts: list[int]) -> np.ndarray:
         """(C, 3) the contact forces (world axes) of ``static_torques``."""
         return self._static_balance(q, contacts)[2]

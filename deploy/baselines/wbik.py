@@ -2,14 +2,18 @@
 joint targets at the control rate -- the simplest honest stand-in for the paper's whole-body MPC row.
 
 Per control step of dt, from the measured state (q, v) with the velocity variables nu = Pinocchio's v (torso
-twist 6 + joints), three tasks in strict priority (each solved in the null space of those above it):
+twist 6 + joints), four tasks in strict priority (each solved in the null space of those above it):
   1. feet:    J_c nu = 0                                every foot stays where it stands (12 rows). No position
                                                          feedback: on a floating base a foot error could only be
                                                          "fixed" by moving the whole robot, which friction does
                                                          not allow (measured: feedback on the reset positions
                                                          kept the EE ~10 cm off a standing path)
-  2. EE:      J_ee nu = [v_d; w_d] + K e_ee              twist feed-forward + clamped pose feedback (6 rows)
-  3. posture: nu = K_p [e_torso; q_default - q]          torso to the robot's nominal height and upright (heading
+  2. balance: J_com,xy nu = K_c (c_feet - c)_xy           the centre of mass of the weight the feet carry over
+                                                         the feet's centroid (2 rows; without it the IK leans
+                                                         the torso to reach and the robot tips over: 16 of 16
+                                                         workspace-sweep approaches fell)
+  3. EE:      J_ee nu = [v_d; w_d] + K e_ee              twist feed-forward + clamped pose feedback (6 rows)
+  4. posture: nu = K_p [e_torso; q_default - q]          torso to the robot's nominal height and upright (heading
                                                          free), joints to the default pose (a weak regulariser
                                                          of what is left)
 with the level solutions  nu_k = nu_k-1 + (J_k N_k-1)^+ (t_k - J_k nu_k-1),  N_k = N_k-1 - (J_k N_k-1)^+ J_k N_k-1,
@@ -50,6 +54,9 @@ class WbikCfg:
     pos_gain: float = 2.0  # [1/s] EE position feedback
     rot_gain: float = 2.0  # [1/s] EE orientation feedback
     posture_gain: float = 1.0  # [1/s] torso and joints back to their reference
+    com_gain: float | None = 2.0  # [1/s] the centre of mass over the feet (None: no balance task)
+    com_margin: float = 0.02  # [m] how far from the feet's centroid the centre of mass may be before it is moved
+    #   (workspace sweep, 4 starts: margin 0.05: 2/4 falls, 8.4 cm; 0.02: 1/4, 5.4 cm; 0 (gain 4): 0/4, 11.6 cm)
     max_pos_error: float = 0.1  # [m]
     max_rot_error: float = 0.5  # [rad]
     damping: float = 0.05  # lambda at a singular pose
@@ -129,8 +136,14 @@ class WholeBodyIk:
         error = pose_error(pos_des, rot_des, pos, rot)
         error = np.concatenate([clamp_norm(error[:3], cfg.max_pos_error), clamp_norm(error[3:], cfg.max_rot_error)])
         ee_t = np.concatenate([lin_vel_des, ang_vel_des]) + np.repeat([cfg.pos_gain, cfg.rot_gain], 3) * error
-        tasks = [(feet_j, np.zeros(len(feet_j))), (kin.jacobian(kin.ee) * cols, ee_t),
-                 (np.diag(cols), cfg.posture_gain * self._posture_error(q))]
+        tasks = [(feet_j, np.zeros(len(feet_j)))]
+        if cfg.com_gain is not None:
+            com, com_j = kin.weight_com(q)
+            centroid = np.mean([kin.pose(f)[0] for f in kin.feet], axis=0)
+            offset = (centroid - com)[:2]  # corrected beyond a dead band only: the stance's own CoM is not centred
+            excess = offset - clamp_norm(offset, cfg.com_margin)
+            tasks.append((com_j[:2] * cols, cfg.com_gain * excess))
+        tasks += [(kin.jacobian(kin.ee) * cols, ee_t), (np.diag(cols), cfg.posture_gain * self._posture_error(q))]
         nu, null = np.zeros(nv), np.eye(nv)
         for level, (jac, target) in enumerate(tasks):
             projected = jac @ null

@@ -124,3 +124,22 @@ def _in_arm(model, body: int) -> bool:
             return True
         body = int(model.body_parentid[body])
     return False
+
+
+def test_the_balance_task_keeps_the_centre_of_mass_over_the_feet():
+    """A goal far out to the side and down: without the balance task the torso leans until the centre of mass
+    is well off the feet's centroid; with it the CoM ends within com_margin (+1 mm) of it, feet still held."""
+    from deploy.baselines.wbik import WbikCfg
+
+    q = standing_q(yaw=0.0)
+    KIN.update(q)
+    pos0, rot0 = KIN.pose(KIN.ee)
+    goal = pos0 + np.array([-0.2, 0.7, -0.6])
+    offsets = {}
+    for gain in (None, 2.0):
+        final, worst = kinematic_run(WholeBodyIk(KIN, DT, WbikCfg(com_gain=gain)), q, goal, rot0, steps=400)
+        com, _ = KIN.weight_com(final)
+        centroid = np.mean(_feet(final), axis=0)
+        offsets[gain] = np.linalg.norm((com - centroid)[:2])
+        assert worst < 5e-3
+    assert offsets[2.0] <= WbikCfg().com_margin + 1e-3 < offsets[None]
