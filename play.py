@@ -40,7 +40,7 @@ from cfg import ConfigError
 DEFAULT_CHECKPOINT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "checkpoints", "anymal_d_arm_stand_cpu",
                                   "model.pt")
 EVAL_OVERRIDES = ["env.randomization.enabled=false", "env.terrain.type=plane", "env.sim.episode_length_s=1000.0"]
-DEFAULT_LEGS = os.path.join(os.path.dirname(DEFAULT_CHECKPOINT), os.pardir, "anymal_d_arm_walk_cpu", "model.pt")
+DEFAULT_LEGS = os.path.join(os.path.dirname(os.path.dirname(DEFAULT_CHECKPOINT)), "anymal_d_arm_walk_cpu", "model.pt")
 DEFAULT_STARTS = 32  # random initial states per run: a 5 % fall rate shows as ~1.6 falls per path
 DEFAULT_DEPLOY_STARTS = 4  # the deployment loop: one env at a time, at two physics settings
 

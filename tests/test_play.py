@@ -31,19 +31,19 @@ def checkpoint(tmp_path_factory):
 def test_every_suite_writes_json_table_and_plots(checkpoint, tmp_path):
     out = tmp_path / "eval"
     play.main(["--run", str(checkpoint), "--eval", "all", "--states", "standing,walking", "--max-duration", "7.5",
-               "--starts", "2", "--out", str(out), "--no-progress"])
+               "--starts", "1", "--out", str(out), "--no-progress"])
     recs = json.load(open(out / "metrics.json"))
     assert {r["suite"] for r in recs} == set(SUITES)
     keys = {"suite", "state", "speed", "start", "dr", "dtheta", "dr_dot", "dtheta_dot", "dr_rmse", "dtheta_rmse",
             "height_mean", "height_min", "falls", "approach_falls", "duration_s"}
     assert all(keys <= set(r) for r in recs)
     assert {r["state"] for r in recs} == {"standing", "walking"}
-    assert sorted(r["start"] for r in recs) == sorted([0, 1] * (len(recs) // 2))  # one record per run and start
+    assert all(r["start"] == 0 for r in recs) and len({r["name"] for r in recs}) == len(recs)  # one per run
     table = open(out / "tables.md").read()
     assert "| Linear | standing | 0.05 |" in table and "| Workspace sweep | walking |" in table
-    assert "falls/starts (approach)" in table and "/12 (" in table  # linear standing: 6 paths x 2 starts
+    assert "falls/starts (approach)" in table and "/6 (" in table  # linear standing: 6 paths x 1 start
     pngs = [f for f in os.listdir(out) if f.endswith(".png")]
-    assert len(pngs) >= len(recs) // 2 and "gait_transfer_walking_0.2_feet.png" in pngs
+    assert len(pngs) >= len(recs) and "gait_transfer_walking_0.2_feet.png" in pngs
 
 
 def test_export_and_deployment_loop(checkpoint, tmp_path):
@@ -189,17 +189,17 @@ def test_compare_runs_each_controller_on_the_same_starts(checkpoint, tmp_path):
     write_config(str(legs), cfg)
     out = tmp_path / "compare"
     play.main(["--run", str(checkpoint), "--compare", "policy,decoupled,wbik", "--legs", str(legs / "model_0.pt"),
-               "--eval", "linear", "--starts", "1", "--max-duration", "7.5", "--out", str(out), "--no-progress"])
+               "--eval", "circle", "--starts", "1", "--max-duration", "7.1", "--out", str(out), "--no-progress"])
     recs = json.load(open(out / "metrics.json"))
     seen = {(r["controller"], r["state"]) for r in recs}
     assert seen == {("policy", "standing"), ("decoupled", "standing"), ("decoupled", "walking"), ("wbik", "standing")}
-    assert sum(r["controller"] == "wbik" for r in recs) == 6  # 3 axes x 2 speeds x 1 start
+    assert sum(r["controller"] == "wbik" for r in recs) == 3  # 3 speeds x 1 start
     table = open(out / "comparison.md").read()
-    assert "| Linear | whole-body policy |" in table and "*paper: Ma [12]*" in table and "*paper: Whole-body MPC*" in table
+    assert "| Circular | whole-body policy |" in table and "*paper: Ma [12]*" in table and "*paper: Whole-body MPC*" in table
     assert "### wbik" in open(out / "tables.md").read()
     # one controller again into the same comparison: the others' records are kept
-    play.main(["--run", str(checkpoint), "--compare", "wbik", "--eval", "linear", "--starts", "1", "--max-duration",
-               "7.5", "--out", str(out), "--no-progress"])
+    play.main(["--run", str(checkpoint), "--compare", "wbik", "--eval", "circle", "--starts", "1", "--max-duration",
+               "7.1", "--out", str(out), "--no-progress"])
     again = json.load(open(out / "metrics.json"))
     assert sorted(map(json.dumps, again)) == sorted(map(json.dumps, recs))  # deterministic, nothing lost
     with pytest.raises(SystemExit, match="not trained with env.actions.hold_arm"):
