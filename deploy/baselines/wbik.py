@@ -115,7 +115,6 @@ class WholeBodyIk:
             free[kin.v_idx[out]] = False
         self.nu = nu  # the whole-body velocity of this step (the torso part: what the legs do to the torso)
         qd = np.clip(qd, -self.max_speed, self.max_speed)
-        lead = self.cfg.max_lead
         lead = np.where(self.legs, self.cfg.max_leg_lead, self.cfg.max_lead)
         q_cmd = np.clip(self.q_cmd + qd * self.dt, measured - lead, measured + lead)
         self.q_cmd = np.clip(q_cmd, kin.lower, kin.upper)
