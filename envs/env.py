@@ -85,9 +85,11 @@ class LocoManipEnv:
         desc = self.robot_desc
         self.action = JointOffsetAction(cfg.actions, scene.joint_ids("arm"), scene.joint_lower, scene.joint_upper,
                                         scene.default_joint_pos)
-        latency = cfg.randomization.latency_steps if cfg.randomization.enabled else None
+        # (low, high) extra latency steps drawn per env at reset (randomization.latency_steps), or None
+        self._latency_range = cfg.randomization.latency_steps if cfg.randomization.enabled else None
         self.target_delay = TargetDelay(cfg.actions.latency_steps, cfg.actions.latency_substeps, cfg.sim.decimation,
-                                        n, desc.num_joints, dev, max_extra=latency[1] if latency else 0)
+                                        n, desc.num_joints, dev,
+                                        max_extra=self._latency_range[1] if self._latency_range else 0)
         self.buffers = MdpBuffers(n, desc.num_joints, len(desc.feet), cfg.observations.history_length,
                                   cfg.terminations.contact_force, dev)
         self.commands = CommandManager(cfg.commands, desc.feet, n, scene.shoulder_b, scene.task_frame_height,
@@ -245,10 +247,10 @@ class LocoManipEnv:
 
     def _extra_latency(self, n: int) -> torch.Tensor | None:
         """U{low..high} extra latency steps for ``n`` reset envs (``randomization.latency_steps``), else None."""
-        latency = self.cfg.randomization.latency_steps if self.cfg.randomization.enabled else None
-        if latency is None:
+        if self._latency_range is None:
             return None
-        return torch.randint(latency[0], latency[1] + 1, (n,), generator=self.gen, device=self.device)
+        low, high = self._latency_range
+        return torch.randint(low, high + 1, (n,), generator=self.gen, device=self.device)
 
     def _initial_state(self, ids: torch.Tensor, gen: torch.Generator | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """Default pose with U(+-init_joint_noise) joint offsets; base on its terrain tile, random yaw."""
