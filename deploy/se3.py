@@ -76,6 +76,15 @@ def yaw_quat(q: np.ndarray) -> np.ndarray:
     return np.stack((np.cos(0.5 * yaw), zero, zero, np.sin(0.5 * yaw)), axis=-1)
 
 
+def quat_to_matrix(q: np.ndarray) -> np.ndarray:
+    """(..., 4) -> (..., 3, 3) rotation matrices of (normalised) quaternions."""
+    w, x, y, z = np.moveaxis(normalize(np.asarray(q, dtype=np.float64)), -1, 0)
+    rows = ((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
+            (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
+            (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)))
+    return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
+
+
 def quat_from_matrix(m: np.ndarray) -> np.ndarray:
     """(3, 3) -> (4,), w >= 0 (MuJoCo's conversion, canonicalised)."""
     import mujoco

@@ -42,9 +42,10 @@ class ArmIkCfg:
 
 
 class ArmIk:
-    """Arm joint targets that move the EE along a desired pose and twist (one robot)."""
+    """Arm joint targets that move the EE along a desired pose and twist, for ``num`` robots at once (inputs
+    with a leading batch axis; one robot's unbatched inputs give unbatched targets)."""
 
-    def __init__(self, kinematics: Kinematics, dt: float, cfg: ArmIkCfg = ArmIkCfg()):
+    def __init__(self, kinematics: Kinematics, dt: float, cfg: ArmIkCfg = ArmIkCfg(), num: int = 1):
         self.kin, self.dt, self.cfg = kinematics, dt, cfg
         robot = kinematics.robot
         self.arm = np.array(robot.joint_indices("arm"))  # actuator-order indices of the arm joints
@@ -53,50 +54,60 @@ class ArmIk:
         self.lower, self.upper = kinematics.lower[self.arm], kinematics.upper[self.arm]
         self.max_speed = cfg.velocity_scale * np.array(robot.velocity_limits)[self.arm]
         self.gain = np.array([cfg.pos_gain] * 3 + [cfg.rot_gain] * 3)
-        self.q_cmd: np.ndarray | None = None
+        self.q_cmd = np.zeros((num, len(self.arm)))  # commanded arm joints, per robot
+        self.started = np.zeros(num, dtype=bool)  # whether q_cmd is set (else: from the measured joints)
 
-    def reset(self, q: np.ndarray) -> None:
-        """Start the commanded joints at the measured ones (of the Pinocchio configuration q)."""
-        self.q_cmd = self.kin.joint_positions(q)[self.arm].astype(float)
+    def reset(self, q: np.ndarray, ids=None) -> None:
+        """Start the commanded joints at the measured ones (of Pinocchio configurations q (n, nq) of the robots
+        ``ids``; default all)."""
+        ids = slice(None) if ids is None else ids
+        self.q_cmd[ids] = self.kin.joint_positions(np.atleast_2d(q))[:, self.arm]
+        self.started[ids] = True
 
     def joint_velocity(self, q: np.ndarray, v: np.ndarray, pos_des, rot_des, lin_vel_des, ang_vel_des) -> np.ndarray:
-        """qd (n_arm,) before the speed limits: the DLS solution for the feed-forward twist plus feedback,
-        less the torso's contribution."""
-        kin = self.kin
-        kin.update(q)
-        pos, rot = kin.pose(kin.ee)
-        jac = kin.jacobian(kin.ee)
-        error = pose_error(pos_des, rot_des, pos, rot)
-        error[:3] = clamp_norm(error[:3], self.cfg.max_pos_error)
-        error[3:] = clamp_norm(error[3:], self.cfg.max_rot_error)
-        nu = np.concatenate([lin_vel_des, ang_vel_des]) + self.gain * error
-        nu_arm = nu - jac[:, :6] @ v[:6]  # the measured torso twist carries the EE too
-        return self._solve(jac[:, self.arm_v], nu_arm, self.kin.joint_positions(q)[self.arm])
+        """qd (N, n_arm) before the speed limits: the DLS solution for the feed-forward twist plus feedback,
+        less the torso's contribution (unbatched inputs: (n_arm,))."""
+        single = np.ndim(q) == 1
+        q, v = np.atleast_2d(q), np.atleast_2d(v)
+        n, frames = len(q), self.kin.frames(q)
+        error = pose_error(np.broadcast_to(pos_des, (n, 3)), np.broadcast_to(rot_des, (n, 3, 3)), frames.ee_pos,
+                           frames.ee_rot)
+        error = np.concatenate([clamp_norm(error[:, :3], self.cfg.max_pos_error),
+                                clamp_norm(error[:, 3:], self.cfg.max_rot_error)], axis=1)
+        nu = np.concatenate([np.broadcast_to(lin_vel_des, (n, 3)), np.broadcast_to(ang_vel_des, (n, 3))], axis=1)
+        nu = nu + self.gain * error
+        nu_arm = nu - (frames.ee_jac[:, :, :6] @ v[:, :6, None])[..., 0]  # the measured torso twist carries the EE too
+        at = np.where(self.started[:, None], self.q_cmd, self.kin.joint_positions(q)[:, self.arm])
+        qd = self._solve(frames.ee_jac[:, :, self.arm_v], nu_arm, at)
+        return qd[0] if single else qd
 
-    def _solve(self, jac: np.ndarray, nu: np.ndarray, joints: np.ndarray) -> np.ndarray:
-        """DLS on the joints free to move: a joint at a limit (the commanded one, or the measured if none yet)
-        whose solution pushes it further out is held and the rest solved again."""
-        at = self.q_cmd if self.q_cmd is not None else joints
-        free = np.ones(len(self.arm), dtype=bool)
-        qd = np.zeros(len(self.arm))
+    def _solve(self, jac: np.ndarray, nu: np.ndarray, at: np.ndarray) -> np.ndarray:
+        """DLS on the joints free to move: a joint at a limit (``at``: the commanded one, or the measured if
+        none yet) whose solution pushes it further out is held (its column zeroed) and the rest solved again."""
+        free = np.ones(at.shape, dtype=bool)
+        qd, active = np.zeros(at.shape), np.ones(len(at), dtype=bool)
         for _ in range(len(self.arm)):
-            qd[:] = 0.0
-            qd[free] = damped_pinv_solve(jac[:, free], nu, self.cfg.damping, self.cfg.damping_threshold)
-            out = free & (((at <= self.lower + 1e-9) & (qd < 0)) | ((at >= self.upper - 1e-9) & (qd > 0)))
-            if not out.any():
+            ids = np.flatnonzero(active)
+            qd[ids] = damped_pinv_solve(jac[ids] * free[ids, None, :], nu[ids], self.cfg.damping,
+                                        self.cfg.damping_threshold)
+            out = active[:, None] & free & (((at <= self.lower + 1e-9) & (qd < 0)) | ((at >= self.upper - 1e-9) & (qd > 0)))
+            active = out.any(axis=1)
+            if not active.any():
                 break
             free &= ~out
         return qd
 
     def step(self, q: np.ndarray, v: np.ndarray, pos_des, rot_des, lin_vel_des=(0.0, 0.0, 0.0),
              ang_vel_des=(0.0, 0.0, 0.0)) -> np.ndarray:
-        """The arm's joint targets (n_arm,) for this control step."""
-        measured = self.kin.joint_positions(q)[self.arm]
-        if self.q_cmd is None:
-            self.reset(q)
-        qd = np.clip(self.joint_velocity(q, v, pos_des, rot_des, lin_vel_des, ang_vel_des), -self.max_speed,
-                     self.max_speed)
+        """The arm's joint targets (N, n_arm) for this control step (unbatched inputs: (n_arm,))."""
+        single = np.ndim(q) == 1
+        q = np.atleast_2d(q)
+        if not self.started.all():
+            self.reset(q[~self.started], np.flatnonzero(~self.started))
+        measured = self.kin.joint_positions(q)[:, self.arm]
+        qd = np.clip(np.atleast_2d(self.joint_velocity(q, v, pos_des, rot_des, lin_vel_des, ang_vel_des)),
+                     -self.max_speed, self.max_speed)
         lead = self.cfg.max_lead
         q_cmd = np.clip(self.q_cmd + qd * self.dt, measured - lead, measured + lead)
         self.q_cmd = np.clip(q_cmd, self.lower, self.upper)
-        return self.q_cmd.copy()
+        return self.q_cmd[0].copy() if single else self.q_cmd.copy()

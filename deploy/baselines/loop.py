@@ -18,16 +18,17 @@ import numpy as np
 from .. import se3
 from ..controller import Controller
 from .arm_ik import ArmIk
-from .kinematics import Kinematics, quat_to_rotation
+from .kinematics import Kinematics
 from .wbik import WholeBodyIk
 
 KINDS = ("decoupled", "wbik")
 
 
 def waypoint_twist(pos, quat, previous, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """(v, w) [m/s, rad/s] that move the previous desired pose (pos, quat) onto this one in dt (zero without one)."""
+    """(v, w) [m/s, rad/s] (..., 3) that move the previous desired pose (pos, quat) onto this one in dt (zero
+    without one; one pose or a batch)."""
     if previous is None:
-        return np.zeros(3), np.zeros(3)
+        return np.zeros(np.shape(pos)), np.zeros(np.shape(pos))
     return (pos - previous[0]) / dt, se3.boxminus(quat, previous[1]) / dt
 
 
@@ -71,5 +72,5 @@ class BaselineController(Controller):
         else:
             targets = data.qpos[self.qadr].copy()
             self.phase = float(np.mod(self.phase + self.gait_freq * self.dt, 1.0))
-        targets[self.ik.joints] = self.ik.step(q, v, pos, quat_to_rotation(quat), lin, ang)
+        targets[self.ik.joints] = self.ik.step(q, v, pos, se3.quat_to_matrix(quat), lin, ang)
         return targets

@@ -42,9 +42,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
-from .kinematics import Kinematics, clamp_norm, damped_pinv, pose_error, quat_to_rotation
+from .. import se3
+from .kinematics import Kinematics, clamp_norm, damped_pinv, pose_error
 
 
 @dataclass(frozen=True)
@@ -71,9 +71,10 @@ class WbikCfg:
 
 
 class WholeBodyIk:
-    """All joint targets (actuator order) that keep the feet and move the EE (one robot)."""
+    """All joint targets (actuator order) that keep the feet and move the EE, for ``num`` robots at once
+    (inputs with a leading batch axis; one robot's unbatched inputs give unbatched targets)."""
 
-    def __init__(self, kinematics: Kinematics, dt: float, cfg: WbikCfg = WbikCfg()):
+    def __init__(self, kinematics: Kinematics, dt: float, cfg: WbikCfg = WbikCfg(), num: int = 1):
         self.kin, self.dt, self.cfg = kinematics, dt, cfg
         robot = kinematics.robot
         self.joints = np.arange(robot.num_joints)  # the actuator-order joints it gives targets for: all
@@ -84,95 +85,92 @@ class WholeBodyIk:
         w = np.ones(kinematics.model.nv)  # W^-1/2 of the weighted pseudo-inverse, per velocity variable
         w[:6] = w[kinematics.v_idx[self.legs]] = cfg.body_weight ** -0.5
         self.w_inv_sqrt = w
-        self.q_cmd: np.ndarray | None = None  # commanded joints (actuator order)
-        self.height0: float | None = None  # [m] the torso height it holds: the robot's nominal one
-        self.nu = np.zeros(kinematics.model.nv)
+        self.height0 = float(robot.nominal_base_height)  # [m] the torso height it holds: the robot's nominal one
+        self.q_cmd = np.zeros((num, robot.num_joints))  # commanded joints (actuator order), per robot
+        self.started = np.zeros(num, dtype=bool)  # whether q_cmd is set (else: from the measured joints)
+        self.nu = np.zeros((num, kinematics.model.nv))  # the whole-body velocity of the last step
 
-    def reset(self, q: np.ndarray) -> None:
-        """Hold the torso at its nominal height; joints commanded from the measured ones."""
-        kin = self.kin
-        self.height0 = float(kin.robot.nominal_base_height)
-        self.q_cmd = kin.joint_positions(q).copy()
-
-    def velocity(self, q: np.ndarray, pos_des, rot_des, lin_vel_des, ang_vel_des) -> np.ndarray:
-        """nu (nv,) of the three tasks at the measured q (joint limits not yet applied)."""
-        return self._solve(q, pos_des, rot_des, lin_vel_des, ang_vel_des, np.ones(self.kin.model.nv, dtype=bool))
+    def reset(self, q: np.ndarray, ids=None) -> None:
+        """Commanded joints from the measured ones of q ((n, nq) of the robots ``ids``; default all)."""
+        ids = slice(None) if ids is None else ids
+        self.q_cmd[ids] = self.kin.joint_positions(np.atleast_2d(q))
+        self.started[ids] = True
 
     def step(self, q: np.ndarray, v: np.ndarray | None, pos_des, rot_des, lin_vel_des=(0.0, 0.0, 0.0),
              ang_vel_des=(0.0, 0.0, 0.0)):
-        """The joint targets (J,) of this control step (``v``, the measured velocity, is not used: the feet
+        """The joint targets (N, J) of this control step (``v``, the measured velocity, is not used: the feet
         task anchors the torso)."""
-        if self.q_cmd is None:
-            self.reset(q)
-        kin, measured = self.kin, self.kin.joint_positions(q)
-        free = np.ones(kin.model.nv, dtype=bool)
-        for _ in range(len(measured)):  # hold the joints that nu pushes beyond a limit, solve again
-            nu = self._solve(q, pos_des, rot_des, lin_vel_des, ang_vel_des, free)
-            qd = nu[kin.v_idx]
-            out = ((self.q_cmd <= kin.lower + 1e-9) & (qd < 0)) | ((self.q_cmd >= kin.upper - 1e-9) & (qd > 0))
-            if not out.any():
+        single = np.ndim(q) == 1
+        q = np.atleast_2d(q)
+        n, kin = len(q), self.kin
+        if not self.started.all():
+            self.reset(q[~self.started], np.flatnonzero(~self.started))
+        measured = kin.joint_positions(q)
+        frames = kin.frames(q, weight=True)
+        pos_des, lin_vel_des, ang_vel_des = (np.broadcast_to(x, (n, 3)) for x in (pos_des, lin_vel_des, ang_vel_des))
+        tasks = self._tasks(q, frames, pos_des, np.broadcast_to(rot_des, (n, 3, 3)), lin_vel_des, ang_vel_des)
+        free = np.ones((n, kin.model.nv), dtype=bool)
+        nu, active = np.zeros((n, kin.model.nv)), np.ones(n, dtype=bool)
+        for _ in range(len(self.joints)):  # hold the joints that nu pushes beyond a limit, solve those again
+            ids = np.flatnonzero(active)
+            nu[ids] = self._hierarchy([(jac[ids], target[ids]) for jac, target in tasks], free[ids])
+            qd = nu[:, kin.v_idx]
+            out = active[:, None] & (((self.q_cmd <= kin.lower + 1e-9) & (qd < 0)) |
+                                     ((self.q_cmd >= kin.upper - 1e-9) & (qd > 0)))
+            active = out.any(axis=1)
+            if not active.any():
                 break
-            free[kin.v_idx[out]] = False
-        self.nu = nu  # the whole-body velocity of this step (the torso part: what the legs do to the torso)
+            held = free[:, kin.v_idx]
+            held[out] = False
+            free[:, kin.v_idx] = held
+        self.nu = nu  # the torso part: what the legs' joint motion does to the torso while the feet stay
         qd = np.clip(qd, -self.max_speed, self.max_speed)
         lead = np.where(self.legs, self.cfg.max_leg_lead, self.cfg.max_lead)
         q_cmd = np.clip(self.q_cmd + qd * self.dt, measured - lead, measured + lead)
         self.q_cmd = np.clip(q_cmd, kin.lower, kin.upper)
-        if not self.cfg.gravity_feedforward:
-            return self.q_cmd.copy()
-        feedforward = kin.static_torques(q, kin.feet) / self.kp  # kinematics still at q (``_solve``)
-        return np.clip(self.q_cmd + feedforward, kin.lower, kin.upper)
+        targets = self.q_cmd.copy()
+        if self.cfg.gravity_feedforward:
+            targets = np.clip(targets + kin.static_torques_of(frames) / self.kp, kin.lower, kin.upper)
+        return targets[0] if single else targets
 
-    def _solve(self, q, pos_des, rot_des, lin_vel_des, ang_vel_des, free: np.ndarray) -> np.ndarray:
-        cfg, kin = self.cfg, self.kin
-        if self.height0 is None:
-            self.reset(q)
-        kin.update(q)
-        nv = kin.model.nv
-        cols = free.astype(float)  # held joints: zero columns (a column mask, broadcast)
-        feet_j = np.concatenate([kin.jacobian(f)[:3] for f in kin.feet]) * cols
-        pos, rot = kin.pose(kin.ee)
-        error = pose_error(pos_des, rot_des, pos, rot)
-        error = np.concatenate([clamp_norm(error[:3], cfg.max_pos_error), clamp_norm(error[3:], cfg.max_rot_error)])
-        ee_t = np.concatenate([lin_vel_des, ang_vel_des]) + np.repeat([cfg.pos_gain, cfg.rot_gain], 3) * error
-        tasks = [(feet_j, np.zeros(len(feet_j)))]
+    def _tasks(self, q, frames, pos_des, rot_des, lin_vel_des, ang_vel_des) -> list:
+        """[(Jacobian (N, m, nv), target (N, m))] of the four levels, highest priority first."""
+        cfg, n, nv = self.cfg, len(q), self.kin.model.nv
+        error = pose_error(pos_des, rot_des, frames.ee_pos, frames.ee_rot)
+        error = np.concatenate([clamp_norm(error[:, :3], cfg.max_pos_error),
+                                clamp_norm(error[:, 3:], cfg.max_rot_error)], axis=1)
+        ee_target = np.concatenate([lin_vel_des, ang_vel_des], axis=1) + np.repeat([cfg.pos_gain, cfg.rot_gain], 3) * error
+        tasks = [(frames.feet_jac, np.zeros(frames.feet_jac.shape[:2]))]
         if cfg.com_gain is not None:
-            com, com_j = kin.weight_com(q)
-            centroid = np.mean([kin.pose(f)[0] for f in kin.feet], axis=0)
-            offset = (centroid - com)[:2]  # corrected beyond a dead band only: the stance's own CoM is not centred
-            excess = offset - clamp_norm(offset, cfg.com_margin)
-            tasks.append((com_j[:2] * cols, cfg.com_gain * excess))
-        tasks += [(kin.jacobian(kin.ee) * cols, ee_t), (np.diag(cols), cfg.posture_gain * self._posture_error(q))]
-        nu, null = np.zeros(nv), np.eye(nv)
+            offset = (frames.feet_pos.mean(axis=1) - frames.com)[:, :2]  # corrected beyond a dead band only:
+            excess = offset - clamp_norm(offset, cfg.com_margin)  # the stance's own CoM is not centred
+            tasks.append((frames.com_jac[:, :2], cfg.com_gain * excess))
+        posture = np.broadcast_to(np.eye(nv), (n, nv, nv))
+        return tasks + [(frames.ee_jac, ee_target), (posture, cfg.posture_gain * self._posture_error(q))]
+
+    def _hierarchy(self, tasks: list, free: np.ndarray) -> np.ndarray:
+        """nu (n, nv) of the prioritised tasks with the held joints' columns zeroed (``free`` (n, nv))."""
+        cfg, nv = self.cfg, self.kin.model.nv
+        cols = free[:, None, :].astype(float)
+        nu, null = np.zeros((len(free), nv)), np.broadcast_to(np.eye(nv), (len(free), nv, nv))
         for level, (jac, target) in enumerate(tasks):
+            jac = jac * cols
             projected = jac @ null
             w = self.w_inv_sqrt if level > 0 else np.ones(nv)  # the feet: exact, unweighted
             pinv = w[:, None] * damped_pinv(projected * w, cfg.damping, cfg.damping_threshold)
-            nu = nu + pinv @ (target - jac @ nu)
+            nu = nu + (pinv @ (target - (jac @ nu[..., None])[..., 0])[..., None])[..., 0]
             null = null - pinv @ projected
         return nu
 
     def _posture_error(self, q: np.ndarray) -> np.ndarray:
-        """(nv,) the torso twist (body frame) to the nominal height and upright at its current heading
+        """(N, nv) the torso twist (body frame) to the nominal height and upright at its current heading
         (the heading is free), and the joints to the default pose."""
         kin = self.kin
-        rot = quat_to_rotation(_wxyz(q))
-        e = np.zeros(kin.model.nv)
-        e[:3] = rot.T @ np.array([0.0, 0.0, self.height0 - q[2]])
-        e[3:6] = rot.T @ pin.log3(_rot_z(_yaw(rot)) @ rot.T)  # roll and pitch to zero
-        e[kin.v_idx] = self.default - kin.joint_positions(q)
+        quat = se3.normalize(q[:, [6, 3, 4, 5]])  # Pinocchio's x y z w -> w x y z
+        e = np.zeros((len(q), kin.model.nv))
+        up = np.zeros((len(q), 3))
+        up[:, 2] = self.height0 - q[:, 2]
+        e[:, :3] = se3.quat_apply_inv(quat, up)
+        e[:, 3:6] = se3.quat_apply_inv(quat, se3.boxminus(se3.yaw_quat(quat), quat))  # roll and pitch to zero
+        e[:, kin.v_idx] = self.default - kin.joint_positions(q)
         return e
-
-
-def _wxyz(q: np.ndarray) -> np.ndarray:
-    x, y, z, w = q[3:7]
-    return np.array([w, x, y, z])
-
-
-def _yaw(rot: np.ndarray) -> float:
-    return float(np.arctan2(rot[1, 0], rot[0, 0]))
-
-
-def _rot_z(yaw: float) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])

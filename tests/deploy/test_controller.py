@@ -29,6 +29,14 @@ def test_numpy_lie_matches_torch():
         assert min(np.abs(a - b).max(), np.abs(a + b).max()) < 1e-9
 
 
+def test_quat_to_matrix_is_scipys_rotation_matrix():
+    q = Rotation.random(20, random_state=2).as_quat(scalar_first=True)
+    np.testing.assert_allclose(se3.quat_to_matrix(3.0 * q), Rotation.from_quat(q, scalar_first=True).as_matrix(),
+                               atol=1e-12)  # unnormalised input: normalised first
+    np.testing.assert_allclose(se3.quat_to_matrix(q[0]), Rotation.from_quat(q[0], scalar_first=True).as_matrix(),
+                               atol=1e-12)
+
+
 def env_data(env, i):
     """Env i's MjData with the sensor readings of the env's own step (``get_data`` re-solves the contacts in
     ``mj_forward``, without the step's solver history, which moves the foot forces by several N)."""

@@ -143,3 +143,24 @@ def test_torso_motion_is_compensated():
     KIN.update(q)
     jac = KIN.jacobian(KIN.ee)
     np.testing.assert_allclose(jac[:, :6] @ v[:6] + jac[:, KIN.v_idx[ARM]] @ qd, 0.0, atol=1e-8)
+
+
+def test_a_batch_gives_each_robot_its_own_targets():
+    """Robots stepped together (one restarted midway, some at a joint limit) get exactly what each gets alone."""
+    rng = np.random.default_rng(5)
+    n = 5
+    joints = np.stack([random_arm(rng, margin=0.0) for _ in range(n)])
+    joints[::2, ARM[1]] = KIN.lower[ARM[1]]
+    q = KIN.configuration(np.tile(BASE_POS, (n, 1)), np.tile(BASE_QUAT, (n, 1)), joints)
+    v = rng.normal(size=(n, KIN.model.nv))
+    pos, rot = rng.uniform(-1, 1, (n, 3)), np.stack([pin.exp3(w) for w in rng.normal(size=(n, 3))])
+    lin, ang = rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
+    batch, alone = ArmIk(KIN, 0.02, num=n), [ArmIk(KIN, 0.02) for _ in range(n)]
+    for step in range(4):
+        if step == 2:
+            batch.reset(q[[1]], [1])
+            alone[1].reset(q[1])
+        targets = batch.step(q, v, pos, rot, lin, ang)
+        for i, ik in enumerate(alone):
+            np.testing.assert_allclose(targets[i], ik.step(q[i], v[i], pos[i], rot[i], lin[i], ang[i]), atol=1e-12)
+        q[:, KIN.q_idx[ARM]] = targets

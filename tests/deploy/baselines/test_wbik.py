@@ -22,16 +22,19 @@ def standing_q(yaw=0.6):
 
 def kinematic_run(ik, q, goal_pos, goal_rot, steps):
     """The drives reach the commanded joints every step (the targets' static feed-forward is what a loaded PD
-    drive lags by) and the torso moves as the IK's velocity says (no dynamics)."""
+    drive lags by) and the torso moves as the IK's velocity says (no dynamics). One robot, or a batch (q (N, nq),
+    goal_pos (N, 3)): (final q, the worst foot displacement of each)."""
+    q = np.atleast_2d(q).copy()
     ik.reset(q)
-    feet0 = _feet(q)
-    worst = 0.0
+    feet0 = [_feet(x) for x in q]
+    worst = np.zeros(len(q))
     for _ in range(steps):
         ik.step(q, None, goal_pos, goal_rot)
-        q = pin.integrate(KIN.model, q, ik.nu * DT)
-        q[KIN.q_idx] = ik.q_cmd
-        worst = max(worst, np.abs(_feet(q) - feet0).max())
-    return q, worst
+        for i in range(len(q)):
+            q[i] = pin.integrate(KIN.model, q[i], ik.nu[i] * DT)
+            q[i, KIN.q_idx] = ik.q_cmd[i]
+            worst[i] = max(worst[i], np.abs(_feet(q[i]) - feet0[i]).max())
+    return (q[0], worst[0]) if len(q) == 1 else (q, worst)
 
 
 def _feet(q):
@@ -43,12 +46,13 @@ def test_feet_stay_within_5_mm_while_the_ee_moves_to_its_goal():
     q = standing_q()
     KIN.update(q)
     pos0, rot0 = KIN.pose(KIN.ee)
-    for offset in ([0.15, 0.0, -0.2], [0.0, 0.2, 0.1], [-0.1, -0.15, -0.3]):
-        goal = pos0 + np.array(offset)
-        final, worst = kinematic_run(WholeBodyIk(KIN, DT), q, goal, rot0, steps=300)
+    offsets = np.array([[0.15, 0.0, -0.2], [0.0, 0.2, 0.1], [-0.1, -0.15, -0.3]])
+    goals = pos0 + offsets  # three robots, one batch
+    finals, worst = kinematic_run(WholeBodyIk(KIN, DT, num=3), np.stack([q] * 3), goals, rot0, steps=300)
+    for final, goal, offset, feet in zip(finals, goals, offsets, worst):
         KIN.update(final)
         pos, rot = KIN.pose(KIN.ee)
-        assert worst < 5e-3, offset
+        assert feet < 5e-3, offset
         assert np.linalg.norm(pos - goal) < 2e-3 and np.degrees(np.linalg.norm(pin.log3(rot0 @ rot.T))) < 1.0, offset
         joints = KIN.joint_positions(final)
         assert np.all(joints >= KIN.lower - 1e-9) and np.all(joints <= KIN.upper + 1e-9)
@@ -88,10 +92,34 @@ def test_random_states_give_finite_targets_within_the_limits():
         assert targets.shape == (R.num_joints,) and np.all(np.isfinite(targets))
         assert np.all(targets >= KIN.lower - 1e-9) and np.all(targets <= KIN.upper + 1e-9)
         lead = np.where(ik.legs, ik.cfg.max_leg_lead, ik.cfg.max_lead)
-        assert np.all(np.abs(ik.q_cmd - joints) <= lead + 1e-9)
+        assert np.all(np.abs(ik.q_cmd[0] - joints) <= lead + 1e-9)
         KIN.update(q)  # the targets are the commanded joints plus the static feed-forward, within the limits
-        expected = np.clip(ik.q_cmd + KIN.static_torques(q, KIN.feet) / np.array(R.kp), KIN.lower, KIN.upper)
+        expected = np.clip(ik.q_cmd[0] + KIN.static_torques(q, KIN.feet) / np.array(R.kp), KIN.lower, KIN.upper)
         np.testing.assert_allclose(targets, expected, atol=1e-9)
+
+
+def random_states(rng, n):
+    joints = np.clip(np.array(R.default_joint_pos) + rng.uniform(-0.5, 0.5, (n, R.num_joints)), KIN.lower, KIN.upper)
+    joints[::3, R.joint_indices("arm")[1]] = KIN.lower[R.joint_indices("arm")[1]]  # some at a limit
+    quat = rng.normal(size=(n, 4))
+    q = KIN.configuration(rng.uniform(-1, 1, (n, 3)), quat / np.linalg.norm(quat, axis=1, keepdims=True), joints)
+    rots = np.stack([pin.exp3(w) for w in rng.normal(size=(n, 3))])
+    return q, rng.uniform(-1, 1, (n, 3)), rots, rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
+
+
+def test_a_batch_gives_each_robot_its_own_targets():
+    """Robots stepped together (one of them restarted midway) get exactly the targets each gets alone."""
+    rng = np.random.default_rng(4)
+    q, pos, rot, lin, ang = random_states(rng, 6)
+    batch, alone = WholeBodyIk(KIN, DT, num=6), [WholeBodyIk(KIN, DT) for _ in range(6)]
+    for step in range(4):
+        if step == 2:
+            batch.reset(q[[4]], [4])
+            alone[4].reset(q[4])
+        targets = batch.step(q, None, pos, rot, lin, ang)
+        for i, ik in enumerate(alone):
+            np.testing.assert_allclose(targets[i], ik.step(q[i], None, pos[i], rot[i], lin[i], ang[i]), atol=1e-12)
+        q[:, KIN.q_idx] = targets  # the next states: the joints at their targets
 
 
 def test_static_feet_forces_carry_the_weight():
