@@ -3,6 +3,7 @@
     python train.py --task anymal_d_arm_stand --num_envs 64 --max_iterations 5
     python train.py --task anymal_d_arm rewards.loco.scale=5 algorithm.multi_critic=false
     python train.py --task anymal_d_arm --resume logs/anymal_d_arm/2026-12-13_10-00-00_baseline
+    python train.py --task anymal_d_arm --init checkpoints/anymal_d_arm_stand_cpu/model.pt
     python train.py --task anymal_d_arm --distill --teacher logs/anymal_d_arm/<run>
     python train.py --task anymal_d_arm --print-config
 
@@ -10,7 +11,8 @@ Overrides are dotted paths into the task file, with YAML-parsed values; ``env.``
 out when the key is unambiguous. Runs go to ``logs/<task>/<timestamp>_<run_name>/`` with the resolved
 ``config.yaml``, TensorBoard events, checkpoints ``model_<it>.pt`` and ``exports/policy.{onnx,pt}``.
 ``--max_iterations`` is the number of iterations of this invocation; a resumed run continues its
-iteration count, optimizer and normaliser state in its own folder.
+iteration count, optimizer and normaliser state in its own folder; ``--init`` (``train.init_checkpoint``) starts
+a new run from another run's actor and critics (a staged curriculum).
 """
 
 from __future__ import annotations
@@ -38,6 +40,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--device", help="torch device of the MDP and the networks, e.g. cpu or cuda:0")
     p.add_argument("--backend", choices=["mujoco", "warp"], help="physics backend (env.sim.backend)")
     p.add_argument("--resume", metavar="RUN", help="run folder (or checkpoint file) to continue")
+    p.add_argument("--init", metavar="RUN", help="warm start from the actor and critics of a run folder (its latest "
+                   "checkpoint) or checkpoint of any task with the same networks (train.init_checkpoint)")
     p.add_argument("--run_name", default="", help="suffix of the run folder")
     p.add_argument("--log_root", default=LOG_ROOT)
     p.add_argument("--print-config", dest="print_config", action="store_true", help="print the merged config")
@@ -57,6 +61,8 @@ def flag_overrides(args: argparse.Namespace) -> list[str]:
         out += [f"train.seed={args.seed}", f"env.sim.seed={args.seed}"]
     if args.device is not None:
         out.append(f"train.device={args.device}")
+    if args.init is not None:
+        out.append(f"train.init_checkpoint={args.init}")
     if args.backend is not None:
         out.append(f"env.sim.backend={args.backend}")
     if args.distill:  # the student sees noisy policy observations, the teacher a clean copy
@@ -138,6 +144,10 @@ def main(argv=None) -> str | None:
     if resume:
         runner.load(resume)
         print(f"resumed {resume} after {runner.completed_iterations} iterations")
+    elif task_cfg.train.init_checkpoint and not args.distill:
+        init = latest_checkpoint(resolve_run(task_cfg.train.init_checkpoint, args.log_root, args.task))
+        runner.warm_start(init)
+        print(f"warm start: actor and critics of {init}")
     if args.distill:
         teacher = latest_checkpoint(resolve_run(args.teacher, args.log_root, args.task))
         runner.load_teacher(teacher)

@@ -216,6 +216,14 @@ class Runner(OnPolicyRunner):
             self.current_learning_iteration = done - 1 if done > 0 else None
         return loaded["infos"]
 
+    def warm_start(self, path: str) -> None:
+        """Start from the actor and critics (with their normalisers and the actor's noise) of a checkpoint of
+        any task whose observations, actions, networks and reward groups are this run's; the optimizer and the
+        iteration count stay fresh (``train.init_checkpoint``)."""
+        loaded = read_checkpoint(path, self.device)
+        self.check_checkpoint(loaded, path, allow_other_task=True)
+        self.alg.load(loaded, {"actor": True, "critic": True}, strict=True)
+
     def load_teacher(self, path: str) -> None:
         """Load a trained actor as the distillation teacher; its network must equal the teacher config."""
         loaded = read_checkpoint(path, self.device)

@@ -68,6 +68,10 @@ class TrainCfg:
     obs_groups: dict[str, tuple[str, ...]] = field(
         default_factory=lambda: {"actor": ("policy", "privileged"), "critic": ("policy", "privileged")})
     logger: Literal["tensorboard"] = "tensorboard"
+    init_checkpoint: str | None = None  # warm start (``train.py --init``): the actor and critics, with their
+    # normalisers, of this checkpoint -- of any task with the same observations, actions, networks and reward
+    # groups (a staged curriculum); the optimizer, the iteration count and the run folder start fresh; a resumed
+    # run ignores it (its own checkpoint has everything)
 
 
 def _model(cfg: ModelCfg, class_name: str, **extra: Any) -> dict:

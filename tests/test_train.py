@@ -216,3 +216,26 @@ def test_kill_9_loses_at_most_the_iteration_in_progress_and_no_file_is_corrupt(t
                           "--resume", str(run), *TINY, "train.save_interval=1"])
     assert completed_iterations(read_checkpoint(os.path.join(resumed, f"model_{newest + 1}.pt"))) == newest + 2
     assert not stale.exists() and not list(run.glob(".*.tmp"))
+
+
+def test_init_warm_starts_another_tasks_run_and_refuses_other_networks(tmp_path, capsys):
+    """``--init``: a new run of another task starts from the checkpoint's actor (its exported policy is the
+    checkpoint's, iteration count fresh, recorded in config.yaml); other networks are refused, naming what
+    differs, before any folder is written."""
+    import torch
+
+    from multicritic_ppo import CheckpointMismatch
+
+    stand = train.main(["--task", "anymal_d_arm_stand", "--max_iterations", "1", "--log_root", str(tmp_path), *TINY])
+    walk = train.main(["--task", "anymal_d_arm", "--max_iterations", "0", "--log_root", str(tmp_path),
+                       "--init", stand, *TINY])
+    assert f"warm start: actor and critics of {os.path.join(stand, 'model_0.pt')}" in capsys.readouterr().out
+    obs = torch.randn(5, 187)  # the actor reads policy + privileged
+    a, b = (torch.jit.load(os.path.join(run, "exports", "policy.pt")) for run in (stand, walk))
+    torch.testing.assert_close(a(obs), b(obs))
+    assert yaml.safe_load(open(os.path.join(walk, "config.yaml")))["train"]["init_checkpoint"] == stand
+    assert not any(f.startswith("model_") for f in os.listdir(walk))  # no iteration of its own yet
+    with pytest.raises(CheckpointMismatch, match="hidden_dims"):
+        train.main(["--task", "anymal_d_arm", "--max_iterations", "1", "--log_root", str(tmp_path), "--init", stand,
+                    "--num_envs", "4", "train.num_steps_per_env=8"])
+    assert os.listdir(tmp_path / "anymal_d_arm") == [os.path.basename(walk)]
