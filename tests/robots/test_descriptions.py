@@ -93,6 +93,36 @@ def test_stands_at_the_cpu_candidate_physics(robot):
     assert sum(w.number for w in d.warning) == 0
 
 
+def _arm_step_response(r, **physics) -> np.ndarray:
+    """Arm joint positions at 20, 60, 100 and 300 ms after a 0.2 rad step of every arm joint's PD target (torso
+    welded 1 m up, from the default pose at rest), relative to the step."""
+    from robots.spec import apply_physics, robot_spec
+
+    m = robot_spec(r, True, 1.0, 0.0).compile()
+    apply_physics(m, **physics)
+    d = mujoco.MjData(m)
+    arm = [m.joint(j).qposadr[0] for j in r.arm_joints]
+    d.qpos[[m.joint(j).qposadr[0] for j in r.joint_names]] = d.ctrl[:] = r.default_joint_pos
+    mujoco.mj_forward(m, d)
+    d.ctrl[list(r.joint_indices("arm"))] += 0.2
+    out = []
+    for t in (0.02, 0.06, 0.1, 0.3):
+        while d.time < t - 1e-9:
+            mujoco.mj_step(m, d)
+        out.append((d.qpos[arm] - np.array(r.default_joint_pos)[list(r.joint_indices("arm"))]) / 0.2)
+    return np.array(out)
+
+
+def test_the_arm_pd_response_is_the_same_at_the_cpu_candidate_physics(robot):
+    """Issue 20: the arm's position servos (the light wrist included) respond to a step of their targets at
+    200 Hz PGS 10 and 250 Hz as at the MJCF's 400 Hz Newton -- within 2 % of the step at 20-300 ms (measured:
+    within 1 %) -- so a coarser physics step does not change how the arm follows the policy's targets."""
+    reference = _arm_step_response(robot[0])
+    assert np.abs(reference[-1] - 1.0).min() < 0.05  # the step is followed (a joint held by gravity aside)
+    for physics in ({"timestep": 0.005, "solver": "pgs", "iterations": 10}, {"timestep": 0.004}):
+        np.testing.assert_allclose(_arm_step_response(robot[0], **physics), reference, atol=0.02)
+
+
 def test_joint_selections_by_name(robot):
     r, _ = robot
     assert [r.joint_names[i] for i in r.joint_indices("arm")] == list(r.arm_joints)
