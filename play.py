@@ -181,16 +181,18 @@ def load_checkpoint(args):
 
 
 def traces(args, policy, task_cfg, iteration: int, runs, perturbation, video_cb=None, policy_for=None):
-    """The rollout traces of ``runs`` (one batch per gait) under ``perturbation``; ``policy_for(env)``, if
-    given, makes the policy of each batch's env (a controller that reads the env's state)."""
-    from envs.eval import rollout
+    """The rollout traces of ``runs`` (batches of one gait and similar durations, ``duration_batches``) under
+    ``perturbation``; ``policy_for(env)``, if given, makes the policy of each batch's env (a controller that
+    reads the env's state)."""
+    from envs.eval import duration_batches, rollout
 
-    for gait in sorted({r.gait for r in runs}, key=str):
-        batch = [r for r in runs if r.gait == gait]
+    batches = [b for gait in sorted({r.gait for r in runs}, key=str)
+               for b in duration_batches([r for r in runs if r.gait == gait])]
+    for batch in batches:
         env = make_env(task_cfg, len(batch), args.device, iteration, perturbation)
-        gait = gait or f"{task_cfg.env.commands.gait.gait}, the task's"
+        gait = batch[0].gait or f"{task_cfg.env.commands.gait.gait}, the task's"
         print(f"evaluating {len(batch) // args.starts} runs x {args.starts} starts (gait {gait}, perturbation "
-              f"{perturbation.name}) for up to {max(r.total_duration for r in batch):.0f} s")
+              f"{perturbation.name}) for up to {batch[0].total_duration:.0f} s")
         yield rollout(env, policy_for(env) if policy_for else policy, batch, args.max_duration, progress=not args.no_progress,
                       on_step=video_cb(env) if video_cb else None, seed=task_cfg.env.sim.seed)
         video_cb = None  # the video shows the first batch only

@@ -13,7 +13,7 @@ from deploy.trajectories import PosePath, load_path
 from .metrics import tracking_metrics
 from .report import markdown_tables, records, write_outputs
 from .rollout import Trace, rollout
-from .suites import STATES, SUITES, Commander, Run, build_runs, with_starts
+from .suites import STATES, SUITES, Commander, Run, build_runs, duration_batches, with_starts
 
-__all__ = ["STATES", "SUITES", "Commander", "PosePath", "Run", "Trace", "build_runs", "markdown_tables", "records", "rollout",
+__all__ = ["STATES", "SUITES", "Commander", "PosePath", "Run", "Trace", "build_runs", "duration_batches", "markdown_tables", "records", "rollout",
            "load_path", "tracking_metrics", "with_starts", "write_outputs"]

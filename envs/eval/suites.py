@@ -94,6 +94,21 @@ def with_starts(runs: list[Run], starts: int) -> list[Run]:
     return [replace(r, start=k) for r in runs for k in range(starts)]
 
 
+def duration_batches(runs: list[Run], ratio: float = 0.75) -> list[list[Run]]:
+    """``runs`` (one gait) in rollout batches of similar length, longest first: a batch steps every env until
+    its longest run ends, so a run joins the current batch only if it lasts at least ``ratio`` of that
+    batch's longest (the steps spent on ended runs stay under 1 - ratio of a batch's). The order of runs of
+    equal duration is kept."""
+    ordered = sorted(runs, key=lambda r: -r.total_duration)  # stable: equal durations keep their order
+    batches: list[list[Run]] = []
+    for run in ordered:
+        if batches and run.total_duration >= ratio * batches[-1][0].total_duration:
+            batches[-1].append(run)
+        else:
+            batches.append([run])
+    return batches
+
+
 def build_runs(suites, states=STATES, paths=()) -> list[Run]:
     """The runs of the named suites and states, and of own ``paths`` (``PosePath``s, suite "path"); unknown
     names are an error naming the closest valid ones."""

@@ -121,3 +121,20 @@ def test_records_report_the_base_velocity_error_over_the_scored_steps():
                   fell_in_approach=torch.tensor([False]))
     (rec,) = records(trace)
     assert rec["vel_error"] == pytest.approx((0.1 + 0.05) / 2) and rec["dr"] == pytest.approx(0.0)
+
+
+def test_runs_are_batched_by_similar_duration():
+    """Totals 48.5, 32.1, 19.6, 13.3, 13.0 and 10.0 s with ratio 0.75: 32.1 < 0.75 x 48.5 = 36.4, 19.6 < 24.1 and
+    13.3 < 14.7 each open a batch; 13.0 and 10.0 >= 0.75 x 13.3 = 9.98 join the last one (equal runs in order)."""
+    from envs.eval import duration_batches
+    from envs.eval.suites import APPROACH_S, SETTLE_S, Run
+
+    def run(total, start=0):
+        return Run("linear", "standing", 0.1, None, total - APPROACH_S - SETTLE_S, start=start)
+
+    runs = [run(10.0), run(13.0), run(13.3), run(48.5, 0), run(48.5, 1), run(19.6), run(32.1)]
+    batches = duration_batches(runs)
+    assert [[round(r.total_duration, 1) for r in b] for b in batches] == [[48.5, 48.5], [32.1], [19.6],
+                                                                         [13.3, 13.0, 10.0]]
+    assert [r.start for r in batches[0]] == [0, 1]
+    assert duration_batches(runs, ratio=0.0) == [sorted(runs, key=lambda r: -r.total_duration)]
