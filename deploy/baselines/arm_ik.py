@@ -10,7 +10,7 @@ Per control step of dt, with the measured state (q, v) (Pinocchio's, ``kinematic
     qd   = J_a^T (J_a J_a^T + lambda^2 I)^-1 nu_a             damped least squares on the arm's columns, lambda
                                                               > 0 only near singular poses (sigma_min < threshold);
                                                               a joint at a limit that qd would push beyond is
-                                                              held (its column removed, solved again)
+                                                              held (its column zeroed, solved again)
     qd   <- clip(qd, +-velocity limits)
     q_c  <- clip(q_c + qd dt, limits, q_measured +- max_lead)  the commanded arm joints, integrated
 The commanded joints q_c are the arm's position targets for the same PD drives the policy uses; integrating

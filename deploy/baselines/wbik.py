@@ -22,7 +22,7 @@ near singular poses), W = diag(body_weight on the torso twist and the leg joints
 does what it can and the body moves for the rest. (With W = I the least-norm solution moves the EE mostly by
 turning the torso -- its lever arm is long -- which the legs' PD drives realise slowly: measured, the EE
 stayed ~9 cm off a standing linear path.) A joint at a limit that nu would push beyond is held (its column
-removed, solved again). The joint part of nu is clipped to the velocity limits and integrated into the
+zeroed, solved again). The joint part of nu is clipped to the velocity limits and integrated into the
 commanded joints q_c, within max_lead of the measured ones for the arm (as ``arm_ik``) and the smaller
 max_leg_lead for the legs (closed chains through the ground: commands integrated open-loop there wind up into
 internal forces -- measured: leads of 0.3 rad on most leg joints with the arm's bound); the torso part of nu
