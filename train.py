@@ -146,8 +146,9 @@ def main(argv=None) -> str | None:
         print(f"resumed {resume} after {runner.completed_iterations} iterations")
     elif task_cfg.train.init_checkpoint and not args.distill:
         init = latest_checkpoint(resolve_run(task_cfg.train.init_checkpoint, args.log_root, args.task))
-        runner.warm_start(init)
-        print(f"warm start: actor and critics of {init}")
+        runner.warm_start(init, task_cfg.train.init_action_std)
+        std = task_cfg.train.init_action_std
+        print(f"warm start: actor and critics of {init}" + (f", action std {std}" if std is not None else ""))
     if args.distill:
         teacher = latest_checkpoint(resolve_run(args.teacher, args.log_root, args.task))
         runner.load_teacher(teacher)

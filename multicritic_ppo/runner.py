@@ -216,13 +216,18 @@ class Runner(OnPolicyRunner):
             self.current_learning_iteration = done - 1 if done > 0 else None
         return loaded["infos"]
 
-    def warm_start(self, path: str) -> None:
-        """Start from the actor and critics (with their normalisers and the actor's noise) of a checkpoint of
-        any task whose observations, actions, networks and reward groups are this run's; the optimizer and the
-        iteration count stay fresh (``train.init_checkpoint``)."""
+    def warm_start(self, path: str, action_std: float | None = None) -> None:
+        """Start from the actor and critics (with their normalisers and the actor's noise, or ``action_std`` for
+        every action) of a checkpoint of any task whose observations, actions, networks and reward groups are
+        this run's; the optimizer and the iteration count stay fresh (``train.init_checkpoint``)."""
+        if action_std is not None and not action_std > 0:
+            raise ValueError(f"train.init_action_std must be > 0 (or null: the checkpoint's), got {action_std}")
         loaded = read_checkpoint(path, self.device)
         self.check_checkpoint(loaded, path, allow_other_task=True)
         self.alg.load(loaded, {"actor": True, "critic": True}, strict=True)
+        if action_std is not None:
+            with torch.no_grad():
+                self.alg.actor.distribution.std_param.fill_(action_std)
 
     def load_teacher(self, path: str) -> None:
         """Load a trained actor as the distillation teacher; its network must equal the teacher config."""

@@ -72,6 +72,8 @@ class TrainCfg:
     # normalisers, of this checkpoint -- of any task with the same observations, actions, networks and reward
     # groups (a staged curriculum); the optimizer, the iteration count and the run folder start fresh; a resumed
     # run ignores it (its own checkpoint has everything)
+    init_action_std: float | None = None  # with init_checkpoint: the policy's action std after the warm start,
+    # every action (None: the checkpoint's; a trained policy's std may be too narrow to explore a new skill)
 
 
 def _model(cfg: ModelCfg, class_name: str, **extra: Any) -> dict:

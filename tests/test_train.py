@@ -239,3 +239,14 @@ def test_init_warm_starts_another_tasks_run_and_refuses_other_networks(tmp_path,
         train.main(["--task", "anymal_d_arm", "--max_iterations", "1", "--log_root", str(tmp_path), "--init", stand,
                     "--num_envs", "4", "train.num_steps_per_env=8"])
     assert os.listdir(tmp_path / "anymal_d_arm") == [os.path.basename(walk)]
+    # init_action_std: the checkpoint's networks with every action's std set anew
+    from envs.tasks import load_task
+
+    cfg = load_task("anymal_d_arm", ["env.sim.num_envs=4", *TINY[2:]])
+    runner = train.build_runner(train.parse_args(["--task", "anymal_d_arm"]), cfg, None)
+    runner.warm_start(os.path.join(stand, "model_0.pt"), action_std=0.7)
+    saved = torch.load(os.path.join(stand, "model_0.pt"), weights_only=False)["actor_state_dict"]
+    torch.testing.assert_close(runner.alg.actor.mlp[0].weight, saved["mlp.0.weight"])
+    assert torch.all(runner.alg.actor.distribution.std_param == 0.7) and not torch.all(saved["distribution.std_param"] == 0.7)
+    with pytest.raises(ValueError, match="init_action_std must be > 0"):
+        runner.warm_start(os.path.join(stand, "model_0.pt"), action_std=0.0)
