@@ -193,6 +193,7 @@ env:
     push_ang_vel: 0.2
     push_lin_speed: null
     push_interval_range: [4.0, 8.0]
+    latency_steps: null
   terrain: {type: plane, num_levels: 5, num_tiles: 6, tile_size: 8.0, resolution: 0.1, max_bump_height: 0.05, max_slope: 0.12,
     curriculum: false, init_max_level: 0, promote_error: 0.1, demote_error: 0.2}
   curriculum:
@@ -202,9 +203,10 @@ env:
     min_base_height_start: 0.25
     min_base_height_iterations: [300, 600]
     reward_changes: []
+    command_changes: []
 train:
   num_steps_per_env: 24
-  max_iterations: 1001
+  max_iterations: 648
   save_interval: 50
   seed: 0
   device: cpu
