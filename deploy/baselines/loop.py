@@ -24,6 +24,12 @@ from .wbik import WholeBodyIk
 KINDS = ("decoupled", "wbik")
 
 
+def waypoint_world(origin, yaw, pos_t, quat_t) -> tuple[np.ndarray, np.ndarray]:
+    """The task-frame waypoint (pos_t, quat_t) as a world pose: T sits at ``origin`` [m] with the torso's yaw
+    ``yaw`` (one pose or a batch)."""
+    return origin + se3.quat_apply(yaw, pos_t), se3.quat_mul(yaw, quat_t)
+
+
 def waypoint_twist(pos, quat, previous, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """(v, w) [m/s, rad/s] (..., 3) that move the previous desired pose (pos, quat) onto this one in dt (zero
     without one; one pose or a batch)."""
@@ -61,8 +67,7 @@ class BaselineController(Controller):
         """Targets (J,): the legs policy's with the arm IK's arm joints (decoupled), or the whole-body IK's."""
         pos_b, quat_b, lin_w, ang_b = self.base(data)
         _, _, yaw, origin = self.frames(data)
-        pos = origin + se3.quat_apply(yaw, self.waypoint_pos)  # the desired EE pose in world axes
-        quat = se3.quat_mul(yaw, self.waypoint_quat)
+        pos, quat = waypoint_world(origin, yaw, self.waypoint_pos, self.waypoint_quat)  # the desired EE pose
         lin, ang = waypoint_twist(pos, quat, self._previous, self.dt)
         self._previous = (pos, quat)
         q = self.kin.configuration(pos_b, quat_b, data.qpos[self.qadr])

@@ -21,7 +21,7 @@ import torch
 
 from deploy import se3
 from deploy.baselines.kinematics import Kinematics
-from deploy.baselines.loop import waypoint_twist
+from deploy.baselines.loop import waypoint_twist, waypoint_world
 
 
 class ControllerPolicy:
@@ -40,9 +40,8 @@ class ControllerPolicy:
     def desired(self) -> tuple[np.ndarray, np.ndarray]:
         """(positions (N, 3), quaternions (N, 4)) of the next waypoint in world axes."""
         robot, ee = self.env.robot, self.env.commands.ee
-        yaw = robot.yaw_quat_w.double().numpy()
-        pos = robot.task_origin_w.double().numpy() + se3.quat_apply(yaw, ee.waypoint_pos.double().numpy())
-        return pos, se3.quat_mul(yaw, ee.waypoint_quat.double().numpy())
+        return waypoint_world(robot.task_origin_w.double().numpy(), robot.yaw_quat_w.double().numpy(),
+                              ee.waypoint_pos.double().numpy(), ee.waypoint_quat.double().numpy())
 
     def __call__(self, obs) -> torch.Tensor:
         env, robot = self.env, self.env.robot

@@ -6,6 +6,7 @@ import numpy as np
 import pinocchio as pin
 
 import robots
+from batch_check import assert_batch_equals_alone
 from deploy.baselines.arm_ik import ArmIk, ArmIkCfg
 from deploy.baselines.kinematics import Kinematics
 
@@ -155,12 +156,5 @@ def test_a_batch_gives_each_robot_its_own_targets():
     v = rng.normal(size=(n, KIN.model.nv))
     pos, rot = rng.uniform(-1, 1, (n, 3)), np.stack([pin.exp3(w) for w in rng.normal(size=(n, 3))])
     lin, ang = rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
-    batch, alone = ArmIk(KIN, 0.02, num=n), [ArmIk(KIN, 0.02) for _ in range(n)]
-    for step in range(4):
-        if step == 2:
-            batch.reset(q[[1]], [1])
-            alone[1].reset(q[1])
-        targets = batch.step(q, v, pos, rot, lin, ang)
-        for i, ik in enumerate(alone):
-            np.testing.assert_allclose(targets[i], ik.step(q[i], v[i], pos[i], rot[i], lin[i], ang[i]), atol=1e-12)
-        q[:, KIN.q_idx[ARM]] = targets
+    assert_batch_equals_alone(ArmIk(KIN, 0.02, num=n), [ArmIk(KIN, 0.02) for _ in range(n)], q, v, pos, rot, lin, ang,
+                              KIN.q_idx[ARM], restart=1)

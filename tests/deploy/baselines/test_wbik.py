@@ -6,6 +6,7 @@ import numpy as np
 import pinocchio as pin
 
 import robots
+from batch_check import assert_batch_equals_alone
 from deploy.baselines.arm_ik import ArmIk
 from deploy.baselines.kinematics import Kinematics
 from deploy.baselines.wbik import WholeBodyIk
@@ -111,15 +112,8 @@ def test_a_batch_gives_each_robot_its_own_targets():
     """Robots stepped together (one of them restarted midway) get exactly the targets each gets alone."""
     rng = np.random.default_rng(4)
     q, pos, rot, lin, ang = random_states(rng, 6)
-    batch, alone = WholeBodyIk(KIN, DT, num=6), [WholeBodyIk(KIN, DT) for _ in range(6)]
-    for step in range(4):
-        if step == 2:
-            batch.reset(q[[4]], [4])
-            alone[4].reset(q[4])
-        targets = batch.step(q, None, pos, rot, lin, ang)
-        for i, ik in enumerate(alone):
-            np.testing.assert_allclose(targets[i], ik.step(q[i], None, pos[i], rot[i], lin[i], ang[i]), atol=1e-12)
-        q[:, KIN.q_idx] = targets  # the next states: the joints at their targets
+    assert_batch_equals_alone(WholeBodyIk(KIN, DT, num=6), [WholeBodyIk(KIN, DT) for _ in range(6)], q, None, pos, rot,
+                              lin, ang, KIN.q_idx, restart=4)
 
 
 def test_static_feet_forces_carry_the_weight():
