@@ -42,7 +42,8 @@ class JointOffsetAction:
 
     def __init__(self, cfg: ActionsCfg, arm_ids: torch.Tensor, lower: torch.Tensor, upper: torch.Tensor,
                  default_pos: torch.Tensor | None = None):
-        """``default_pos`` (J,): the held joints' targets (required with ``cfg.hold_arm``)."""
+        """``default_pos`` (J,): q_0, the held joints' targets (required with ``cfg.hold_arm`` and with
+        ``cfg.relative_to`` default)."""
         self.sigma = cfg.sigma
         scale = torch.full(lower.shape, cfg.leg_scale, device=lower.device)
         scale[arm_ids] = cfg.arm_scale
@@ -52,7 +53,16 @@ class JointOffsetAction:
             if default_pos is None:
                 raise ValueError("env.actions.hold_arm needs the default joint positions")
             self.held[arm_ids] = True
+        if cfg.relative_to not in ("current", "default"):
+            raise ValueError(f"env.actions.relative_to must be current or default, got '{cfg.relative_to}'")
+        if cfg.relative_to == "default" and default_pos is None:
+            raise ValueError("env.actions.relative_to default needs the default joint positions")
+        self.from_default = cfg.relative_to == "default"
         self.default_pos = default_pos
+
+    def reference(self, joint_pos: torch.Tensor) -> torch.Tensor:
+        """q_ref (N, J): ``joint_pos`` or the default pose."""
+        return self.default_pos.expand_as(joint_pos) if self.from_default else joint_pos
 
     def observed(self, actions: torch.Tensor) -> torch.Tensor:
         """``actions`` (N, J) as the env keeps them: the held joints' components replaced by 0."""
@@ -61,14 +71,15 @@ class JointOffsetAction:
     def targets(self, actions: torch.Tensor, joint_pos: torch.Tensor) -> torch.Tensor:
         """Joint position targets (N, J) for ``actions`` (N, J) at the current ``joint_pos``."""
         offset = self.scale * torch.clamp(actions / self.sigma, -1.0, 1.0)
-        targets = torch.clamp(joint_pos + offset, self.lower, self.upper)
+        targets = torch.clamp(self.reference(joint_pos) + offset, self.lower, self.upper)
         return torch.where(self.held, self.default_pos, targets) if self.held.any() else targets
 
     def actions_for(self, targets: torch.Tensor, joint_pos: torch.Tensor) -> torch.Tensor:
-        """The actions (N, J) whose targets are ``targets`` at ``joint_pos``: a = sigma clamp((q* - q) / s, -1, 1)
-        (a target further than s from q becomes q +- s), for controllers that compute joint targets; a held
-        joint's target is q_0 whatever its action (0 here)."""
-        return self.observed(self.sigma * torch.clamp((targets - joint_pos) / self.scale, -1.0, 1.0))
+        """The actions (N, J) whose targets are ``targets`` at ``joint_pos``: a = sigma clamp((q* - q_ref) / s, -1, 1)
+        (a target further than s from q_ref becomes q_ref +- s), for controllers that compute joint targets; a
+        held joint's target is q_0 whatever its action (0 here)."""
+        offset = targets - self.reference(joint_pos)
+        return self.observed(self.sigma * torch.clamp(offset / self.scale, -1.0, 1.0))
 
 
 class TargetDelay:
