@@ -2,14 +2,17 @@
 # its default pose by its PD targets (env.actions.hold_arm: its actions are ignored), the policy observes
 # neither the arm (its joint terms and last actions select the legs) nor an EE command, so a separate arm
 # controller can move the arm without feeding it inputs it never saw; only the locomotion and
-# contact-schedule groups reward it (two critics):
-# base velocity commands in the paper's ranges, the static walk (the stand gait on a zero command), flat
-# ground, full domain randomization. In the evaluation a Pinocchio arm controller drives the arm
-# (deploy.baselines.arm_ik, `play.py --compare`). The robot is the one of the CPU stand recipe
+# contact-schedule groups reward it (two critics). In the evaluation a Pinocchio arm controller drives the
+# arm (deploy.baselines.arm_ik, `play.py --compare`). The robot is the one of the CPU stand recipe
 # (anymal_d_arm_stand_cpu): the arm's weight compensated (the gravity feed-forward an arm controller would
 # add; an EE payload keeps its weight), the wrist bent away from its singularity, the sharper torso-height
 # term and the torso-height termination rising from 0.25 m to 0.40 m, so that the comparison runs every
 # controller on the same robot.
+# What makes it walk on this machine (README "The decoupled baseline's legs"): the standard action space
+# (joint offsets from the default pose, not the paper's from the current joints: with those, three runs of
+# 215-1001 iterations stood still), a trot at 1.5 Hz (the paper's static walk is the full task's gait),
+# base commands of +-0.5 m/s and rad/s (at +-0.25 standing still keeps most of the tracking reward), a wider
+# velocity kernel with twice the weight, a smaller torso-rate term and legged_gym's entropy bonus 0.01.
 task: {gym_id: AnymalDArmWalkCpu-v0, description: "legs-only locomotion policy (arm held at its default pose), the decoupled baseline's legs"}
 base: base.yaml
 env:
@@ -20,6 +23,15 @@ env:
     default_arm_pos: [0.0, -0.7, 1.4, 0.0, -1.0, 0.0]
   actions:
     hold_arm: true
+    leg_reference: default  # the arm (held) stays current: an arm controller's targets pass unclamped
+  commands:
+    base_velocity:
+      lin_vel_x: [-0.5, 0.5]
+      lin_vel_y: [-0.5, 0.5]
+      ang_vel_z: [-0.5, 0.5]
+    gait:
+      gait: trot
+      frequency: 1.5
   terrain:
     type: plane
     curriculum: false
@@ -42,6 +54,9 @@ env:
     mani: null
     loco:
       terms:
+        base_lin_vel_xy_exp: {weight: 4.0, params: {s: 0.25}}
+        base_ang_vel_z_exp: {weight: 2.0, params: {s: 0.25}}
+        base_ang_vel_xy_exp: {weight: 0.5, params: {s: 0.2}}
         base_height_exp: {weight: 2.0, params: {s: 0.02}}
   terminations:
     min_base_height: 0.40
@@ -55,5 +70,6 @@ train:
     hidden_dims: [256, 128]
   algorithm:
     init_noise_std: 0.5
-  max_iterations: 1001
+    entropy_coef: 0.01
+  max_iterations: 600
   save_interval: 50

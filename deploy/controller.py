@@ -67,7 +67,9 @@ class Controller:
         self.lower, self.upper = np.array(r.joint_limits).T
         a = env["actions"]
         self.sigma = a["sigma"]
-        self.from_default = a.get("relative_to", "current") == "default"  # q_ref: the default pose, not q_t
+        # q_ref of each joint (envs.mdp.actions): the default pose where its group's reference is "default"
+        self.from_default = np.full(r.num_joints, a.get("leg_reference", "current") == "default")
+        self.from_default[r.joint_indices("arm")] = a.get("arm_reference", "current") == "default"
         self.scale = np.full(r.num_joints, a["leg_scale"])
         self.scale[r.joint_indices("arm")] = a["arm_scale"]
         # env.actions.hold_arm (a legs-only policy): the arm targets its default pose, its actions observed as 0
@@ -211,7 +213,7 @@ class Controller:
             action = np.zeros_like(action)
         action[self.held] = 0.0
         q = data.qpos[self.qadr].copy()
-        reference = self.default if self.from_default else q  # q_ref (envs.mdp.actions)
+        reference = np.where(self.from_default, self.default, q)  # q_ref (envs.mdp.actions)
         targets = np.clip(reference + self.scale * np.clip(action / self.sigma, -1.0, 1.0), self.lower, self.upper)
         targets[self.held] = self.default[self.held]
         self.history = np.roll(self.history, 1, axis=0)

@@ -63,10 +63,12 @@ class RobotCfg:
 @dataclass(frozen=True)
 class ActionsCfg:
     # q_target = q_ref + scale * clamp(a / sigma, -1, 1), clipped to the joint limits (SPEC 4.2)
-    # q_ref: "current", the joint positions now (the paper's: a PD torque of kp * offset, whatever the pose);
-    # "default", the default pose (the standard of legged_gym / Isaac Lab: a = 0 holds the stance), used by
-    # the decoupled baseline's legs policy (cfg/anymal_d_arm_walk_cpu.yaml)
-    relative_to: Literal["current", "default"] = "current"
+    # q_ref per joint group: "current", the joint positions now (the paper's: a PD torque of kp * offset,
+    # whatever the pose); "default", the default pose (the standard of legged_gym / Isaac Lab: a = 0 holds the
+    # stance), which the decoupled baseline's legs policy uses (cfg/anymal_d_arm_walk_cpu.yaml) while its arm
+    # (held in training, moved by an arm controller's targets in the evaluation) stays "current"
+    leg_reference: Literal["current", "default"] = "current"
+    arm_reference: Literal["current", "default"] = "current"
     sigma: float = 1.0  # sigma_a, fixed normalisation of the Gaussian actions
     arm_scale: float = 0.5  # [rad] largest arm offset per step (50 N m static torque at kp 100)
     leg_scale: float = 0.75  # [rad] largest leg offset per step (60 N m static torque at kp 80)

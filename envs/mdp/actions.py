@@ -43,7 +43,7 @@ class JointOffsetAction:
     def __init__(self, cfg: ActionsCfg, arm_ids: torch.Tensor, lower: torch.Tensor, upper: torch.Tensor,
                  default_pos: torch.Tensor | None = None):
         """``default_pos`` (J,): q_0, the held joints' targets (required with ``cfg.hold_arm`` and with
-        ``cfg.relative_to`` default)."""
+        a ``default`` reference)."""
         self.sigma = cfg.sigma
         scale = torch.full(lower.shape, cfg.leg_scale, device=lower.device)
         scale[arm_ids] = cfg.arm_scale
@@ -53,16 +53,19 @@ class JointOffsetAction:
             if default_pos is None:
                 raise ValueError("env.actions.hold_arm needs the default joint positions")
             self.held[arm_ids] = True
-        if cfg.relative_to not in ("current", "default"):
-            raise ValueError(f"env.actions.relative_to must be current or default, got '{cfg.relative_to}'")
-        if cfg.relative_to == "default" and default_pos is None:
-            raise ValueError("env.actions.relative_to default needs the default joint positions")
-        self.from_default = cfg.relative_to == "default"
+        refs = {"leg_reference": cfg.leg_reference, "arm_reference": cfg.arm_reference}
+        for name, ref in refs.items():
+            if ref not in ("current", "default"):
+                raise ValueError(f"env.actions.{name} must be current or default, got '{ref}'")
+        self.from_default = torch.full(lower.shape, cfg.leg_reference == "default", device=lower.device)
+        self.from_default[arm_ids] = cfg.arm_reference == "default"  # (J,) joints offset from q_0
+        if self.from_default.any() and default_pos is None:
+            raise ValueError("a default env.actions.leg_reference / arm_reference needs the default joint positions")
         self.default_pos = default_pos
 
     def reference(self, joint_pos: torch.Tensor) -> torch.Tensor:
-        """q_ref (N, J): ``joint_pos`` or the default pose."""
-        return self.default_pos.expand_as(joint_pos) if self.from_default else joint_pos
+        """q_ref (N, J): ``joint_pos``, or the default pose for the joints offset from it."""
+        return torch.where(self.from_default, self.default_pos, joint_pos) if self.from_default.any() else joint_pos
 
     def observed(self, actions: torch.Tensor) -> torch.Tensor:
         """``actions`` (N, J) as the env keeps them: the held joints' components replaced by 0."""

@@ -48,11 +48,11 @@ def env_data(env, i):
 # the CPU recipe has arm gravity compensation and its own default arm pose (wrist bent, which moves the
 # joint-position observations); the third case bends the wrist the other way; the last is the second robot
 # (17 joints, a 5-DoF arm: robots/quadruped_arm5.py), which no code in deploy/ knows; the walk recipe holds
-# its arm (env.actions.hold_arm) and observes the legs only (joint terms and last actions select joints), also
-# with its actions relative to the default pose
+# its arm (env.actions.hold_arm), observes the legs only (joint terms and last actions select joints) and offsets
+# its legs from the default pose (env.actions.leg_reference), also from the current joints
 @pytest.mark.parametrize("task,frame,extra", [
     ("anymal_d_arm_stand", "base", []), ("anymal_d_arm", "control", []), ("anymal_d_arm_walk_cpu", "base", []),
-    ("anymal_d_arm_walk_cpu", "base", ["env.actions.relative_to=default"]),
+    ("anymal_d_arm_walk_cpu", "base", ["env.actions.leg_reference=current"]),
     ("anymal_d_arm_stand_cpu", "base", ["env.robot.default_arm_pos=[0.0, -0.7, 1.4, 0.0, 0.8, 0.0]"]),
     ("quadruped_arm5_stand", "control", [])])
 def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, task, frame, extra):
@@ -68,8 +68,8 @@ def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, task
     vec = envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env))
     runner = Runner(vec, to_rsl_rl(cfg.train), log_dir=None, meta={"task": task})
     torch.manual_seed(0)
-    spread = 0.12 if "env.actions.relative_to=default" in extra else 0.05  # about the default pose a policy
-    for p in runner.alg.actor.parameters():  # a non-trivial policy                  # needs more to move a foot
+    spread = 0.12 if cfg.env.actions.leg_reference == "default" else 0.05  # about the default pose a policy
+    for p in runner.alg.actor.parameters():  # a non-trivial policy                # needs more to move a foot
         p.data.normal_(0, spread)
     runner.alg.actor.obs_normalizer._std.fill_(2.0)
     paths = runner.export(str(tmp_path), ["onnx"])

@@ -53,17 +53,22 @@ def test_held_arm_targets_its_default_pose_and_is_observed_as_zero():
         JointOffsetAction(cfg, torch.tensor([1]), lower, upper)
 
 def test_actions_relative_to_the_default_pose():
-    # relative_to default: q_target = clip(q_0 + s clamp(a / sigma, -1, 1), lo, hi), whatever q is now
-    cfg = ActionsCfg(sigma=1.0, arm_scale=0.5, leg_scale=0.75, relative_to="default")
+    # leg_reference default (joints 0, 2): q_target = clip(q_0 + s clamp(a / sigma, -1, 1), lo, hi) whatever q is
+    # now; the arm (joint 1, arm_reference current) keeps q_t + s clamp(a / sigma, -1, 1)
+    cfg = ActionsCfg(sigma=1.0, arm_scale=0.5, leg_scale=0.75, leg_reference="default")
     lower, upper = torch.full((3,), -1.0), torch.full((3,), 1.0)
     mapping = JointOffsetAction(cfg, torch.tensor([1]), lower, upper, default_pos=torch.tensor([0.2, -0.1, 0.6]))
     q = torch.tensor([[0.9, 0.4, -0.3], [-0.5, 0.0, 0.1]])
-    a = torch.tensor([[0.0, 0.0, 0.0], [0.4, -2.0, 1.0]])  # row 2: 0.2 + 0.3, -0.1 - 0.5 (clamped), 0.6 + 0.75 -> 1
-    torch.testing.assert_close(mapping.targets(a, q), torch.tensor([[0.2, -0.1, 0.6], [0.5, -0.6, 1.0]]))
-    # the inverse: a = sigma clamp((q* - q_0) / s, -1, 1)
+    a = torch.tensor([[0.0, 0.0, 0.0], [0.4, -2.0, 1.0]])  # row 2: 0.2 + 0.3, 0.0 - 0.5 (clamped), 0.6 + 0.75 -> 1
+    torch.testing.assert_close(mapping.targets(a, q), torch.tensor([[0.2, 0.4, 0.6], [0.5, -0.5, 1.0]]))
+    # the inverse: a = sigma clamp((q* - q_ref) / s, -1, 1)
     torch.testing.assert_close(mapping.actions_for(torch.tensor([[0.5, 0.15, 0.0], [0.2, -0.1, 0.6]]), q),
-                               torch.tensor([[0.3 / 0.75, 0.25 / 0.5, -0.6 / 0.75], [0.0, 0.0, 0.0]]))
-    with pytest.raises(ValueError, match="relative_to default"):
+                               torch.tensor([[0.3 / 0.75, -0.25 / 0.5, -0.6 / 0.75], [0.0, -0.1 / 0.5, 0.0]]))
+    # both groups from the default pose: the arm too
+    both = JointOffsetAction(ActionsCfg(leg_reference="default", arm_reference="default"), torch.tensor([1]), lower,
+                             upper, default_pos=torch.tensor([0.2, -0.1, 0.6]))
+    torch.testing.assert_close(both.targets(torch.zeros(2, 3), q), torch.tensor([[0.2, -0.1, 0.6]] * 2))
+    with pytest.raises(ValueError, match="default joint positions"):
         JointOffsetAction(cfg, torch.tensor([1]), lower, upper)
 
 

@@ -3,13 +3,13 @@ env:
     loco:
       terms:
         base_lin_vel_xy_exp:
-          weight: 2.0
+          weight: 4.0
           func: null
-          params: {s: 0.1}
+          params: {s: 0.25}
         base_ang_vel_z_exp:
           weight: 2.0
           func: null
-          params: {s: 0.05}
+          params: {s: 0.25}
         base_height_exp:
           weight: 2.0
           func: null
@@ -23,7 +23,7 @@ env:
           func: null
           params: {s: 0.2}
         base_ang_vel_xy_exp:
-          weight: 2.5
+          weight: 0.5
           func: null
           params: {s: 0.2}
         is_alive:
@@ -76,7 +76,8 @@ env:
     default_arm_pos: [0.0, -0.7, 1.4, 0.0, -1.0, 0.0]
     init_joint_noise: 0.1
     init_yaw_range: 3.141592653589793
-  actions: {sigma: 1.0, arm_scale: 0.5, leg_scale: 0.75, latency_steps: 0, latency_substeps: 0, hold_arm: true}
+  actions: {leg_reference: default, arm_reference: current, sigma: 1.0, arm_scale: 0.5, leg_scale: 0.75, latency_steps: 0, latency_substeps: 0,
+    hold_arm: true}
   commands:
     ee:
       sphere_radius: 1.0
@@ -100,8 +101,8 @@ env:
       resample_range: [4.0, 8.0]
       zero_probability: 0.2
     gait:
-      gait: static_walk
-      frequency: 0.8
+      gait: trot
+      frequency: 1.5
       swing_height: 0.08
       stand_when_zero_command: true
       gaits:
@@ -206,7 +207,7 @@ env:
     command_changes: []
 train:
   num_steps_per_env: 24
-  max_iterations: 1001
+  max_iterations: 600
   save_interval: 50
   seed: 0
   device: cpu
