@@ -84,6 +84,9 @@ class ActionsCfg:
         if self.latency_steps < 0 or self.latency_substeps < 0:
             raise ValueError(f"env.actions.latency_steps and latency_substeps must be >= 0, got "
                              f"{self.latency_steps}, {self.latency_substeps}")
+        for name in ("leg_reference", "arm_reference"):
+            if getattr(self, name) not in ("current", "default"):
+                raise ValueError(f"env.actions.{name} must be current or default, got '{getattr(self, name)}'")
 
 
 @dataclass(frozen=True)

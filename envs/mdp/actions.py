@@ -53,10 +53,6 @@ class JointOffsetAction:
             if default_pos is None:
                 raise ValueError("env.actions.hold_arm needs the default joint positions")
             self.held[arm_ids] = True
-        refs = {"leg_reference": cfg.leg_reference, "arm_reference": cfg.arm_reference}
-        for name, ref in refs.items():
-            if ref not in ("current", "default"):
-                raise ValueError(f"env.actions.{name} must be current or default, got '{ref}'")
         self.from_default = torch.full(lower.shape, cfg.leg_reference == "default", device=lower.device)
         self.from_default[arm_ids] = cfg.arm_reference == "default"  # (J,) joints offset from q_0
         if self.from_default.any() and default_pos is None:
