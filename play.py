@@ -41,6 +41,8 @@ DEFAULT_CHECKPOINT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "c
                                   "model.pt")
 EVAL_OVERRIDES = ["env.randomization.enabled=false", "env.terrain.type=plane", "env.sim.episode_length_s=1000.0"]
 DEFAULT_LEGS = os.path.join(os.path.dirname(os.path.dirname(DEFAULT_CHECKPOINT)), "anymal_d_arm_walk_cpu", "model.pt")
+DEFAULT_STUDENT = os.path.join(os.path.dirname(os.path.dirname(DEFAULT_CHECKPOINT)), "anymal_d_arm_cpu_student", "model.pt")
+TARGET_SUITES = "linear,circle,semicircle,rotation,chicken_head"  # what the targets table (envs.eval.targets) reads
 DEFAULT_STARTS = 32  # random initial states per run: a 5 % fall rate shows as ~1.6 falls per path
 DEFAULT_DEPLOY_STARTS = 4  # the deployment loop: one env at a time, at two physics settings
 
@@ -70,6 +72,13 @@ def parse_args(argv=None) -> argparse.Namespace:
                    "comma list of policy, decoupled, wbik (envs.eval.compare)")
     p.add_argument("--legs", help="--compare: the decoupled baseline's legs-only checkpoint (trained with "
                    "env.actions.hold_arm; default: the shipped checkpoints/anymal_d_arm_walk_cpu/model.pt)")
+    p.add_argument("--targets", action="store_true",
+                   help="the walk-and-reach targets (envs.eval.targets; on in a plain `play.py`): the target suites "
+                        f"({TARGET_SUITES}) standing and walking, the robustness table, the student (--student) on "
+                        "the same runs, the deploy loop at 400 Hz and 1 kHz, then targets.md")
+    p.add_argument("--no-targets", action="store_true", help="skip the targets evaluation of a plain `play.py`")
+    p.add_argument("--student", help="--targets: the distilled student's checkpoint (default with the shipped policy: "
+                   "the shipped checkpoints/anymal_d_arm_cpu_student/model.pt, if present)")
     p.add_argument("--out", help="output folder (default: <run>/eval; with --onnx: <onnx folder>/eval)")
     p.add_argument("--max-duration", type=float, help="cut every evaluation batch after this many seconds")
     p.add_argument("--video", help="write an mp4 of the first evaluation run")
@@ -152,17 +161,27 @@ def make_env(task_cfg, num_envs: int, device: str, iteration: int, perturbation=
     return env
 
 
+def checkpoint_mode(path: str) -> str:
+    """``rl`` (a PPO actor) or ``distillation`` (a student) from the checkpoint's metadata."""
+    from multicritic_ppo.runner import read_checkpoint
+
+    return (read_checkpoint(path).get("meta") or {}).get("mode", "rl")
+
+
 def load_policy(args, task: str, task_cfg, checkpoint: str, device: str):
-    """The deterministic policy of the checkpoint (and its runner, for exports)."""
+    """The deterministic policy of the checkpoint -- a PPO actor, or a distilled student -- and its runner, for
+    exports."""
     from envs import RslRlVecEnv
-    from multicritic_ppo import Runner, to_rsl_rl
+    from multicritic_ppo import Runner, to_rsl_rl, to_rsl_rl_distillation
 
     _, iteration = checkpoint_task(checkpoint)
+    mode = checkpoint_mode(checkpoint)
     env = RslRlVecEnv(make_env(task_cfg, 1, device, iteration))
-    runner = Runner(env, to_rsl_rl(task_cfg.train), log_dir=None, device=device, meta={"task": task, "mode": "rl"})
+    make_cfg = to_rsl_rl_distillation if mode == "distillation" else to_rsl_rl
+    runner = Runner(env, make_cfg(task_cfg.train), log_dir=None, device=device, meta={"task": task, "mode": mode})
     # the policy needs the actor (with its normaliser) only: shipped checkpoints carry no optimizer state
-    runner.load(checkpoint, load_cfg={"actor": True, "critic": True, "iteration": True},
-                allow_other_task=args.allow_task_mismatch)
+    models = {"student": True, "teacher": True} if mode == "distillation" else {"actor": True, "critic": True}
+    runner.load(checkpoint, load_cfg={**models, "iteration": True}, allow_other_task=args.allow_task_mismatch)
     return runner.get_inference_policy(device), runner, iteration
 
 
@@ -290,6 +309,40 @@ def compare(args, policy, task_cfg, iteration: int, out_dir: str) -> list[dict]:
     return recs
 
 
+def evaluate_targets(args, policy, runner, task_cfg, iteration: int, out_dir: str) -> str:
+    """``--targets``: the target suites (standing and walking when the task walks), the robustness table, the
+    student (``--student``) on the same runs and starts, the deploy loop (the student's ONNX, else the policy's:
+    the deployment artefact) at 400 Hz and 1 kHz Newton on the lines; then ``targets.md``
+    (``envs.eval.targets``). Each step writes its own files as it ends, so a long evaluation is never all lost."""
+    from cfg.files import write_text
+    from deploy.sim_loop import Physics, sim_to_sim
+    from envs.eval.targets import Evidence, targets_table
+    from robots import ROBOTS
+
+    args.eval = args.eval or TARGET_SUITES
+    args.states = args.states or ("standing,walking" if commands_base_velocity(task_cfg) else "standing")
+    recs = evaluate(args, policy, task_cfg, iteration, out_dir)
+    robust = robustness(args, policy, task_cfg, iteration, out_dir) if args.run_robustness else []
+    student, deployed = [], runner
+    if args.student:
+        s_task, _ = checkpoint_task(args.student)
+        s_cfg = load_config(s_task or args.task, os.path.dirname(os.path.abspath(args.student)), [])
+        s_policy, deployed, s_iteration = load_policy(args, s_task, s_cfg, args.student, args.device)
+        print(f"student: {args.student} (task {s_task}, iteration {s_iteration})")
+        student = evaluate(args, s_policy, s_cfg, s_iteration, os.path.join(out_dir, "student"))
+    deploy_dir = os.path.join(out_dir, "deploy")
+    onnx = deployed.export(deploy_dir, ["onnx"])["onnx"]  # the evaluated checkpoint's, not a run's latest export
+    starts = min(args.starts, DEFAULT_DEPLOY_STARTS)  # it steps one MuJoCo model at a time
+    print(f"deploy loop: {onnx} at 400 Hz and 1 kHz Newton, {starts} starts per line")
+    results = sim_to_sim(onnx, ["linear"], (Physics(), Physics(timestep=0.001)), out_dir=deploy_dir,
+                         max_duration=args.max_duration, starts=starts)
+    table = targets_table(Evidence(recs, robust, results, student, ROBOTS[task_cfg.env.robot.name].nominal_base_height))
+    write_text(os.path.join(out_dir, "targets.md"), table)
+    print(table)
+    print(f"wrote {out_dir}/targets.md")
+    return table
+
+
 def kept_records(out_dir: str, runs, controllers) -> list[dict]:
     """The records of ``out_dir/metrics.json`` of the controllers not run now, if they were run on these runs
     and starts (so one controller can be (re-)run into an existing comparison); else none."""
@@ -376,7 +429,16 @@ def check_args(args) -> None:
             raise FileNotFoundError(f"--legs {args.legs}: no such file (the decoupled baseline's legs policy)")
     plain = not (args.eval or args.path or args.perturb or args.export or args.video or args.viewer or args.onnx
                  or args.compare)
-    args.run_robustness = not args.no_robustness and (args.robustness is not None or plain)
+    args.run_targets = not args.no_targets and (args.targets or plain)
+    if args.targets and args.no_targets:
+        sys.exit("error: --targets and --no-targets contradict each other")
+    args.run_robustness = not args.no_robustness and (args.robustness is not None or plain or args.run_targets)
+    if args.student and not os.path.isfile(args.student):
+        raise FileNotFoundError(f"--student {args.student}: no such file")
+    if args.student and not args.run_targets:
+        sys.exit("error: --student is evaluated by --targets")
+    if args.run_targets and not args.student and not (args.run or args.checkpoint) and os.path.isfile(DEFAULT_STUDENT):
+        args.student = DEFAULT_STUDENT
     if args.controller and not args.onnx:
         sys.exit("error: --controller picks what the --onnx deployment loop runs; in the env use --compare")
     if args.onnx and (args.perturb or args.robustness):
@@ -405,6 +467,8 @@ def main(argv=None) -> None:
         from envs.eval.render import view
 
         return view(make_env(task_cfg, 1, args.device, iteration), policy)
+    if args.run_targets:
+        return evaluate_targets(args, policy, runner, task_cfg, iteration, args.out or os.path.join(base, "eval"))
     if args.eval or args.path or args.video or args.perturb or not (args.export or args.robustness):
         # a perturbed evaluation gets its own folder, beside (not over) the unperturbed one
         default = f"eval_{args.perturbation.name.replace(',', '_')}" if args.perturbation.values else "eval"

@@ -10,7 +10,8 @@
 Overrides are dotted paths into the task file, with YAML-parsed values; ``env.`` / ``train.`` may be left
 out when the key is unambiguous. Runs go to ``logs/<task>/<timestamp>_<run_name>/`` with the resolved
 ``config.yaml``, TensorBoard events, checkpoints ``model_<it>.pt`` and ``exports/policy.{onnx,pt}``.
-``--max_iterations`` is the number of iterations of this invocation; a resumed run continues its
+``--max_iterations`` is the number of iterations of this invocation, ``--max_minutes`` the run's training wall
+time over all its sittings (whichever ends first; checkpoints carry the time spent); a resumed run continues its
 iteration count, optimizer and normaliser state in its own folder; ``--init`` (``train.init_checkpoint``) starts
 a new run from another run's actor and critics (a staged curriculum).
 """
@@ -36,6 +37,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--task", required=True, help="registered task (a task file cfg/<task>.yaml)")
     p.add_argument("--num_envs", type=int)
     p.add_argument("--max_iterations", type=int)
+    p.add_argument("--max_minutes", type=float, help="stop after the iteration at which the run's training wall time "
+                   "(every sitting) reaches this many minutes (train.max_minutes)")
     p.add_argument("--seed", type=int)
     p.add_argument("--device", help="torch device of the MDP and the networks, e.g. cpu or cuda:0")
     p.add_argument("--backend", choices=["mujoco", "warp"], help="physics backend (env.sim.backend)")
@@ -55,6 +58,8 @@ def flag_overrides(args: argparse.Namespace) -> list[str]:
     out = []
     if args.num_envs is not None:
         out.append(f"env.sim.num_envs={args.num_envs}")
+    if args.max_minutes is not None:
+        out.append(f"train.max_minutes={args.max_minutes}")
     if args.max_iterations is not None:
         out.append(f"train.max_iterations={args.max_iterations}")
     if args.seed is not None:

@@ -8,6 +8,9 @@
     comes through its ``extras["log"]``; ``Perf/rss_mb`` is the resident memory of the process;
   * an interrupted run (Ctrl-C / SIGINT; ``train.py`` turns SIGTERM into the same) saves its last completed
     iteration before it stops;
+  * a wall-time budget (``max_minutes``): the run's training wall time, summed over its sittings, is kept in
+    every checkpoint (``wall_s``) and logged (``Perf/training_wall_min``); the run stops, saved, after the
+    iteration that reaches the budget (equal-wall-time comparisons);
   * checkpoints are written atomically (temp file + rename) with metadata (task, observation sizes,
     actions, reward groups, networks); loading a checkpoint that does not fit says what differs;
     ``iterations`` in a checkpoint is the number of completed iterations (rsl-rl's ``iter`` is the last
@@ -24,6 +27,7 @@ from __future__ import annotations
 
 import json
 import os
+import time
 
 import torch
 from rsl_rl.algorithms import Distillation
@@ -112,6 +116,10 @@ def _repr(value) -> str:
     return "<absent>" if value is ABSENT else repr(value)
 
 
+class WallTimeReached(Exception):
+    """Raised after the log of the iteration at which the run's training wall time reached ``max_minutes``."""
+
+
 class Runner(OnPolicyRunner):
     def __init__(self, env, train_cfg: dict, log_dir: str | None = None, device: str = "cpu",
                  meta: dict | None = None) -> None:
@@ -130,6 +138,10 @@ class Runner(OnPolicyRunner):
         })
         self.iteration_callbacks.append(Runner._after_iteration)
         self.alg.update = self._update_on_threads(self.alg.update)
+        self.logger.log = self._stop_after_log(self.logger.log)
+        self.wall_s_before = 0.0  # training wall time of the earlier sittings (a resumed checkpoint's wall_s)
+        self._learn_started: float | None = None
+        self._budget_reached = False
 
     # ------------------------------------------------------------------------------------- learning
     @property
@@ -137,22 +149,41 @@ class Runner(OnPolicyRunner):
         """Learning iterations done so far (rsl-rl's ``current_learning_iteration`` is the last one's index)."""
         return 0 if self.current_learning_iteration is None else self.current_learning_iteration + 1
 
+    @property
+    def training_wall_s(self) -> float:
+        """Seconds spent in ``learn`` by this run, every sitting (earlier ones from the resumed checkpoint)."""
+        now = 0.0 if self._learn_started is None else time.monotonic() - self._learn_started
+        return self.wall_s_before + now
+
+    def _budget_s(self) -> float | None:
+        minutes = self.cfg.get("max_minutes")
+        return None if minutes is None else 60.0 * minutes
+
     def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
         """rsl-rl's ``OnPolicyRunner.learn``, with the env told the iteration before each one, torch threads set
-        per phase, and Ctrl-C (SIGINT) saving the last completed iteration."""
+        per phase, Ctrl-C (SIGINT) saving the last completed iteration, and the wall-time budget."""
         if isinstance(self.alg, Distillation) and not self.alg.teacher_loaded:
             raise ValueError("no teacher loaded: pass --teacher <run dir or checkpoint> to distil a student")
+        budget = self._budget_s()
+        if budget is not None and self.wall_s_before >= budget:
+            print(f"the wall-time budget of {budget / 60:.1f} min is spent ({self.wall_s_before / 60:.1f} min "
+                  f"trained): nothing to do")
+            return
         start = self.completed_iterations
         self._set_env_iteration(start)
         torch.set_num_threads(self._threads("collect_torch_threads", 1))
+        self._learn_started, self._budget_reached = time.monotonic(), False
         try:
             super().learn(num_learning_iterations, init_at_random_ep_len)
-        except KeyboardInterrupt:  # keep what was learned
+        except (KeyboardInterrupt, WallTimeReached) as stop:  # keep what was learned
             if self.logger.writer is not None and self.completed_iterations > start:
                 path = os.path.join(self.logger.log_dir, f"model_{self.current_learning_iteration}.pt")
                 self.save(path)
-                print(f"\ninterrupted: saved {path}")
+                why = "interrupted" if isinstance(stop, KeyboardInterrupt) else (
+                    f"wall-time budget of {budget / 60:.1f} min reached after {self.completed_iterations} iterations")
+                print(f"\n{why}: saved {path}")
         finally:
+            self.wall_s_before, self._learn_started = self.training_wall_s, None
             torch.set_num_threads(self._threads("torch_threads", 0))
 
     @staticmethod
@@ -161,6 +192,19 @@ class Runner(OnPolicyRunner):
         iteration; the resident memory of the process goes into the logged stats (``Perf/rss_mb``)."""
         runner._set_env_iteration(it + 1)
         stats_dict["Perf/rss_mb"] = _rss_mb()
+        stats_dict["Perf/training_wall_min"] = runner.training_wall_s / 60.0
+        budget = runner._budget_s()
+        runner._budget_reached = budget is not None and runner.training_wall_s >= budget
+
+    def _stop_after_log(self, log):
+        """``logger.log`` that raises ``WallTimeReached`` after logging the iteration that spent the budget (the
+        callbacks run before the log in rsl-rl's loop, so the stop waits for it; ``learn`` then saves)."""
+        def log_then_stop(*args, **kwargs):
+            log(*args, **kwargs)
+            if self._budget_reached:
+                raise WallTimeReached()
+
+        return log_then_stop
 
     def _update_on_threads(self, update):
         """``alg.update`` run on ``torch_threads`` threads, the rollout afterwards on ``collect_torch_threads``:
@@ -188,7 +232,7 @@ class Runner(OnPolicyRunner):
         ``iter`` (the last completed iteration's index) it holds ``iterations``, the number completed."""
         saved = self.alg.save()
         saved.update({"iter": self.current_learning_iteration, "iterations": self.completed_iterations,
-                      "infos": infos, "meta": self.meta})
+                      "wall_s": self.training_wall_s, "infos": infos, "meta": self.meta})
         with atomic_path(path) as tmp:
             torch.save(saved, tmp)
         self.logger.save_model(path, self.current_learning_iteration)  # uploads where W&B / Neptune log
@@ -214,6 +258,7 @@ class Runner(OnPolicyRunner):
         if self.alg.load(loaded, load_cfg, strict):
             done = completed_iterations(loaded)
             self.current_learning_iteration = done - 1 if done > 0 else None
+            self.wall_s_before = float(loaded.get("wall_s", 0.0))  # 0 for checkpoints older than the field
         return loaded["infos"]
 
     def warm_start(self, path: str, action_std: float | None = None) -> None:

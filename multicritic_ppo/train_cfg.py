@@ -43,7 +43,8 @@ class DistillationCfg:
 
     learning_rate: float = 1.0e-3
     num_learning_epochs: int = 8
-    gradient_length: int = 15
+    gradient_length: int = 16  # steps per gradient step: a divisor of epochs x steps (8 x 24 = 192); rsl-rl
+    # never backpropagates the remainder (its default 15 left 12 of the 192 steps out)
     loss_type: Literal["mse", "huber"] = "mse"
     max_grad_norm: float | None = None
     student_obs: tuple[str, ...] = ("policy",)
@@ -56,6 +57,10 @@ class TrainCfg:
     num_steps_per_env: int = 24
     max_iterations: int = 50000
     save_interval: int = 100  # [iterations] between checkpoints (the last one is always saved)
+    # [min] stop after the iteration at which the run's training wall time reaches this (every sitting counts:
+    # checkpoints carry it as ``wall_s``), whichever of it and max_iterations comes first; None: no limit.
+    # Comparisons at equal wall time (e.g. single vs multi critic) set it.
+    max_minutes: float | None = None
     seed: int = 0
     device: str = "cpu"
     torch_threads: int = 0  # torch threads of the PPO update; 0: every CPU of this process
@@ -74,6 +79,10 @@ class TrainCfg:
     # run ignores it (its own checkpoint has everything)
     init_action_std: float | None = None  # with init_checkpoint: the policy's action std after the warm start,
     # every action (None: the checkpoint's; a trained policy's std may be too narrow to explore a new skill)
+
+    def __post_init__(self) -> None:
+        if self.max_minutes is not None and not self.max_minutes > 0:
+            raise ValueError(f"train.max_minutes must be > 0 (or null: no wall-time limit), got {self.max_minutes}")
 
 
 def _model(cfg: ModelCfg, class_name: str, **extra: Any) -> dict:
@@ -100,6 +109,7 @@ def to_rsl_rl(cfg: TrainCfg, run_name: str = "") -> dict:
     return {
         "num_steps_per_env": cfg.num_steps_per_env,
         "save_interval": cfg.save_interval,
+        "max_minutes": cfg.max_minutes,
         "obs_groups": {k: list(v) for k, v in cfg.obs_groups.items()},
         "algorithm": algorithm,
         "actor": _model(cfg.actor, "MLPModel", distribution_cfg=_gaussian(a.init_noise_std)),
@@ -119,6 +129,7 @@ def to_rsl_rl_distillation(cfg: TrainCfg, run_name: str = "") -> dict:
     return {
         "num_steps_per_env": cfg.num_steps_per_env,
         "save_interval": cfg.save_interval,
+        "max_minutes": cfg.max_minutes,
         "obs_groups": {"student": list(d.student_obs), "teacher": list(d.teacher_obs)},
         "algorithm": {"class_name": "Distillation", "learning_rate": d.learning_rate,
                       "num_learning_epochs": d.num_learning_epochs, "gradient_length": d.gradient_length,

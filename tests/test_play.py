@@ -207,3 +207,48 @@ def test_compare_runs_each_controller_on_the_same_starts(checkpoint, tmp_path):
                    "--out", str(tmp_path / "bad"), "--no-progress"])
     with pytest.raises(SystemExit, match="unknown controller 'wbk'"):
         play.main(["--run", str(checkpoint), "--compare", "policy,wbk"])
+
+
+def saved_run(path, task: str, extra=(), distill: bool = False):
+    """A run folder with a policy of ``task`` (a student when ``distill``) whose actions are 0: the legs' targets
+    the default pose (the task offsets them from it), the arm's its current joints (weight compensated): it
+    stands, so every run is scored."""
+    from multicritic_ppo import to_rsl_rl_distillation
+    from multicritic_ppo.runs import write_config
+
+    path.mkdir()
+    cfg = load_task(task, ["env.sim.num_envs=2", *SMALL, *extra])
+    make = to_rsl_rl_distillation if distill else to_rsl_rl
+    runner = Runner(envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env)), make(cfg.train), log_dir=None,
+                    meta={"task": task, "mode": "distillation" if distill else "rl"})
+    last = [m for m in runner.alg.get_policy().modules() if isinstance(m, torch.nn.Linear)][-1]
+    torch.nn.init.zeros_(last.weight)
+    torch.nn.init.zeros_(last.bias)
+    runner.save(str(path / "model_0.pt"))
+    write_config(str(path), cfg)
+    return path
+
+
+def test_targets_evaluates_the_policy_its_student_and_the_deploy_loop(tmp_path):
+    """--targets: the suites, the robustness table, the student on the same runs, the student's ONNX in the
+    deploy loop at 400 Hz and 1 kHz, and targets.md with every row it could measure (walking not asked here)."""
+    teacher = saved_run(tmp_path / "teacher", "anymal_d_arm_cpu")
+    student = saved_run(tmp_path / "student", "anymal_d_arm_cpu", ["env.observations.noise=true",
+                                                                  "env.observations.clean_copy=true"], distill=True)
+    out = tmp_path / "eval"
+    play.main(["--run", str(teacher), "--targets", "--student", str(student / "model_0.pt"), "--eval", "linear",
+               "--states", "standing", "--robustness", "latency=1", "--starts", "1", "--max-duration", "7.1",
+               "--out", str(out), "--no-progress"])
+    assert len(json.load(open(out / "metrics.json"))) == len(json.load(open(out / "student" / "metrics.json"))) == 6
+    assert {r["perturbation"] for r in json.load(open(out / "robustness.json"))} == {"none", "latency=1"}
+    deploy = json.load(open(out / "deploy" / "sim_to_sim.json"))
+    assert set(deploy) == {"400 Hz newton", "1000 Hz newton"} and len(deploy["1000 Hz newton"]) == 6  # 6 lines x 1
+    rows = {line.split(" | ")[0].lstrip("| "): line for line in open(out / "targets.md").read().splitlines()
+            if line.startswith("| ")}
+    assert rows["walking, linear dr / dtheta"].endswith("| not measured |")
+    for measured in ("standing, linear dr / dtheta", "torso height while tracking (worst suite)", "20 ms latency (1 control step): dr / unperturbed dr",
+                     "torch-free deploy loop at 1 kHz vs 400 Hz: change of mean dr / dtheta",
+                     "distilled student: dr / dtheta vs the teacher"):
+        assert not rows[measured].endswith("| not measured |"), rows[measured]
+    with pytest.raises(SystemExit, match="--student is evaluated by --targets"):
+        play.main(["--run", str(teacher), "--eval", "linear", "--student", str(student / "model_0.pt")])

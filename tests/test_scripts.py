@@ -47,6 +47,35 @@ def test_plot_runs_keeps_the_latest_value_of_a_resumed_iteration(tmp_path, capsy
     assert "last 2 its (to 4): 1.0000" in capsys.readouterr().out
 
 
+def test_plot_runs_against_wall_time_cuts_at_equal_minutes(tmp_path, capsys):
+    # a fast run (6 s per iteration) and a slow one (12 s): at 1.0 min the fast one has done 10 iterations, the
+    # slow one 5; the error falls by 0.01 per iteration in both
+    runs = []
+    for name, seconds in (("2026-12-13_10-00-00_fast", 6.0), ("2026-12-13_10-00-01_slow", 12.0)):
+        run = tmp_path / name
+        writer = SummaryWriter(str(run))
+        for it in range(20):
+            writer.add_scalar("metrics/ee_pos_error", 1.0 - 0.01 * it, it)
+            writer.add_scalar("Performance/collection_time", seconds / 2, it)
+            writer.add_scalar("Performance/learning_time", seconds / 2, it)
+        writer.close()
+        runs.append(str(run))
+    assert plot_runs.wall_minutes(runs[1])[4] == 1.0  # 5 iterations x 12 s
+    plot_runs.main([*runs, "--tags", "metrics/ee_pos_error", "--out", str(tmp_path / "w.png"), "--smooth", "1",
+                    "--max-minutes", "1.0"])
+    out = capsys.readouterr().out
+    assert "fast" in out and "(to 1.0 min): 0.9100" in out  # iteration 9: 1 - 0.09
+    assert "(to 1.0 min): 0.9600" in out  # the slow run's iteration 4
+    bare = tmp_path / "2026-12-13_10-00-02_bare"
+    writer = SummaryWriter(str(bare))
+    writer.add_scalar("metrics/ee_pos_error", 1.0, 0)
+    writer.close()
+    import pytest
+
+    with pytest.raises(ValueError, match="cannot plot against wall time"):
+        plot_runs.main([str(bare), "--x", "wall", "--out", str(tmp_path / "b.png")])
+
+
 def random_run(path, name: str = "model_7.pt"):
     """A run folder with a randomly initialised stand policy (small networks) and its config."""
     import envs

@@ -1,5 +1,6 @@
 """train.py and the sweep driver end to end on the CPU (tiny runs)."""
 
+import json
 import os
 import sys
 
@@ -84,6 +85,36 @@ def test_train_resume_and_distill(tmp_path, capsys):
     assert os.path.exists(os.path.join(student, "exports", "policy.onnx"))
     cfg = yaml.safe_load(open(os.path.join(student, "config.yaml")))
     assert cfg["env"]["observations"]["noise"] and cfg["env"]["observations"]["clean_copy"]
+    # play.py evaluates a student checkpoint (its policy observations only, with its training noise)
+    play.main(["--run", student, "--eval", "linear", "--max-duration", "0.5", "--out", str(tmp_path / "eval"),
+               "--no-progress", "--starts", "1", "--no-robustness"])
+    assert len(json.load(open(tmp_path / "eval" / "metrics.json"))) == 6
+
+
+def test_wall_time_budget_stops_saves_and_counts_every_sitting(tmp_path, capsys):
+    import torch
+
+    # a budget far below one iteration's time: the run stops, saved, after its first iteration
+    run = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "5", "--max_minutes", "1e-9",
+                      "--log_root", str(tmp_path), *TINY])
+    assert "wall-time budget of 0.0 min reached after 1 iterations" in capsys.readouterr().out
+    first = torch.load(os.path.join(run, "model_0.pt"), weights_only=False)
+    assert first["iterations"] == 1 and first["wall_s"] > 0 and not os.path.exists(os.path.join(run, "model_1.pt"))
+    assert os.path.exists(os.path.join(run, "exports", "policy.onnx"))
+    # resumed with the budget spent: nothing trains, nothing new is saved
+    train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "5", "--max_minutes", "1e-9",
+                "--log_root", str(tmp_path), "--resume", run, *TINY])
+    assert "nothing to do" in capsys.readouterr().out and not os.path.exists(os.path.join(run, "model_1.pt"))
+    # resumed without a budget: the second sitting's time adds to the first's
+    train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
+                "--resume", run, *TINY])
+    second = torch.load(os.path.join(run, "model_1.pt"), weights_only=False)
+    assert second["iterations"] == 2 and second["wall_s"] > first["wall_s"]
+
+
+def test_a_wall_time_budget_must_be_positive():
+    with pytest.raises(SystemExit, match="max_minutes must be > 0"):
+        train.main(["--task", "anymal_d_arm_fixed", "--print-config", "--max_minutes", "0"])
 
 
 def test_distill_without_teacher_is_an_error():

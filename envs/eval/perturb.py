@@ -46,8 +46,9 @@ KEYS = {  # key: (type, lower bound, bound included, meaning)
     "noise": (float, 0.0, True, "observation noise [x the student ranges]"),
 }
 DEFAULT_PUSH_EVERY = 3.0  # [s]
-STANDARD = ("push=0.3,every=3", "push=0.3,every=3,push_obs=0", "friction=0.4", "payload=1.5", "latency=1",
-            "latency_ms=10", "noise=1")  # 10 ms: half a control step, whatever the physics step
+STANDARD = ("push=0.3,every=3", "push=0.3,every=3,push_obs=0", "push=0.5,every=3", "friction=0.4", "payload=1.5",
+            "latency=1", "latency_ms=10", "noise=1")  # 10 ms: half a control step, whatever the physics step;
+# push=0.5 and latency=1 are the walk-and-reach targets' (envs.eval.targets)
 ROBUSTNESS_SUITE = ("linear", 0.1)  # the 30 cm lines along x, y, z of T at 0.1 m/s: 10 s per run
 NOMINAL_RANDOMIZATION = ("enabled=true", "foot_friction=null", "foot_dynamic_friction=null",
                          "torso_mass_delta=[0.0, 0.0]", "ee_mass=[0.0, 0.0]", "torso_force=0.0", "torso_torque=0.0",

@@ -11,7 +11,7 @@ from envs.tasks import load_task
 from deploy import se3
 from deploy.controller import Controller
 from envs import lie
-from multicritic_ppo import Runner, to_rsl_rl
+from multicritic_ppo import Runner, to_rsl_rl, to_rsl_rl_distillation
 
 SMALL = ["train.actor.hidden_dims=[64, 32]", "train.critic.hidden_dims=[64, 32]"]
 
@@ -49,13 +49,18 @@ def env_data(env, i):
 # joint-position observations); the third case bends the wrist the other way; the last is the second robot
 # (17 joints, a 5-DoF arm: robots/quadruped_arm5.py), which no code in deploy/ knows; the walk recipe holds
 # its arm (env.actions.hold_arm), observes the legs only (joint terms and last actions select joints) and offsets
-# its legs from the default pose (env.actions.leg_reference), also from the current joints
-@pytest.mark.parametrize("task,frame,extra", [
-    ("anymal_d_arm_stand", "base", []), ("anymal_d_arm", "control", []), ("anymal_d_arm_walk_cpu", "base", []),
-    ("anymal_d_arm_walk_cpu", "base", ["env.actions.leg_reference=current"]),
-    ("anymal_d_arm_stand_cpu", "base", ["env.robot.default_arm_pos=[0.0, -0.7, 1.4, 0.0, 0.8, 0.0]"]),
-    ("quadruped_arm5_stand", "control", [])])
-def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, task, frame, extra):
+# its legs from the default pose (env.actions.leg_reference), also from the current joints; the whole-task CPU
+# recipe offsets the legs from the default pose and the arm from its current joints (static walk), and its
+# distilled student reads the policy observations only: the controller computes no privileged term for it
+@pytest.mark.parametrize("task,frame,extra,student", [
+    ("anymal_d_arm_stand", "base", [], False), ("anymal_d_arm", "control", [], False),
+    ("anymal_d_arm_walk_cpu", "base", [], False),
+    ("anymal_d_arm_walk_cpu", "base", ["env.actions.leg_reference=current"], False),
+    ("anymal_d_arm_stand_cpu", "base", ["env.robot.default_arm_pos=[0.0, -0.7, 1.4, 0.0, 0.8, 0.0]"], False),
+    ("anymal_d_arm_cpu", "base", [], False),
+    ("anymal_d_arm_cpu", "control", ["env.observations.clean_copy=true"], True),
+    ("quadruped_arm5_stand", "control", [], False)])
+def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, monkeypatch, task, frame, extra, student):
     """From a reset, the controller runs beside the env for 40 ticks on the env's own MuJoCo state with its own
     update rules (joint history, last action, gait phase, contacts, air times); only the commands (inputs)
     and the initial gait phase are taken from the env. Its observations equal the env's and its ONNX actions
@@ -66,19 +71,29 @@ def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, task
                  f"env.curriculum.command_frame={frame}", *SMALL, *extra, *no_falls]  # one episode of 40 ticks
     cfg = load_task(task, overrides)
     vec = envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env))
-    runner = Runner(vec, to_rsl_rl(cfg.train), log_dir=None, meta={"task": task})
+    runner = Runner(vec, (to_rsl_rl_distillation if student else to_rsl_rl)(cfg.train), log_dir=None,
+                    meta={"task": task})
     torch.manual_seed(0)
     spread = 0.12 if cfg.env.actions.leg_reference == "default" else 0.05  # about the default pose a policy
-    for p in runner.alg.actor.parameters():  # a non-trivial policy                # needs more to move a foot
+    actor = runner.alg.get_policy()  # a non-trivial policy (the student's)     # needs more to move a foot
+    for p in actor.parameters():
         p.data.normal_(0, spread)
-    runner.alg.actor.obs_normalizer._std.fill_(2.0)
+    actor.obs_normalizer._std.fill_(2.0)
     paths = runner.export(str(tmp_path), ["onnx"])
     policy = runner.get_inference_policy()
+    if student:  # no privileged term is called: the robot cannot measure them
+        import deploy.observations as O
+
+        for name in ("feet_contact", "feet_friction", "feet_air_time", "base_wrench", "base_push", "base_mass",
+                     "ee_wrench", "ee_mass"):
+            monkeypatch.setitem(O.TERMS, name, lambda *a, name=name, **k: pytest.fail(f"{name} was called"))
+        assert list(policy.obs_groups) == ["policy"]
     env, i = vec.env, 1
     obs = env.reset()
     ctrl = Controller(paths["onnx"], env.backend.get_model(i), dt=env.step_dt)
     ctrl.reset_state(env_data(env, i))
     ctrl.phase = float(env.commands.gait.phase[i])  # the env draws its initial phase
+    lifted = np.zeros(len(ctrl.in_contact), dtype=bool)
     for tick in range(40):
         data = env_data(env, i)
         ee = env.commands.ee
@@ -94,8 +109,9 @@ def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, task
         np.testing.assert_allclose(targets, env.action.targets(actions, env.robot.joint_pos)[i].numpy(), atol=1e-5)
         obs, *_ = vec.step(actions)
         ctrl.update_contacts(env_data(env, i))
+        lifted |= ~ctrl.in_contact.astype(bool)
         assert env.episode_length[i] == tick + 1  # no reset: one episode throughout
-    assert ctrl.air_time.max() > 0 or not ctrl.in_contact.all()  # the feet moved: the contact rules were exercised
+    assert lifted.any()  # a foot left the ground: the contact and air-time rules were exercised
 
 
 def test_deployment_model_is_the_trained_robot():

@@ -1,0 +1,79 @@
+# The CPU recipe of the paper's whole task (issue 21): walk on base-velocity commands with the static-walk gait
+# while the EE tracks twist commands along trajectories to goals in the 1 m ball at the shoulder, EE commands
+# in the base frame first and in the control frame after the switch, full domain randomization plus what the
+# hardware does (action latency, harder pushes). One policy, three critics (loco, mani, cs). Differences from
+# the paper's task (anymal_d_arm), each for the ~6 hours of a 2-core machine:
+#   * the robot of the CPU recipes (anymal_d_arm_stand_cpu): the arm's weight compensated, the wrist bent away
+#     from its singularity;
+#   * the legs' actions offset the DEFAULT pose (env.actions.leg_reference: default): with the paper's offsets
+#     from the current joints three legs-only runs stood still (README "The decoupled baseline's legs"); the
+#     arm keeps the paper's offsets from its current joints (with its weight compensated it holds still at
+#     a = 0, what the stand recipe learned to reach with);
+#   * base commands of +-0.5 m/s and rad/s (the paper's +-0.25 inside them), with the legs recipe's wider,
+#     heavier velocity kernels: at +-0.25 standing still keeps most of the tracking reward;
+#   * flat ground (the evaluation's), no terrain curriculum: rough ground costs ~1.3x physics time per step;
+#   * EE goals first within 0.5 m of the EE (the stand recipe's), the whole 1 m ball from iteration 300, at
+#     most 0.25 m/s along the trajectory (the evaluation's speeds); the fine orientation kernel widened
+#     (s 0.01 -> 0.05) beside a coarse one (s 0.5), the stand recipe's late settings, from the start;
+#   * the command-frame switch (base -> control frame) at iteration 1500 instead of 3000;
+#   * pushes of up to 0.5 m/s (the paper's 0.2), an action latency of 0 or 1 control step per episode;
+#   * [256, 128] networks, initial action noise 0.5, entropy bonus 0.01 (the legs recipe's);
+#   * the torso-height termination rising from 0.25 m to 0.40 m over iterations 300-600.
+task: {gym_id: AnymalDArmCpu-v0, description: "the CPU recipe of the paper's task: walk (static walk) and track EE twists"}
+base: base.yaml
+env:
+  sim:
+    num_envs: 512
+  robot:
+    arm_gravity_compensation: 1.0
+    default_arm_pos: [0.0, -0.7, 1.4, 0.0, -1.0, 0.0]
+  actions:
+    leg_reference: default
+  commands:
+    ee:
+      max_goal_distance: 0.5  # null (the whole ball) from iteration 300: curriculum.command_changes
+      max_lin_speed: 0.25
+    base_velocity:
+      lin_vel_x: [-0.5, 0.5]
+      lin_vel_y: [-0.5, 0.5]
+      ang_vel_z: [-0.5, 0.5]
+      zero_probability: 0.2
+    gait:
+      gait: static_walk
+      frequency: 1.0
+  terrain:
+    type: plane
+    curriculum: false
+  randomization:
+    push_lin_vel: 0.5
+    push_ang_vel: 0.3
+    latency_steps: [0, 1]
+  rewards:
+    loco:
+      terms:
+        base_lin_vel_xy_exp: {weight: 4.0, params: {s: 0.25}}
+        base_ang_vel_z_exp: {weight: 2.0, params: {s: 0.25}}
+        base_ang_vel_xy_exp: {weight: 0.5, params: {s: 0.2}}
+        base_height_exp: {weight: 2.0, params: {s: 0.02}}
+    mani:
+      terms:
+        ee_orient_exp: {weight: 4.0, params: {s: 0.05}}
+        ee_orient_coarse: {func: ee_orient_exp, weight: 2.0, params: {s: 0.5}}
+  terminations:
+    min_base_height: 0.40
+  curriculum:
+    switch_iteration: 1500
+    min_base_height_start: 0.25
+    min_base_height_iterations: [300, 600]
+    command_changes:
+      - {iteration: 300, command: ee, params: {max_goal_distance: null}}
+train:
+  actor:
+    hidden_dims: [256, 128]
+  critic:
+    hidden_dims: [256, 128]
+  algorithm:
+    init_noise_std: 0.5
+    entropy_coef: 0.01
+  max_iterations: 2400
+  save_interval: 50
