@@ -11,6 +11,12 @@
    orientation error against the goal, the mean torso height, and the fraction of steps each arm joint
    spends within 0.02 rad of a limit. A gap between 1 and 2 means the evaluation leaves the training
    distribution; a large 2 means the policy has not learned it.
+3. (a task with base-velocity commands) The gait under a fixed base command ``--gait-command`` on the same
+   envs and seconds (the first second skipped): the measured base velocity against it, the torso height, per
+   foot the fraction of steps in contact (force above the MDP's contact threshold) against the commanded
+   stance fraction, the fraction of commanded swing steps with the foot unloaded and of stance steps loaded,
+   the mean horizontal speed of a foot in contact (slip) and its highest point. A foot that never leaves the
+   ground, or one that drags in its swing, shows here long before the tracking error says why.
 
 The config is the run's (``multicritic_ppo.runs.run_config``, overrides on top) and the checkpoint's iteration sets the
 curricula, as in ``play.py``.
@@ -40,6 +46,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--max-duration", type=float, help="cut the evaluation runs after this many seconds")
     p.add_argument("--train-envs", type=int, default=64)
     p.add_argument("--train-seconds", type=float, default=20.0)
+    p.add_argument("--gait-command", default="0.2,0,0", help="part 3: the base command v_x,v_y,w_z [m/s, rad/s]")
     p.add_argument("overrides", nargs="*", help="dotted overrides of the run's config")
     return p.parse_args(argv)
 
@@ -120,12 +127,55 @@ def training_commands(policy, cfg, iteration: int, num_envs: int, seconds: float
             "  fraction of steps on a limit, arm joints 1-6: " + " ".join(f"{x:.3f}" for x in limit.tolist())]
 
 
+def gait(policy, cfg, iteration: int, num_envs: int, seconds: float, command: list[float]) -> list[str]:
+    """Part 3: contact timing, foot loading and slip, and base velocity under a fixed base command."""
+    import play
+
+    env = play.make_env(cfg, num_envs, "cpu", iteration)
+    env.reset()
+    env.commands.base_velocity.fixed = torch.tensor(command)
+    obs = env.refresh_commands()
+    skip = int(round(1.0 / env.step_dt))
+    rec = {k: [] for k in ("v", "h", "contact", "desired", "slip", "height")}
+    for k in range(max(int(seconds / env.step_dt), skip + 1)):
+        with torch.inference_mode():
+            obs = env.step(policy(obs))[0]
+        if k < skip:
+            continue
+        r = env.robot
+        rec["v"].append(torch.cat([r.base_lin_vel_b[:, :2], r.base_ang_vel_b[:, 2:]], dim=-1))
+        rec["h"].append(r.base_height.clone())
+        rec["contact"].append((r.foot_force_w[..., 2] > env.buffers.contact_force).float())
+        rec["desired"].append(env.commands.gait.desired_contact.clone())
+        rec["slip"].append(r.foot_vel_w[..., :2].norm(dim=-1))
+        rec["height"].append(r.foot_height.clone())
+    R = {k: torch.stack(v) for k, v in rec.items()}  # (T, N, ...)
+    c, d = R["contact"], R["desired"]
+    per_foot = lambda x: " ".join(f"{v:.2f}" for v in x.tolist())  # noqa: E731
+    feet = " ".join(env.robot_desc.feet)
+    return [f"gait under the base command {command} ({num_envs} envs, {seconds:g} s, the first 1 s skipped; "
+            f"feet {feet})",
+            f"  base v_x v_y w_z mean {per_foot(R['v'].mean(dim=(0, 1)))}; torso height mean {R['h'].mean():.3f} m",
+            f"  in contact {per_foot(c.mean(dim=(0, 1)))}; commanded stance {per_foot(d.mean(dim=(0, 1)))}",
+            f"  swing steps unloaded {per_foot(((1 - c) * (1 - d)).sum(dim=(0, 1)) / (1 - d).sum(dim=(0, 1)).clamp(min=1))};"
+            f" stance steps loaded {per_foot((c * d).sum(dim=(0, 1)) / d.sum(dim=(0, 1)).clamp(min=1))}",
+            f"  slip in contact {per_foot((R['slip'] * c).sum(dim=(0, 1)) / c.sum(dim=(0, 1)).clamp(min=1))} m/s; "
+            f"highest foot point {per_foot(R['height'].amax(dim=0).mean(dim=0))} m"]
+
+
 def main(argv=None) -> list[str]:
     args = parse_args(argv)
     policy, cfg, iteration = load(args)
     lines = [f"iteration {iteration}"]
     lines += evaluation_runs(policy, cfg, iteration, args.every, args.max_duration)
     lines += training_commands(policy, cfg, iteration, args.train_envs, args.train_seconds)
+    import play
+
+    if play.commands_base_velocity(cfg):
+        command = [float(x) for x in args.gait_command.split(",")]
+        if len(command) != 3:
+            sys.exit(f"error: --gait-command takes v_x,v_y,w_z, got '{args.gait_command}'")
+        lines += gait(policy, cfg, iteration, args.train_envs, args.train_seconds, command)
     print("\n".join(lines))
     return lines
 

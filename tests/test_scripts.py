@@ -76,17 +76,24 @@ def test_plot_runs_against_wall_time_cuts_at_equal_minutes(tmp_path, capsys):
         plot_runs.main([str(bare), "--x", "wall", "--out", str(tmp_path / "b.png")])
 
 
-def random_run(path, name: str = "model_7.pt"):
-    """A run folder with a randomly initialised stand policy (small networks) and its config."""
+def random_run(path, name: str = "model_7.pt", task: str = "anymal_d_arm_stand", zero_actions: bool = False):
+    """A run folder with a randomly initialised policy of ``task`` (small networks) and its config; with
+    ``zero_actions`` its actions are 0 (its last layer zeroed)."""
+    import torch
+
     import envs
     from envs.tasks import load_task
     from multicritic_ppo import Runner, to_rsl_rl
     from multicritic_ppo.runs import write_config
 
-    cfg = load_task("anymal_d_arm_stand", ["env.sim.num_envs=2", "train.actor.hidden_dims=[32, 32]",
-                                           "train.critic.hidden_dims=[32, 32]"])
+    cfg = load_task(task, ["env.sim.num_envs=2", "train.actor.hidden_dims=[32, 32]",
+                           "train.critic.hidden_dims=[32, 32]"])
     runner = Runner(envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env)), to_rsl_rl(cfg.train), log_dir=None,
-                    meta={"task": "anymal_d_arm_stand", "mode": "rl"})
+                    meta={"task": task, "mode": "rl"})
+    if zero_actions:
+        last = [m for m in runner.alg.get_policy().modules() if isinstance(m, torch.nn.Linear)][-1]
+        torch.nn.init.zeros_(last.weight)
+        torch.nn.init.zeros_(last.bias)
     path.mkdir()
     runner.save(str(path / name))
     write_config(str(path), cfg)
@@ -129,3 +136,19 @@ def test_diagnose_policy_samples_every_run_and_the_training_commands(tmp_path):
     assert first[:2] == ["t", "0.1"] and abs(height - 0.59) < 0.1 and abs(elbow - 1.4) < 0.3
     fractions = [float(x) for x in lines[-1].split(":")[1].split()]
     assert len(fractions) == 6 and all(0.0 <= f <= 1.0 for f in fractions)
+
+
+def test_diagnose_policy_gait_part_of_a_standing_policy_under_a_walk_command(tmp_path):
+    """A policy whose actions are 0 holds the default pose (the walk-and-reach recipe offsets its legs from it):
+    commanded to walk, every foot stays loaded through its swing phases; the static walk commands each foot
+    in stance 3/4 of the time (swing fraction 0.25; 5 whole cycles at 1 Hz are scored)."""
+    run = random_run(tmp_path / "run", task="anymal_d_arm_cpu", zero_actions=True)
+    lines = diagnose_policy.main(["--run", str(run), "--max-duration", "0.1", "--train-envs", "2",
+                                  "--train-seconds", "6", "--gait-command", "0.3,0,0"])
+    part = lines[[k for k, ln in enumerate(lines) if ln.startswith("gait under the base command")][0]:]
+    assert "feet LF LH RF RH" in part[0]
+    contact, stance = (ln.split("; ")[k].split()[-4:] for k, ln in ((0, part[2]), (1, part[2])))
+    assert contact == ["1.00"] * 4 and stance == ["0.75"] * 4
+    assert part[3].split(";")[0].split()[-4:] == ["0.00"] * 4  # no swing step unloaded
+    speed = [float(v) for v in part[1].split(";")[0].split()[-3:]]
+    assert abs(speed[0]) < 0.05  # it does not walk
