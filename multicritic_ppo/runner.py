@@ -165,7 +165,7 @@ class Runner(OnPolicyRunner):
         if isinstance(self.alg, Distillation) and not self.alg.teacher_loaded:
             raise ValueError("no teacher loaded: pass --teacher <run dir or checkpoint> to distil a student")
         budget = self._budget_s()
-        if budget is not None and self.wall_s_before >= budget:
+        if budget is not None and self._any_rank(self.wall_s_before >= budget):
             print(f"the wall-time budget of {budget / 60:.1f} min is spent ({self.wall_s_before / 60:.1f} min "
                   f"trained): nothing to do")
             return
@@ -194,7 +194,16 @@ class Runner(OnPolicyRunner):
         stats_dict["Perf/rss_mb"] = _rss_mb()
         stats_dict["Perf/training_wall_min"] = runner.training_wall_s / 60.0
         budget = runner._budget_s()
-        runner._budget_reached = budget is not None and runner.training_wall_s >= budget
+        runner._budget_reached = budget is not None and runner._any_rank(runner.training_wall_s >= budget)
+
+    def _any_rank(self, flag: bool) -> bool:
+        """``flag`` on any process (an all-reduce under torchrun): every rank takes the same decision, or one would
+        wait forever in the next collective for a rank that stopped."""
+        if not self.is_distributed:
+            return flag
+        value = torch.tensor([float(flag)], device=self.device)
+        torch.distributed.all_reduce(value, op=torch.distributed.ReduceOp.MAX)
+        return bool(value.item())
 
     def _stop_after_log(self, log):
         """``logger.log`` that raises ``WallTimeReached`` after logging the iteration that spent the budget (the

@@ -21,8 +21,15 @@ def main(out_dir: str) -> None:
     init = {"actor": {k: v.clone() for k, v in alg.actor.state_dict().items()},
             "critic": {k: v.clone() for k, v in alg.critic.state_dict().items()}}
     runner.learn(2)
-    torch.save({"actor": alg.actor.state_dict(), "critic": alg.critic.state_dict(), "lr": alg.learning_rate,
-                "init": init}, os.path.join(out_dir, f"rank{rank}.pt"))
+    trained = {"actor": {k: v.clone() for k, v in alg.actor.state_dict().items()},
+               "critic": {k: v.clone() for k, v in alg.critic.state_dict().items()}}
+    # a wall-time budget spent on rank 0 only (1e-9 min; rank 1's is 1e6 min): both ranks stop together, after
+    # one more iteration of a second sitting -- a rank that went on would wait forever in the next all-reduce
+    runner.cfg["max_minutes"] = 1e-9 if rank == 0 else 1e6
+    runner.wall_s_before = 0.0
+    runner.learn(5)
+    torch.save({**trained, "lr": alg.learning_rate, "init": init, "iterations": runner.completed_iterations},
+               os.path.join(out_dir, f"rank{rank}.pt"))
     torch.distributed.destroy_process_group()
 
 

@@ -1,6 +1,6 @@
 """torchrun with 2 CPU processes (gloo): the ranks start from different weights and collect different data
 (other seeds); after 2 iterations every parameter is identical on both ranks, and has moved from where the
-broadcast started it."""
+broadcast started it; a wall-time budget reached on one rank stops every rank at the same iteration."""
 
 import os
 import socket
@@ -26,6 +26,7 @@ def test_two_process_training_keeps_ranks_identical(tmp_path):
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     r0, r1 = (torch.load(tmp_path / f"rank{r}.pt") for r in (0, 1))
     assert r0["lr"] == r1["lr"]
+    assert r0["iterations"] == r1["iterations"] == 3  # 2, then 1 of the budgeted sitting on both ranks
     for part in ("actor", "critic"):
         assert r0[part].keys() == r1[part].keys()
         weights = [k for k in r0[part] if k.endswith("weight") and "normalizer" not in k]
