@@ -1,6 +1,6 @@
 """Run a trained policy: the paper's evaluation suite, plots, video, viewer, export (SPEC 7).
 
-    python play.py                                            # the shipped policy on the standing suite
+    python play.py                        # the shipped policy: the targets suites, robustness, deploy loop, targets.md
     python play.py --run logs/anymal_d_arm_stand/<run> --eval linear,circle --out eval/
     python play.py --checkpoint model_1000.pt --task anymal_d_arm --eval all --states standing,walking
     python play.py --run <run> --export onnx,jit
@@ -18,8 +18,12 @@ results go to ``--out`` (default ``<run>/eval``): ``metrics.json`` (a record per
 ``tables.md`` (mean ± std over starts, falls/starts, torso height) and one PNG per run (start 0).
 ``--perturb`` runs them under a perturbation (``envs.eval.perturb``; default output ``<run>/eval_<perturbation>``,
 e.g. ``eval_push=0.5_every=3``); ``--robustness`` (on by default when no
-suite, path, perturbation, export or video is asked for) writes ``robustness.md`` / ``robustness.json``: the
+suite, path, perturbation, export or video is asked for, and with ``--targets``) writes ``robustness.md`` / ``robustness.json``: the
 lines at 0.1 m/s under each perturbation of a standard set and unperturbed, from the same starts.
+``--targets`` (on in a plain ``play.py``: nothing but ``--run`` / ``--checkpoint`` / ``--starts`` / ``--states`` /
+``--student`` asked for) runs the walk-and-reach targets' suites, the robustness table, the student (``--student``)
+on the same runs and starts and the deploy loop at 400 Hz and 1 kHz, and writes ``targets.md``
+(``envs.eval.targets``); ``--robustness`` alone runs the robustness table only.
 ``--compare`` runs controllers side by side (``envs.eval.compare``: the policy, the decoupled baseline -- the
 legs-only policy of ``--legs`` with the DLS arm IK -- and the whole-body IK) on the same suites (default
 linear, circle, workspace sweep; standing and walking) and starts, and writes the Table-3-shaped
@@ -43,6 +47,7 @@ EVAL_OVERRIDES = ["env.randomization.enabled=false", "env.terrain.type=plane", "
 DEFAULT_LEGS = os.path.join(os.path.dirname(os.path.dirname(DEFAULT_CHECKPOINT)), "anymal_d_arm_walk_cpu", "model.pt")
 DEFAULT_STUDENT = os.path.join(os.path.dirname(os.path.dirname(DEFAULT_CHECKPOINT)), "anymal_d_arm_cpu_student", "model.pt")
 TARGET_SUITES = "linear,circle,semicircle,rotation,chicken_head"  # what the targets table (envs.eval.targets) reads
+WALKING_SUITES = ("chicken_head",)  # walking runs whatever --states say: left out for a standing policy
 DEFAULT_STARTS = 32  # random initial states per run: a 5 % fall rate shows as ~1.6 falls per path
 DEFAULT_DEPLOY_STARTS = 4  # the deployment loop: one env at a time, at two physics settings
 
@@ -128,11 +133,18 @@ def load_config(task: str, checkpoint_dir: str, overrides):
     return task_from_dict(saved, overrides)
 
 
-def checkpoint_task(path: str) -> tuple[str | None, int]:
+def checkpoint_info(path: str) -> tuple[str | None, int, str]:
+    """(task, completed iterations, mode) of a checkpoint: mode ``rl`` (a PPO actor) or ``distillation`` (a
+    student), from its metadata."""
     from multicritic_ppo.runner import completed_iterations, read_checkpoint
 
     loaded = read_checkpoint(path)
-    return (loaded.get("meta") or {}).get("task"), completed_iterations(loaded)
+    meta = loaded.get("meta") or {}
+    return meta.get("task"), completed_iterations(loaded), meta.get("mode", "rl")
+
+
+def checkpoint_task(path: str) -> tuple[str | None, int]:
+    return checkpoint_info(path)[:2]
 
 
 def eval_env_cfg(task_cfg, num_envs: int, perturbation=None):
@@ -161,21 +173,13 @@ def make_env(task_cfg, num_envs: int, device: str, iteration: int, perturbation=
     return env
 
 
-def checkpoint_mode(path: str) -> str:
-    """``rl`` (a PPO actor) or ``distillation`` (a student) from the checkpoint's metadata."""
-    from multicritic_ppo.runner import read_checkpoint
-
-    return (read_checkpoint(path).get("meta") or {}).get("mode", "rl")
-
-
 def load_policy(args, task: str, task_cfg, checkpoint: str, device: str):
     """The deterministic policy of the checkpoint -- a PPO actor, or a distilled student -- and its runner, for
     exports."""
     from envs import RslRlVecEnv
     from multicritic_ppo import Runner, to_rsl_rl, to_rsl_rl_distillation
 
-    _, iteration = checkpoint_task(checkpoint)
-    mode = checkpoint_mode(checkpoint)
+    _, iteration, mode = checkpoint_info(checkpoint)
     env = RslRlVecEnv(make_env(task_cfg, 1, device, iteration))
     make_cfg = to_rsl_rl_distillation if mode == "distillation" else to_rsl_rl
     runner = Runner(env, make_cfg(task_cfg.train), log_dir=None, device=device, meta={"task": task, "mode": mode})
@@ -319,14 +323,16 @@ def evaluate_targets(args, policy, runner, task_cfg, iteration: int, out_dir: st
     from envs.eval.targets import Evidence, targets_table
     from robots import ROBOTS
 
-    args.eval = args.eval or TARGET_SUITES
-    args.states = args.states or ("standing,walking" if commands_base_velocity(task_cfg) else "standing")
+    walks = commands_base_velocity(task_cfg)
+    args.eval = args.eval or ",".join(s for s in TARGET_SUITES.split(",") if walks or s not in WALKING_SUITES)
+    args.states = args.states or ("standing,walking" if walks else "standing")
     recs = evaluate(args, policy, task_cfg, iteration, out_dir)
     robust = robustness(args, policy, task_cfg, iteration, out_dir) if args.run_robustness else []
     student, deployed = [], runner
     if args.student:
         s_task, _ = checkpoint_task(args.student)
-        s_cfg = load_config(s_task or args.task, os.path.dirname(os.path.abspath(args.student)), [])
+        same_starts = [f"env.sim.seed={task_cfg.env.sim.seed}"]  # the evaluation's starts are drawn from it
+        s_cfg = load_config(s_task or args.task, os.path.dirname(os.path.abspath(args.student)), same_starts)
         s_policy, deployed, s_iteration = load_policy(args, s_task, s_cfg, args.student, args.device)
         print(f"student: {args.student} (task {s_task}, iteration {s_iteration})")
         student = evaluate(args, s_policy, s_cfg, s_iteration, os.path.join(out_dir, "student"))
@@ -429,16 +435,20 @@ def check_args(args) -> None:
             raise FileNotFoundError(f"--legs {args.legs}: no such file (the decoupled baseline's legs policy)")
     plain = not (args.eval or args.path or args.perturb or args.export or args.video or args.viewer or args.onnx
                  or args.compare)
-    args.run_targets = not args.no_targets and (args.targets or plain)
+    args.run_targets = not args.no_targets and (args.targets or (plain and args.robustness is None))
     if args.targets and args.no_targets:
         sys.exit("error: --targets and --no-targets contradict each other")
+    if args.targets and (args.onnx or args.compare or args.perturb or args.export or args.video or args.viewer):
+        sys.exit("error: --targets evaluates in the env unperturbed: leave out --onnx, --compare, --perturb, --export, "
+                 "--video and --viewer (--eval / --path / --states / --starts choose its runs)")
     args.run_robustness = not args.no_robustness and (args.robustness is not None or plain or args.run_targets)
     if args.student and not os.path.isfile(args.student):
         raise FileNotFoundError(f"--student {args.student}: no such file")
     if args.student and not args.run_targets:
         sys.exit("error: --student is evaluated by --targets")
-    if args.run_targets and not args.student and not (args.run or args.checkpoint) and os.path.isfile(DEFAULT_STUDENT):
-        args.student = DEFAULT_STUDENT
+    if (args.run_targets and not args.student and not (args.run or args.checkpoint) and os.path.isfile(DEFAULT_STUDENT)
+            and checkpoint_task(DEFAULT_STUDENT)[0] == checkpoint_task(DEFAULT_CHECKPOINT)[0]):
+        args.student = DEFAULT_STUDENT  # the shipped student of the shipped policy's task
     if args.controller and not args.onnx:
         sys.exit("error: --controller picks what the --onnx deployment loop runs; in the env use --compare")
     if args.onnx and (args.perturb or args.robustness):

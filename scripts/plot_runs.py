@@ -6,9 +6,9 @@
 One panel per tag, one line per run (labelled by the run folder's name after the timestamp), values
 against the learning iteration, smoothed with a moving average of --smooth iterations. A resumed run's
 repeated iterations keep their latest value. ``--max-iteration`` cuts every run there (compare a long run's
-start with short ablation runs). ``--x wall`` plots against the run's training wall time instead (minutes
-of collection and update summed over its iterations, from rsl-rl's ``Performance/*_time`` logs: start-up,
-saves and evaluation excluded), ``--max-minutes`` cuts there: comparisons at equal wall time (single vs multi
+start with short ablation runs). ``--x wall`` plots against the run's training wall time instead (the
+runner's ``Perf/training_wall_min``, what ``train.max_minutes`` counts; for older runs the minutes of collection
+and update summed over the iterations, rsl-rl's ``Performance/*_time``), ``--max-minutes`` cuts there: comparisons at equal wall time (single vs multi
 critic). It also prints, per run and tag, the mean of the last --smooth values.
 """
 
@@ -27,6 +27,7 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 
 DEFAULT_TAGS = ("metrics/ee_pos_error", "metrics/base_vel_error")
 TIME_TAGS = ("Performance/collection_time", "Performance/learning_time")
+WALL_TAG = "Perf/training_wall_min"
 LABELS = {"metrics/ee_pos_error": "EE position error [m]", "metrics/ee_orient_error": "EE orientation error [rad]",
           "metrics/base_vel_error": "base velocity error [m/s]"}
 
@@ -44,7 +45,12 @@ def load(run: str, tags) -> dict[str, tuple[np.ndarray, np.ndarray]]:
 
 
 def wall_minutes(run: str) -> dict[int, float]:
-    """Iteration -> training wall time [min] at its end: the cumulative collection + update time."""
+    """Iteration -> training wall time [min] at its end: the runner's ``Perf/training_wall_min`` (what
+    ``train.max_minutes`` counts: every sitting, start-up and saves included), else, for runs logged before it
+    existed, the cumulative collection + update time."""
+    logged = load(run, [WALL_TAG]).get(WALL_TAG)
+    if logged is not None:
+        return dict(zip(logged[0].tolist(), logged[1].tolist()))
     times = load(run, TIME_TAGS)
     if len(times) < len(TIME_TAGS):
         raise ValueError(f"{run} has no {' / '.join(TIME_TAGS)} logs: cannot plot against wall time")

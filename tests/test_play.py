@@ -250,5 +250,7 @@ def test_targets_evaluates_the_policy_its_student_and_the_deploy_loop(tmp_path):
                      "torch-free deploy loop at 1 kHz vs 400 Hz: change of mean dr / dtheta",
                      "distilled student: dr / dtheta vs the teacher"):
         assert not rows[measured].endswith("| not measured |"), rows[measured]
+    with pytest.raises(SystemExit, match="--targets evaluates in the env unperturbed"):
+        play.main(["--run", str(teacher), "--targets", "--perturb", "latency=1"])
     with pytest.raises(SystemExit, match="--student is evaluated by --targets"):
         play.main(["--run", str(teacher), "--eval", "linear", "--student", str(student / "model_0.pt")])

@@ -61,6 +61,14 @@ def test_plot_runs_against_wall_time_cuts_at_equal_minutes(tmp_path, capsys):
         writer.close()
         runs.append(str(run))
     assert plot_runs.wall_minutes(runs[1])[4] == 1.0  # 5 iterations x 12 s
+    logged = tmp_path / "2026-12-13_10-00-03_logged"  # the runner's own wall time wins over the sum
+    writer = SummaryWriter(str(logged))
+    for it in range(3):
+        writer.add_scalar("Perf/training_wall_min", 0.5 * (it + 1), it)
+        writer.add_scalar("Performance/collection_time", 1.0, it)
+        writer.add_scalar("Performance/learning_time", 1.0, it)
+    writer.close()
+    assert plot_runs.wall_minutes(str(logged)) == {0: 0.5, 1: 1.0, 2: 1.5}
     plot_runs.main([*runs, "--tags", "metrics/ee_pos_error", "--out", str(tmp_path / "w.png"), "--smooth", "1",
                     "--max-minutes", "1.0"])
     out = capsys.readouterr().out

@@ -3,6 +3,7 @@
 import json
 import os
 import sys
+import time
 
 import pytest
 import yaml
@@ -105,11 +106,13 @@ def test_wall_time_budget_stops_saves_and_counts_every_sitting(tmp_path, capsys)
     train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "5", "--max_minutes", "1e-9",
                 "--log_root", str(tmp_path), "--resume", run, *TINY])
     assert "nothing to do" in capsys.readouterr().out and not os.path.exists(os.path.join(run, "model_1.pt"))
-    # resumed without a budget: the second sitting's time adds to the first's
+    # resumed without a budget: the second sitting's time adds to the first's (made 1000 s to tell them apart)
+    torch.save({**first, "wall_s": 1000.0}, os.path.join(run, "model_0.pt"))
+    started = time.monotonic()
     train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
                 "--resume", run, *TINY])
     second = torch.load(os.path.join(run, "model_1.pt"), weights_only=False)
-    assert second["iterations"] == 2 and second["wall_s"] > first["wall_s"]
+    assert second["iterations"] == 2 and 1000.0 < second["wall_s"] < 1000.0 + (time.monotonic() - started)
 
 
 def test_a_wall_time_budget_must_be_positive():

@@ -134,7 +134,8 @@ def robustness_rows(ev: Evidence) -> list[Row]:
 
 def deploy_row(ev: Evidence) -> Row:
     """The torch-free loop at 1 kHz against 400 Hz: the change of the mean dr and dtheta."""
-    name, target = "torch-free deploy loop at 1 kHz vs 400 Hz: change of mean dr / dtheta", "within 20 %"
+    name = "torch-free deploy loop at 1 kHz vs 400 Hz: change of mean dr / dtheta"
+    target = "within 20 %, no more falls"
     results = ev.sim_to_sim or {}
     if DEPLOY_REFERENCE not in results or DEPLOY_FAST not in results:
         return Row(name, target, "-", "-", None)
