@@ -316,7 +316,7 @@ def compare(args, policy, task_cfg, iteration: int, out_dir: str) -> list[dict]:
 def evaluate_targets(args, policy, runner, task_cfg, iteration: int, out_dir: str) -> str:
     """``--targets``: the target suites (standing and walking when the task walks), the robustness table, the
     student (``--student``) on the same runs and starts, the deploy loop (the student's ONNX, else the policy's:
-    the deployment artefact) at 400 Hz and 1 kHz Newton on the lines; then ``targets.md``
+    the deployment artefact) at 400 Hz and 1 kHz Newton on the lines at 0.05 m/s; then ``targets.md``
     (``envs.eval.targets``). Each step writes its own files as it ends, so a long evaluation is never all lost."""
     from cfg.files import write_text
     from deploy.sim_loop import Physics, sim_to_sim
@@ -339,8 +339,8 @@ def evaluate_targets(args, policy, runner, task_cfg, iteration: int, out_dir: st
     deploy_dir = os.path.join(out_dir, "deploy")
     onnx = deployed.export(deploy_dir, ["onnx"])["onnx"]  # the evaluated checkpoint's, not a run's latest export
     starts = min(args.starts, DEFAULT_DEPLOY_STARTS)  # it steps one MuJoCo model at a time
-    print(f"deploy loop: {onnx} at 400 Hz and 1 kHz Newton, {starts} starts per line")
-    results = sim_to_sim(onnx, ["linear"], (Physics(), Physics(timestep=0.001)), out_dir=deploy_dir,
+    print(f"deploy loop: {onnx} at 400 Hz and 1 kHz Newton, the lines at 0.05 m/s, {starts} starts each")
+    results = sim_to_sim(onnx, ["linear"], (Physics(), Physics(timestep=0.001)), out_dir=deploy_dir, max_runs=3,
                          max_duration=args.max_duration, starts=starts)
     table = targets_table(Evidence(recs, robust, results, student, ROBOTS[task_cfg.env.robot.name].nominal_base_height))
     write_text(os.path.join(out_dir, "targets.md"), table)

@@ -242,7 +242,7 @@ def test_targets_evaluates_the_policy_its_student_and_the_deploy_loop(tmp_path):
     assert len(json.load(open(out / "metrics.json"))) == len(json.load(open(out / "student" / "metrics.json"))) == 6
     assert {r["perturbation"] for r in json.load(open(out / "robustness.json"))} == {"none", "latency=1"}
     deploy = json.load(open(out / "deploy" / "sim_to_sim.json"))
-    assert set(deploy) == {"400 Hz newton", "1000 Hz newton"} and len(deploy["1000 Hz newton"]) == 6  # 6 lines x 1
+    assert set(deploy) == {"400 Hz newton", "1000 Hz newton"} and len(deploy["1000 Hz newton"]) == 3  # 3 lines x 1
     rows = {line.split(" | ")[0].lstrip("| "): line for line in open(out / "targets.md").read().splitlines()
             if line.startswith("| ")}
     assert rows["walking, linear dr / dtheta"].endswith("| not measured |")
