@@ -5,10 +5,12 @@
 # the paper's task (anymal_d_arm), each for the ~6 hours of a 2-core machine:
 #   * the robot of the CPU recipes (anymal_d_arm_stand_cpu): the arm's weight compensated, the wrist bent away
 #     from its singularity;
-#   * the legs' actions offset the DEFAULT pose (env.actions.leg_reference: default): with the paper's offsets
-#     from the current joints three legs-only runs stood still (README "The decoupled baseline's legs"); the
-#     arm keeps the paper's offsets from its current joints (with its weight compensated it holds still at
-#     a = 0, what the stand recipe learned to reach with);
+#   * every action offsets the DEFAULT pose (env.actions.leg_reference / arm_reference: default), the arm's by
+#     up to 1 rad (arm_scale 1.0): with the paper's offsets from the current joints the action is a torque and
+#     exploration a random walk -- three legs-only runs stood still (README "The decoupled baseline's legs"),
+#     and run v1 of this recipe (the arm from its current joints, scale 0.5) held arm joints 3, 5 and 6 on a
+#     joint limit 78-95 % of the time at iteration 150 (waypoint error 0.44 m) where run v2 (this setting)
+#     touched no limit (0.19 m; README "The walk-and-reach recipe");
 #   * base commands of +-0.5 m/s and rad/s (the paper's +-0.25 inside them), with the legs recipe's wider,
 #     heavier velocity kernels: at +-0.25 standing still keeps most of the tracking reward;
 #   * flat ground (the evaluation's), no terrain curriculum: rough ground costs ~1.3x physics time per step;
@@ -29,6 +31,8 @@ env:
     default_arm_pos: [0.0, -0.7, 1.4, 0.0, -1.0, 0.0]
   actions:
     leg_reference: default
+    arm_reference: default
+    arm_scale: 1.0
   commands:
     ee:
       max_goal_distance: 0.5  # null (the whole ball) from iteration 300: curriculum.command_changes

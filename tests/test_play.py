@@ -210,9 +210,9 @@ def test_compare_runs_each_controller_on_the_same_starts(checkpoint, tmp_path):
 
 
 def saved_run(path, task: str, extra=(), distill: bool = False):
-    """A run folder with a policy of ``task`` (a student when ``distill``) whose actions are 0: the legs' targets
-    the default pose (the task offsets them from it), the arm's its current joints (weight compensated): it
-    stands, so every run is scored."""
+    """A run folder with a policy of ``task`` (a student when ``distill``) whose actions are 0: with the
+    walk-and-reach recipe's actions (offsets from the default pose) its targets are the default pose: it stands,
+    so every run is scored."""
     from multicritic_ppo import to_rsl_rl_distillation
     from multicritic_ppo.runs import write_config
 

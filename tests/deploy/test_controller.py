@@ -50,7 +50,7 @@ def env_data(env, i):
 # (17 joints, a 5-DoF arm: robots/quadruped_arm5.py), which no code in deploy/ knows; the walk recipe holds
 # its arm (env.actions.hold_arm), observes the legs only (joint terms and last actions select joints) and offsets
 # its legs from the default pose (env.actions.leg_reference), also from the current joints; the whole-task CPU
-# recipe offsets the legs from the default pose and the arm from its current joints (static walk), and its
+# recipe offsets every joint from the default pose (the arm by up to 1 rad; static walk), and its
 # distilled student reads the policy observations only: the controller computes no privileged term for it
 @pytest.mark.parametrize("task,frame,extra,student", [
     ("anymal_d_arm_stand", "base", [], False), ("anymal_d_arm", "control", [], False),
