@@ -107,7 +107,7 @@ env:
     default_arm_pos: [0.0, -0.7, 1.4, 0.0, -1.0, 0.0]
     init_joint_noise: 0.1
     init_yaw_range: 3.141592653589793
-  actions: {leg_reference: default, arm_reference: current, sigma: 1.0, arm_scale: 0.5, leg_scale: 0.75, latency_steps: 0,
+  actions: {leg_reference: default, arm_reference: default, sigma: 1.0, arm_scale: 1.0, leg_scale: 0.75, latency_steps: 0,
     latency_substeps: 0, hold_arm: false}
   commands:
     ee:
@@ -249,6 +249,7 @@ train:
   num_steps_per_env: 24
   max_iterations: 2400
   save_interval: 50
+  max_minutes: null
   seed: 0
   device: cpu
   torch_threads: 0
@@ -267,7 +268,7 @@ train:
   distillation:
     learning_rate: 0.001
     num_learning_epochs: 8
-    gradient_length: 15
+    gradient_length: 16
     loss_type: mse
     max_grad_norm: null
     student_obs: [policy]
