@@ -237,16 +237,17 @@ def test_targets_evaluates_the_policy_its_student_and_the_deploy_loop(tmp_path):
                                                                   "env.observations.clean_copy=true"], distill=True)
     out = tmp_path / "eval"
     play.main(["--run", str(teacher), "--targets", "--student", str(student / "model_0.pt"), "--eval", "linear",
-               "--states", "standing", "--robustness", "latency=1", "--starts", "1", "--max-duration", "7.1",
-               "--out", str(out), "--no-progress"])
+               "--states", "standing", "--no-robustness", "--starts", "1", "--max-duration", "7.04",
+               "--out", str(out), "--no-progress"])  # 2 control steps scored after the approach and settle
     assert len(json.load(open(out / "metrics.json"))) == len(json.load(open(out / "student" / "metrics.json"))) == 6
-    assert {r["perturbation"] for r in json.load(open(out / "robustness.json"))} == {"none", "latency=1"}
+    assert not (out / "robustness.json").exists()  # (the robustness table's own test: test_robustness_...)
     deploy = json.load(open(out / "deploy" / "sim_to_sim.json"))
     assert set(deploy) == {"400 Hz newton", "1000 Hz newton"} and len(deploy["1000 Hz newton"]) == 3  # 3 lines x 1
     rows = {line.split(" | ")[0].lstrip("| "): line for line in open(out / "targets.md").read().splitlines()
             if line.startswith("| ")}
     assert rows["walking, linear dr / dtheta"].endswith("| not measured |")
-    for measured in ("standing, linear dr / dtheta", "torso height while tracking (worst suite)", "20 ms latency (1 control step): dr / unperturbed dr",
+    assert rows["20 ms latency (1 control step): dr / unperturbed dr"].endswith("| not measured |")
+    for measured in ("standing, linear dr / dtheta", "torso height while tracking (worst suite)",
                      "torch-free deploy loop at 1 kHz vs 400 Hz: change of mean dr / dtheta",
                      "distilled student: dr / dtheta vs the teacher"):
         assert not rows[measured].endswith("| not measured |"), rows[measured]
