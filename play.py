@@ -143,10 +143,6 @@ def checkpoint_info(path: str) -> tuple[str | None, int, str]:
     return meta.get("task"), completed_iterations(loaded), meta.get("mode", "rl")
 
 
-def checkpoint_task(path: str) -> tuple[str | None, int]:
-    return checkpoint_info(path)[:2]
-
-
 def eval_env_cfg(task_cfg, num_envs: int, perturbation=None):
     """The evaluation env's config: flat, no randomization (but ``perturbation``'s, an ``envs.eval.perturb``
     Perturbation), and terminations that are the evaluation's fall (``deploy.fall``: fixed, not the
@@ -192,7 +188,7 @@ def load_policy(args, task: str, task_cfg, checkpoint: str, device: str):
 def load_checkpoint(args):
     """(checkpoint path, task, task config, (policy, runner, iteration)) of ``--run`` / ``--checkpoint``."""
     checkpoint = resolve_checkpoint(args)
-    saved_task, _ = checkpoint_task(checkpoint)
+    saved_task = checkpoint_info(checkpoint)[0]
     task = args.task or saved_task
     if task is None:
         sys.exit(f"{checkpoint} names no task; pass --task")
@@ -265,7 +261,7 @@ def controller_policy(args, controller, policy, task_cfg, iteration: int):
         return task_cfg, iteration, lambda env: policy
     if controller.name == "wbik":
         return task_cfg, iteration, lambda env: ControllerPolicy(env, WholeBodyIk)
-    legs_task, legs_iteration = checkpoint_task(args.legs)
+    legs_task, legs_iteration, _ = checkpoint_info(args.legs)
     legs_dir = os.path.dirname(os.path.abspath(args.legs))
     trained = load_config(legs_task, legs_dir, [])
     if not trained.env.actions.hold_arm:
@@ -330,7 +326,7 @@ def evaluate_targets(args, policy, runner, task_cfg, iteration: int, out_dir: st
     robust = robustness(args, policy, task_cfg, iteration, out_dir) if args.run_robustness else []
     student, deployed = [], runner
     if args.student:
-        s_task, _ = checkpoint_task(args.student)
+        s_task = checkpoint_info(args.student)[0]
         same_starts = [f"env.sim.seed={task_cfg.env.sim.seed}"]  # the evaluation's starts are drawn from it
         s_cfg = load_config(s_task or args.task, os.path.dirname(os.path.abspath(args.student)), same_starts)
         s_policy, deployed, s_iteration = load_policy(args, s_task, s_cfg, args.student, args.device)
@@ -447,7 +443,7 @@ def check_args(args) -> None:
     if args.student and not args.run_targets:
         sys.exit("error: --student is evaluated by --targets")
     if (args.run_targets and not args.student and not (args.run or args.checkpoint) and os.path.isfile(DEFAULT_STUDENT)
-            and checkpoint_task(DEFAULT_STUDENT)[0] == checkpoint_task(DEFAULT_CHECKPOINT)[0]):
+            and checkpoint_info(DEFAULT_STUDENT)[0] == checkpoint_info(DEFAULT_CHECKPOINT)[0]):
         args.student = DEFAULT_STUDENT  # the shipped student of the shipped policy's task
     if args.controller and not args.onnx:
         sys.exit("error: --controller picks what the --onnx deployment loop runs; in the env use --compare")

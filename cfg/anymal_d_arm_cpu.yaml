@@ -20,7 +20,12 @@
 #   * the command-frame switch (base -> control frame) at iteration 1500 instead of 3000;
 #   * pushes of up to 0.5 m/s (the paper's 0.2), an action latency of 0 or 1 control step per episode;
 #   * [256, 128] networks, initial action noise 0.5, entropy bonus 0.01 (the legs recipe's);
-#   * the torso-height termination rising from 0.25 m to 0.40 m over iterations 300-600.
+#   * the torso-height termination rising from 0.25 m to 0.40 m over iterations 300-600;
+#   * a coarse EE position kernel 2.0 x Phi(e_r, 0.25) beside the paper's Phi(e_r, 0.005) from iteration 1525:
+#     with goals in the whole ball the EE lags its waypoint by 0.3-0.5 m, where exp(-e^2 / 0.005) and its
+#     gradient are 0 -- run v2 walked (0.21 m/s for 0.3) but its waypoint error grew from 0.39 to 0.51 m
+#     over iterations 300-1525 (README "The walk-and-reach recipe"). Added at the iteration run v2 had
+#     reached, so this file reproduces that run; a fresh run might add it with the whole ball (untested).
 task: {gym_id: AnymalDArmCpu-v0, description: "the CPU recipe of the paper's task: walk (static walk) and track EE twists"}
 base: base.yaml
 env:
@@ -63,6 +68,7 @@ env:
       terms:
         ee_orient_exp: {weight: 4.0, params: {s: 0.05}}
         ee_orient_coarse: {func: ee_orient_exp, weight: 2.0, params: {s: 0.5}}
+        ee_pos_coarse: {func: ee_pos_exp, weight: 0.0, params: {s: 0.25}}  # weight 2.0 from iteration 1525
   terminations:
     min_base_height: 0.40
   curriculum:
@@ -71,6 +77,8 @@ env:
     min_base_height_iterations: [300, 600]
     command_changes:
       - {iteration: 300, command: ee, params: {max_goal_distance: null}}
+    reward_changes:
+      - {iteration: 1525, term: mani/ee_pos_coarse, weight: 2.0}
 train:
   actor:
     hidden_dims: [256, 128]

@@ -12,6 +12,13 @@ GAUSS = {"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "sca
 GROUPS = {"actor": ["policy"], "critic": ["policy"]}
 
 
+def zero_last_layer(policy: torch.nn.Module) -> None:
+    """Zero the weights and bias of the policy's last Linear layer: its mean action is then exactly 0."""
+    last = [m for m in policy.modules() if isinstance(m, torch.nn.Linear)][-1]
+    torch.nn.init.zeros_(last.weight)
+    torch.nn.init.zeros_(last.bias)
+
+
 def obs_batch(n=N, seed=0):
     g = torch.Generator().manual_seed(seed)
     return TensorDict({"policy": torch.randn(n, OBS, generator=g)}, batch_size=[n])

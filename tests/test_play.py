@@ -11,6 +11,7 @@ import play
 from envs.tasks import load_task
 from envs.eval import SUITES
 from multicritic_ppo import Runner, to_rsl_rl
+from ppo_fixtures import zero_last_layer
 
 SMALL = ["train.actor.hidden_dims=[32, 32]", "train.critic.hidden_dims=[32, 32]"]
 
@@ -221,9 +222,7 @@ def saved_run(path, task: str, extra=(), distill: bool = False):
     make = to_rsl_rl_distillation if distill else to_rsl_rl
     runner = Runner(envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env)), make(cfg.train), log_dir=None,
                     meta={"task": task, "mode": "distillation" if distill else "rl"})
-    last = [m for m in runner.alg.get_policy().modules() if isinstance(m, torch.nn.Linear)][-1]
-    torch.nn.init.zeros_(last.weight)
-    torch.nn.init.zeros_(last.bias)
+    zero_last_layer(runner.alg.get_policy())
     runner.save(str(path / "model_0.pt"))
     write_config(str(path), cfg)
     return path

@@ -3,6 +3,7 @@
 import os
 import sys
 
+from ppo_fixtures import zero_last_layer
 from torch.utils.tensorboard import SummaryWriter
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts"))
@@ -87,8 +88,6 @@ def test_plot_runs_against_wall_time_cuts_at_equal_minutes(tmp_path, capsys):
 def random_run(path, name: str = "model_7.pt", task: str = "anymal_d_arm_stand", zero_actions: bool = False):
     """A run folder with a randomly initialised policy of ``task`` (small networks) and its config; with
     ``zero_actions`` its actions are 0 (its last layer zeroed)."""
-    import torch
-
     import envs
     from envs.tasks import load_task
     from multicritic_ppo import Runner, to_rsl_rl
@@ -99,9 +98,7 @@ def random_run(path, name: str = "model_7.pt", task: str = "anymal_d_arm_stand",
     runner = Runner(envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env)), to_rsl_rl(cfg.train), log_dir=None,
                     meta={"task": task, "mode": "rl"})
     if zero_actions:
-        last = [m for m in runner.alg.get_policy().modules() if isinstance(m, torch.nn.Linear)][-1]
-        torch.nn.init.zeros_(last.weight)
-        torch.nn.init.zeros_(last.bias)
+        zero_last_layer(runner.alg.get_policy())
     path.mkdir()
     runner.save(str(path / name))
     write_config(str(path), cfg)
