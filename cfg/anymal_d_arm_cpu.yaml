@@ -14,18 +14,21 @@
 #   * base commands of +-0.5 m/s and rad/s (the paper's +-0.25 inside them), with the legs recipe's wider,
 #     heavier velocity kernels: at +-0.25 standing still keeps most of the tracking reward;
 #   * flat ground (the evaluation's), no terrain curriculum: rough ground costs ~1.3x physics time per step;
-#   * EE goals first within 0.5 m of the EE (the stand recipe's), the whole 1 m ball from iteration 300, at
-#     most 0.25 m/s along the trajectory (the evaluation's speeds); the fine orientation kernel widened
+#   * EE goals first within 0.5 m of the EE (the stand recipe's), within 0.75 m from iteration 800, anywhere in
+#     the whole 1 m ball from iteration 1200 (run v2 went to the whole ball at iteration 300 and its waypoint
+#     error grew from 0.19 m to 0.5 m), at most 0.25 m/s along the trajectory (the evaluation's speeds); the
+#     fine orientation kernel widened
 #     (s 0.01 -> 0.05) beside a coarse one (s 0.5), the stand recipe's late settings, from the start;
 #   * the command-frame switch (base -> control frame) at iteration 1500 instead of 3000;
 #   * pushes of up to 0.5 m/s (the paper's 0.2), an action latency of 0 or 1 control step per episode;
 #   * [256, 128] networks, initial action noise 0.5, entropy bonus 0.01 (the legs recipe's);
 #   * the torso-height termination rising from 0.25 m to 0.40 m over iterations 300-600;
-#   * a coarse EE position kernel 2.0 x Phi(e_r, 0.25) beside the paper's Phi(e_r, 0.005) from iteration 1525:
-#     with goals in the whole ball the EE lags its waypoint by 0.3-0.5 m, where exp(-e^2 / 0.005) and its
-#     gradient are 0 -- run v2 walked (0.21 m/s for 0.3) but its waypoint error grew from 0.39 to 0.51 m
-#     over iterations 300-1525 (README "The walk-and-reach recipe"). Added at the iteration run v2 had
-#     reached, so this file reproduces that run; a fresh run might add it with the whole ball (untested).
+#   * a coarse EE position kernel 2.0 x Phi(e_r, 0.25) beside the paper's Phi(e_r, 0.005), from the start: at
+#     a lag of 0.3 m exp(-e^2 / 0.005) and its gradient are 0 (run v2 added it only at iteration 1525);
+#   * the critics read a group the actor does not (critic_task: the unsaturated waypoint error, the
+#     trajectory's phase, the EE pose; envs/mdp/observations.py): the mani return depends on them, the
+#     actor's observations saturate the twist at a 0.1 m lag and hold no phase -- run v2's mani value loss was
+#     10x the loco one's and grew (README "The walk-and-reach recipe").
 task: {gym_id: AnymalDArmCpu-v0, description: "the CPU recipe of the paper's task: walk (static walk) and track EE twists"}
 base: base.yaml
 env:
@@ -40,7 +43,7 @@ env:
     arm_scale: 1.0
   commands:
     ee:
-      max_goal_distance: 0.5  # null (the whole ball) from iteration 300: curriculum.command_changes
+      max_goal_distance: 0.5  # 0.75 from iteration 800, null (the whole ball) from 1200: curriculum.command_changes
       max_lin_speed: 0.25
     base_velocity:
       lin_vel_x: [-0.5, 0.5]
@@ -50,6 +53,15 @@ env:
     gait:
       gait: static_walk
       frequency: 1.0
+  observations:
+    groups:  # the paper's groups (envs/env_cfg.py) and a critic-only one (train.obs_groups; a mapping given here
+      #        replaces the default groups whole)
+      policy: {joint_pos_history: {}, projected_gravity: {}, base_lin_vel: {}, base_ang_vel: {}, joint_pos: {},
+               joint_vel: {}, actions: {}, base_velocity_command: {}, ee_twist_command: {},
+               ee_goal_pose_command: {}, swing_height_command: {}}
+      privileged: {feet_contact: {}, feet_friction: {}, feet_air_time: {}, base_wrench: {}, base_push: {},
+                   base_mass: {}, ee_wrench: {}, ee_mass: {}}
+      critic_task: {ee_waypoint_error: {}, ee_trajectory_phase: {}, ee_pose: {}}
   terrain:
     type: plane
     curriculum: false
@@ -68,7 +80,7 @@ env:
       terms:
         ee_orient_exp: {weight: 4.0, params: {s: 0.05}}
         ee_orient_coarse: {func: ee_orient_exp, weight: 2.0, params: {s: 0.5}}
-        ee_pos_coarse: {func: ee_pos_exp, weight: 0.0, params: {s: 0.25}}  # weight 2.0 from iteration 1525
+        ee_pos_coarse: {func: ee_pos_exp, weight: 2.0, params: {s: 0.25}}
   terminations:
     min_base_height: 0.40
   curriculum:
@@ -76,10 +88,10 @@ env:
     min_base_height_start: 0.25
     min_base_height_iterations: [300, 600]
     command_changes:
-      - {iteration: 300, command: ee, params: {max_goal_distance: null}}
-    reward_changes:
-      - {iteration: 1525, term: mani/ee_pos_coarse, weight: 2.0}
+      - {iteration: 800, command: ee, params: {max_goal_distance: 0.75}}
+      - {iteration: 1200, command: ee, params: {max_goal_distance: null}}
 train:
+  obs_groups: {actor: [policy, privileged], critic: [policy, privileged, critic_task]}
   actor:
     hidden_dims: [256, 128]
   critic:
@@ -87,5 +99,5 @@ train:
   algorithm:
     init_noise_std: 0.5
     entropy_coef: 0.01
-  max_iterations: 2400
+  max_iterations: 4000
   save_interval: 50

@@ -16,6 +16,10 @@ policy (155)                                       privileged (32)
   ee_goal_pose_command  7  goal position, quaternion (w x y z) in the command frame
   swing_height_command  F  h_f of the gait
   command               d  a further command term's (params: term), none in the paper's groups
+critic-only terms (a group that only train.obs_groups.critic names; not in the paper's groups, cfg/anymal_d_arm_cpu.yaml):
+  ee_waypoint_error 6  (r_i - r_EE, theta_i boxminus theta_EE) in T, unsaturated
+  ee_trajectory_phase 3  alpha, time to go [s], hold left [s]
+  ee_pose           7  EE position, quaternion (w x y z, w >= 0) in T
 Joint order: actuator order (the robot description's joint_names); joint terms take a ``joints`` selection by
 name (``envs.scene.Scene.joint_ids``). With ``observations.noise`` the student noise U(+-noise_scale * range)
 of ``noise_ranges`` is added to those terms of ``policy`` (distillation); the optional group ``policy_clean``
@@ -139,6 +143,33 @@ def ee_wrench(env: "LocoManipEnv") -> torch.Tensor:
 
 def ee_mass(env: "LocoManipEnv") -> torch.Tensor:
     return env.randomizer.ee_mass.unsqueeze(-1)
+
+
+# ------------------------------------------------------------------------------ critic-only terms
+# What the mani return depends on and the actor cannot see (a group only the critics read, train.obs_groups):
+# the unsaturated waypoint error and the trajectory's phase. Read from the sampled trajectory; an evaluation's
+# external trajectory leaves the phase stale (no critic runs there).
+def ee_waypoint_error(env: "LocoManipEnv") -> torch.Tensor:
+    """(r_i - r_EE, theta_i boxminus theta_EE) in T [m, rad] = (v_EE, w_EE) dt, unsaturated: the step the mani
+    rewards of the next control step compare the EE against."""
+    ee = env.commands.ee
+    return torch.cat((ee.lin_vel, ee.ang_vel), dim=-1) * env.step_dt
+
+
+def ee_trajectory_phase(env: "LocoManipEnv") -> torch.Tensor:
+    """(alpha, D - t [s], hold left [s]): alpha = clamp(t / D, 0, 1) of the trajectory, its time to go (>= 0)
+    and the time left to hold its goal once reached."""
+    ee = env.commands.ee
+    alpha = (ee.elapsed / ee.duration).clamp(0.0, 1.0)
+    to_go = (ee.duration - ee.elapsed).clamp_min(0.0)
+    return torch.stack((alpha, to_go, ee.hold_left), dim=-1)
+
+
+def ee_pose(env: "LocoManipEnv") -> torch.Tensor:
+    """The EE position [m] and orientation (w x y z, w >= 0) in T."""
+    q = env.robot.ee_quat_t
+    sign = torch.where(q[:, :1] < 0.0, -1.0, 1.0)
+    return torch.cat((env.robot.ee_pos_t, q * sign), dim=-1)
 
 
 class ObservationManager:

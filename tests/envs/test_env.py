@@ -74,6 +74,41 @@ def test_legs_only_task_holds_the_arm_and_observes_the_legs():
     torch.testing.assert_close(env.obs["policy"][:, slices["joint_pos"]],
                                env.robot.joint_pos[:, legs] - env.scene.default_joint_pos[legs])
 
+def test_critic_only_terms_on_a_constructed_state():
+    """ee_waypoint_error = (v_EE, w_EE) dt unsaturated; ee_trajectory_phase = (clamp(t/D), max(D - t, 0), hold);
+    ee_pose flips the quaternion to w >= 0 (the same rotation)."""
+    from types import SimpleNamespace as NS
+    from envs.mdp import observations as O
+    ee = NS(lin_vel=torch.tensor([[10.0, 0, 0], [0, -1.0, 0]]), ang_vel=torch.tensor([[0, 0, 5.0], [0, 0, 0]]),
+            elapsed=torch.tensor([1.0, 5.0]), duration=torch.tensor([4.0, 4.0]), hold_left=torch.tensor([0.7, 0.2]))
+    robot = NS(ee_pos_t=torch.tensor([[0.5, 0, 0.3], [0.1, 0.2, 0.3]]),
+               ee_quat_t=torch.tensor([[-0.5, 0.5, 0.5, 0.5], [1.0, 0, 0, 0]]))
+    env = NS(commands=NS(ee=ee), robot=robot, step_dt=0.02)
+    torch.testing.assert_close(O.ee_waypoint_error(env), torch.tensor([[0.2, 0, 0, 0, 0, 0.1], [0, -0.02, 0, 0, 0, 0]]))
+    torch.testing.assert_close(O.ee_trajectory_phase(env), torch.tensor([[0.25, 3.0, 0.7], [1.0, 0.0, 0.2]]))
+    torch.testing.assert_close(O.ee_pose(env), torch.tensor([[0.5, 0, 0.3, 0.5, -0.5, -0.5, -0.5],
+                                                             [0.1, 0.2, 0.3, 1.0, 0, 0, 0]]))
+
+
+def test_walk_and_reach_recipe_critics_read_a_group_the_actor_does_not():
+    """anymal_d_arm_cpu: the critics' extra group holds the waypoint error (6), the phase (3) and the EE pose (7);
+    the actor's groups are the paper's (155 + 32), so the student and the deploy loop are unchanged."""
+    cfg = load_task("anymal_d_arm_cpu", ["env.sim.num_envs=3"])
+    assert cfg.train.obs_groups == {"actor": ("policy", "privileged"), "critic": ("policy", "privileged", "critic_task")}
+    env = LocoManipEnv(cfg.env)
+    env.reset()
+    for _ in range(5):
+        env.step(0.2 * torch.randn(3, 18))
+    obs, ee, robot = env.obs, env.commands.ee, env.robot
+    assert obs["policy"].shape == (3, 155) and obs["privileged"].shape == (3, 32) and obs["critic_task"].shape == (3, 16)
+    c = obs["critic_task"]
+    torch.testing.assert_close(c[:, :3], ee.waypoint_pos - robot.ee_pos_t)  # the next step's waypoint, unsaturated
+    dot = (lie.boxplus(robot.ee_quat_t, c[:, 3:6]) * ee.waypoint_quat).sum(-1).abs()  # EE boxplus error = waypoint
+    torch.testing.assert_close(dot, torch.ones(3), atol=1e-5, rtol=0)
+    torch.testing.assert_close(c[:, 9:12], robot.ee_pos_t)
+    assert ((c[:, 6] >= 0) & (c[:, 6] <= 1) & (c[:, 7] >= 0)).all()
+
+
 def test_noise_only_when_configured():
     env = make_env()
     a, b = env.observations.compute(env), env.observations.compute(env)
