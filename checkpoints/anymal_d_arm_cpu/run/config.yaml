@@ -81,6 +81,10 @@ env:
           weight: 2.0
           func: ee_orient_exp
           params: {s: 0.5}
+        ee_pos_coarse:
+          weight: 2.0
+          func: ee_pos_exp
+          params: {s: 0.25}
       scale: 1.0
     cs:
       terms:
@@ -208,6 +212,16 @@ env:
         ee_mass:
           func: null
           params: {}
+      critic_task:
+        ee_waypoint_error:
+          func: null
+          params: {}
+        ee_trajectory_phase:
+          func: null
+          params: {}
+        ee_pose:
+          func: null
+          params: {}
     history_length: 4
     noise: false
     clean_copy: false
@@ -242,14 +256,17 @@ env:
     min_base_height_iterations: [300, 600]
     reward_changes: []
     command_changes:
-    - iteration: 300
+    - iteration: 800
+      command: ee
+      params: {max_goal_distance: 0.75}
+    - iteration: 1200
       command: ee
       params: {max_goal_distance: null}
 train:
   num_steps_per_env: 24
-  max_iterations: 2400
+  max_iterations: 4000
   save_interval: 50
-  max_minutes: null
+  max_minutes: 140.0
   seed: 0
   device: cpu
   torch_threads: 0
@@ -276,7 +293,7 @@ train:
     init_noise_std: 0.1
   obs_groups:
     actor: [policy, privileged]
-    critic: [policy, privileged]
+    critic: [policy, privileged, critic_task]
   logger: tensorboard
   init_checkpoint: null
   init_action_std: null
