@@ -167,9 +167,7 @@ def ee_trajectory_phase(env: "LocoManipEnv") -> torch.Tensor:
 
 def ee_pose(env: "LocoManipEnv") -> torch.Tensor:
     """The EE position [m] and orientation (w x y z, w >= 0) in T."""
-    q = env.robot.ee_quat_t
-    sign = torch.where(q[:, :1] < 0.0, -1.0, 1.0)
-    return torch.cat((env.robot.ee_pos_t, q * sign), dim=-1)
+    return torch.cat((env.robot.ee_pos_t, lie.quat_canonical(env.robot.ee_quat_t)), dim=-1)
 
 
 class ObservationManager:

@@ -103,8 +103,8 @@ def test_walk_and_reach_recipe_critics_read_a_group_the_actor_does_not():
     assert obs["policy"].shape == (3, 155) and obs["privileged"].shape == (3, 32) and obs["critic_task"].shape == (3, 16)
     c = obs["critic_task"]
     torch.testing.assert_close(c[:, :3], ee.waypoint_pos - robot.ee_pos_t)  # the next step's waypoint, unsaturated
-    dot = (lie.boxplus(robot.ee_quat_t, c[:, 3:6]) * ee.waypoint_quat).sum(-1).abs()  # EE boxplus error = waypoint
-    torch.testing.assert_close(dot, torch.ones(3), atol=1e-5, rtol=0)
+    angle = lie.quat_angle(lie.boxplus(robot.ee_quat_t, c[:, 3:6]), ee.waypoint_quat)  # EE boxplus error = waypoint
+    torch.testing.assert_close(angle, torch.zeros(3), atol=1e-3, rtol=0)
     torch.testing.assert_close(c[:, 9:12], robot.ee_pos_t)
     assert ((c[:, 6] >= 0) & (c[:, 6] <= 1) & (c[:, 7] >= 0)).all()
 
