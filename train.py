@@ -13,7 +13,10 @@ out when the key is unambiguous. Runs go to ``logs/<task>/<timestamp>_<run_name>
 ``--max_iterations`` is the number of iterations of this invocation, ``--max_minutes`` the run's training wall
 time over all its sittings (whichever ends first; checkpoints carry the time spent); a resumed run continues its
 iteration count, optimizer and normaliser state in its own folder; ``--init`` (``train.init_checkpoint``) starts
-a new run from another run's actor and critics (a staged curriculum).
+a new run from another run's actor and critics (a staged curriculum). Every invocation, resumed or not, starts
+its fresh envs at random points of their episodes (rsl-rl's ``init_at_random_ep_len``): with all envs at step 0
+every episode a resumed run logged for its first 20 s of simulated time ended in a fall (metrics/terminated
+1.0), and all its envs timed out together.
 """
 
 from __future__ import annotations
@@ -168,7 +171,7 @@ def main(argv=None) -> str | None:
         runner.logger.log_dir = run_dir  # the runner was built before its folder existed
     print(f"run folder: {run_dir}")
     with signals_interrupt():
-        runner.learn(task_cfg.train.max_iterations, init_at_random_ep_len=not resume)
+        runner.learn(task_cfg.train.max_iterations, init_at_random_ep_len=True)
     if run_dir is not None:
         paths = runner.export(os.path.join(run_dir, "exports"))
         print("exported: " + ", ".join(paths.values()))

@@ -123,7 +123,7 @@ CANDIDATES = {
     "400 Hz x 8, PGS 10 it": (0.0025, PGS10),
     "400 Hz x 8, pyramidal, impratio 1": (0.0025, {"cone": mujoco.mjtCone.mjCONE_PYRAMIDAL, "impratio": 1.0}),
     "200 Hz x 4, Newton tol 1e-5": (0.005, {"tolerance": 1e-5}),
-    "200 Hz x 4, PGS 10 it (adopted)": (0.005, PGS10),
+    "200 Hz x 4, PGS 10 it (the candidate)": (0.005, PGS10),
     "200 Hz x 4, PGS 5 it": (0.005, {**PGS10, "iterations": 5}),
     "200 Hz x 4, PGS 10 it, dense Jacobian": (0.005, {**PGS10, "jacobian": mujoco.mjtJacobian.mjJAC_DENSE}),
     "200 Hz x 4, PGS 10 it, only feet touch the ground": (0.005, PGS10, feet_only_on_the_ground),

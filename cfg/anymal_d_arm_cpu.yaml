@@ -12,7 +12,9 @@
 #     joint limit 78-95 % of the time at iteration 150 (waypoint error 0.44 m) where run v2 (this setting)
 #     touched no limit (0.19 m; README "The walk-and-reach recipe");
 #   * base commands of +-0.5 m/s and rad/s (the paper's +-0.25 inside them), with the legs recipe's wider,
-#     heavier velocity kernels: at +-0.25 standing still keeps most of the tracking reward;
+#     heavier velocity kernels (s 0.25), until iteration 1954; then the paper's +-0.25 with kernels of s 0.05
+#     (standing still at a 0.25 command keeps exp(-0.0625 / 0.05) = 29 % of the tracking reward, at s 0.25
+#     78 %): run v3 walked 0.10 m/s for 0.3 at iteration 1953 (README "The walk-and-reach recipe");
 #   * flat ground (the evaluation's), no terrain curriculum: rough ground costs ~1.3x physics time per step;
 #   * EE goals first within 0.5 m of the EE (the stand recipe's), within 0.75 m from iteration 800, anywhere in
 #     the whole 1 m ball from iteration 1200 (run v2 went to the whole ball at iteration 300 and its waypoint
@@ -90,6 +92,13 @@ env:
     command_changes:
       - {iteration: 800, command: ee, params: {max_goal_distance: 0.75}}
       - {iteration: 1200, command: ee, params: {max_goal_distance: null}}
+      # run v3's fourth sitting (the iteration it had reached): the paper's +-0.25 base commands with
+      # velocity kernels narrow enough that standing still does not keep most of the reward (README)
+      - {iteration: 1954, command: base_velocity, params: {lin_vel_x: [-0.25, 0.25], lin_vel_y: [-0.25, 0.25],
+                                                           ang_vel_z: [-0.25, 0.25]}}
+    reward_changes:
+      - {iteration: 1954, term: loco/base_lin_vel_xy_exp, params: {s: 0.05}}
+      - {iteration: 1954, term: loco/base_ang_vel_z_exp, params: {s: 0.05}}
 train:
   obs_groups: {actor: [policy, privileged], critic: [policy, privileged, critic_task]}
   actor:

@@ -1,4 +1,5 @@
-"""scripts/plot_runs.py turns TensorBoard logs into curves."""
+"""The scripts in scripts/: plot_runs turns TensorBoard logs into curves, ship_checkpoint, diagnose_policy,
+reachability."""
 
 import os
 import sys
@@ -9,6 +10,7 @@ from torch.utils.tensorboard import SummaryWriter
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts"))
 import diagnose_policy  # noqa: E402
 import plot_runs  # noqa: E402
+import reachability  # noqa: E402
 import ship_checkpoint  # noqa: E402
 
 
@@ -157,3 +159,48 @@ def test_diagnose_policy_gait_part_of_a_standing_policy_under_a_walk_command(tmp
     assert part[3].split(";")[0].split()[-4:] == ["0.00"] * 4  # no swing step unloaded
     speed = [float(v) for v in part[1].split(";")[0].split()[-3:]]
     assert abs(speed[0]) < 0.05  # it does not walk
+
+
+def _reach_solver(whole_body: bool):
+    import argparse
+
+    from deploy.baselines.kinematics import Kinematics
+    from envs.tasks import load_task
+    from robots import ROBOTS
+
+    cfg = load_task("anymal_d_arm_cpu", []).env
+    args = argparse.Namespace(iterations=300, pos_tol=0.01, rot_tol=0.087, min_height=0.40, max_tilt=0.3)
+    return reachability.Solver(Kinematics(ROBOTS[cfg.robot.name]), cfg, args, whole_body), cfg
+
+
+def test_reachability_reaches_the_pose_of_a_known_arm_configuration_and_not_a_far_one():
+    """A goal made by forward kinematics of an in-limits arm pose (torso at rest) is reached from the default
+    arm pose; a goal 2 m beyond it is not: its error is at least its distance from the shoulder minus the
+    arm's reach."""
+    import numpy as np
+
+    solver, cfg = _reach_solver(whole_body=False)
+    kin, arm = solver.kin, solver.arm
+    q_arm = np.array(cfg.robot.default_arm_pos) + np.array([0.4, -0.3, 0.3, 0.5, 0.4, -0.6])
+    assert np.all(q_arm > kin.lower[arm]) and np.all(q_arm < kin.upper[arm])
+    kin.update(solver.configuration(q_arm, solver.height, 0.0, 0.0))
+    pos_w, rot = kin.pose(kin.ee)
+    goal_t = pos_w - np.array([0.0, 0.0, solver.t_height])  # world -> T of a torso at rest at the origin
+    pos_err, angle = solver.solve(goal_t, rot, np.array(cfg.robot.default_arm_pos))
+    assert pos_err <= 0.01 and angle <= 0.087
+    far = goal_t + np.array([2.0, 0.0, 0.0])  # x 2.18 m in T, the shoulder at x 0.14 m
+    pos_err, _ = solver.solve(far, rot, np.array(cfg.robot.default_arm_pos))
+    assert pos_err > 0.8  # the arm (links < 1.2 m in all) ends at x < 0.14 + 1.2 m
+
+
+def test_reachability_whole_body_reaches_the_pose_of_a_crouched_pitched_torso():
+    """The EE pose of the default arm on a torso 0.1 m lower and pitched 0.2 rad is reached by the whole-body
+    solver from the torso at rest (its torso height and tilt move the EE as the robot's do)."""
+    import numpy as np
+
+    body, cfg = _reach_solver(whole_body=True)
+    kin, q_arm = body.kin, np.array(cfg.robot.default_arm_pos)
+    kin.update(body.configuration(q_arm, body.height - 0.1, 0.0, 0.2))
+    pos_w, rot = kin.pose(kin.ee)
+    pos_err, angle = body.solve(pos_w - np.array([0.0, 0.0, body.t_height]), rot, q_arm)
+    assert pos_err <= 0.01 and angle <= 0.087
