@@ -36,9 +36,10 @@ from multicritic_ppo import Runner, to_rsl_rl  # noqa: E402
 SETTINGS = {"collect 1 / learn all": (1, 0), "collect all / learn all": (0, 0)}
 # issue 20's candidate CPU settings (not adopted: README "Performance"): 200 Hz x 4 PGS 10 physics, actor
 # [256, 128], critics [128, 128], 5 epochs
-CPU_SETTINGS = ["env.sim.timestep=0.005", "env.sim.decimation=4", "env.sim.solver=pgs", "env.sim.iterations=10",
-                "train.actor.hidden_dims=[256, 128]", "train.critic.hidden_dims=[128, 128]",
-                "train.algorithm.num_learning_epochs=5"]
+CPU_PHYSICS = ["env.sim.timestep=0.005", "env.sim.decimation=4", "env.sim.solver=pgs", "env.sim.iterations=10"]
+CPU_UPDATE = ["train.actor.hidden_dims=[256, 128]", "train.critic.hidden_dims=[128, 128]",
+              "train.algorithm.num_learning_epochs=5"]
+CPU_SETTINGS = CPU_PHYSICS + CPU_UPDATE
 # the settings the tasks' shipped or documented runs trained with, as overrides of the task configs (today
 # equal to the tasks' defaults; they keep --compare's baseline fixed if the defaults change)
 PAPER_PHYSICS = ["env.sim.timestep=null", "env.sim.decimation=8", "env.sim.solver=null", "env.sim.iterations=null"]

@@ -29,10 +29,10 @@ import envs  # noqa: E402
 from envs.tasks import load_task  # noqa: E402
 from multicritic_ppo import Runner, to_rsl_rl  # noqa: E402
 
-PHYSICS_PGS = ["env.sim.timestep=0.005", "env.sim.decimation=4", "env.sim.solver=pgs", "env.sim.iterations=10"]
+from benchmarks.train_throughput import CPU_PHYSICS as PHYSICS_PGS  # noqa: E402
+from benchmarks.train_throughput import CPU_UPDATE as UPDATE  # noqa: E402
+
 PHYSICS_NEWTON = ["env.sim.timestep=0.005", "env.sim.decimation=4", "env.sim.tolerance=1.0e-5"]
-UPDATE = ["train.actor.hidden_dims=[256, 128]", "train.critic.hidden_dims=[128, 128]",
-          "train.algorithm.num_learning_epochs=5"]
 SETTINGS = {
     "defaults": [],  # the paper's 400 Hz x 8 Newton
     "physics_pgs": PHYSICS_PGS,  # 200 Hz x 4, PGS 10 iterations

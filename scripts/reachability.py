@@ -10,8 +10,8 @@ base's yaw frame at the task-frame height (the robot at rest, so T is where the 
                the torso's x, y and yaw, so those do not);
 by damped least squares on the pose error e = [p_g - p; Log(R_g R^T)] (``deploy.baselines.kinematics``),
     dq = J^T (J J^T + lambda^2 I)^-1 e,   q <- clip(q + dq),   --iterations steps from the default arm pose
-and from --restarts random arm poses (whole body: for the goals the arm alone did not reach); a goal is reached when |p_g - p| <= --pos-tol and the angle of
-R_g R^T <= --rot-tol. Prints the fraction of goals reached (and reached in position alone), overall and by
+and from --restarts random arm poses (whole body: for the goals the arm alone did not reach); a goal is
+reached when |p_g - p| <= --pos-tol and the angle of R_g R^T <= --rot-tol. Prints the fraction of goals reached (and reached in position alone), overall and by
 the goal's distance from the shoulder.
 
     python scripts/reachability.py                                   # anymal_d_arm_cpu's whole-ball goals
