@@ -99,6 +99,9 @@ env:
     reward_changes:
       - {iteration: 1954, term: loco/base_lin_vel_xy_exp, params: {s: 0.05}}
       - {iteration: 1954, term: loco/base_ang_vel_z_exp, params: {s: 0.05}}
+      # the fifth sitting's: the coarse EE position kernel's steepest point from 0.35 m to 0.22 m of error
+      # (Phi(e, s) is steepest at e = sqrt(s / 2)), the waypoint error's median at 2865 being 0.30 m (README)
+      - {iteration: 2866, term: mani/ee_pos_coarse, params: {s: 0.1}}
 train:
   obs_groups: {actor: [policy, privileged], critic: [policy, privileged, critic_task]}
   actor:

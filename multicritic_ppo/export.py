@@ -1,7 +1,10 @@
 """Export of a trained actor (with its observation normaliser) to ONNX and TorchScript (SPEC 5).
 
 Both files take one input ``obs`` (B, obs_dim) with a dynamic batch axis B and return the deterministic
-actions (B, num_actions). Every export is checked against torch on a random batch before it is kept.
+actions (B, num_actions). Every export is checked against torch on a random batch before it is kept: the
+largest difference must be within EXPORT_TOLERANCE of the outputs' magnitude (max(1, max |torch output|)),
+since float32 kernels that sum in another order differ by a few ulp of the values they produce -- a trained
+normaliser maps a random batch to large inputs, and an absolute 1e-5 then rejected exact exports.
 """
 
 from __future__ import annotations
@@ -14,7 +17,15 @@ from rsl_rl.models import MLPModel
 
 from cfg.files import atomic_path
 
-EXPORT_TOLERANCE = 1e-5
+EXPORT_TOLERANCE = 1e-5  # relative to max(1, max |output|)
+
+
+def _check_export(got: np.ndarray, expected: np.ndarray, what: str) -> float:
+    """max |got - expected| / max(1, max |expected|); raises above EXPORT_TOLERANCE."""
+    err = float(np.abs(got - expected).max()) / max(1.0, float(np.abs(expected).max()))
+    if err > EXPORT_TOLERANCE:
+        raise RuntimeError(f"{what} export differs from torch by {err:.2e} (relative) > {EXPORT_TOLERANCE}")
+    return err
 
 
 def export_onnx(policy: MLPModel, path: str, batch_check: int = 64, metadata: dict[str, str] | None = None) -> str:
@@ -49,14 +60,12 @@ def export_jit(policy: MLPModel, path: str, batch_check: int = 64) -> str:
         loaded = torch.jit.load(tmp)
         x = torch.randn(batch_check, module.mlp[0].in_features)
         with torch.no_grad():
-            err = (loaded(x) - module(x)).abs().max().item()
-        if err > EXPORT_TOLERANCE:
-            raise RuntimeError(f"TorchScript export differs from torch by {err:.2e} > {EXPORT_TOLERANCE}")
+            _check_export(loaded(x).numpy(), module(x).numpy(), "TorchScript")
     return path
 
 
 def check_onnx(module: torch.nn.Module, path: str, batch: int = 64) -> float:
-    """Max |onnxruntime - torch| on a random batch; raises above the tolerance."""
+    """Max |onnxruntime - torch| on a random batch relative to max(1, max |torch|); raises above the tolerance."""
     import onnxruntime as ort
 
     session = ort.InferenceSession(path, providers=["CPUExecutionProvider"])
@@ -64,10 +73,7 @@ def check_onnx(module: torch.nn.Module, path: str, batch: int = 64) -> float:
     with torch.no_grad():
         expected = module(x).numpy()
     got = session.run(["actions"], {"obs": x.numpy().astype(np.float32)})[0]
-    err = float(np.abs(got - expected).max())
-    if err > EXPORT_TOLERANCE:
-        raise RuntimeError(f"ONNX export differs from torch by {err:.2e} > {EXPORT_TOLERANCE}")
-    return err
+    return _check_export(got, expected, "ONNX")
 
 
 def export_policy(policy: MLPModel, out_dir: str, formats=("onnx", "jit"),

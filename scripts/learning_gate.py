@@ -11,6 +11,14 @@ one draw of a chaotic process, so compare settings only by these spreads.
 
     python scripts/learning_gate.py                                  # every setting in SETTINGS, seeds 1 2 3
     python scripts/learning_gate.py --settings defaults physics_pgs --seeds 1 2 3 4
+    python scripts/learning_gate.py --settings defaults --seeds 0 1 2 --recipe-arm   # the learning test's run
+
+``--recipe-arm`` sets the task up as the CPU recipes' first stage does (RECIPE_ARM): arm actions offset from
+the default pose by up to 1 rad (the paper's offsets from the current joints make an arm action a torque and
+the exploration noise a random walk of the joints, README "The walk-and-reach recipe"), goals within 0.5 m
+of the EE, and the coarse EE position kernel Phi(e, 0.25) beside the paper's Phi(e, 0.005), which is ~0 at
+the untrained arm's 0.4-0.6 m. Without it whether a seed learns in 80 iterations is a draw (README
+"Performance", the gate over seeds).
 """
 
 from __future__ import annotations
@@ -41,6 +49,9 @@ SETTINGS = {
     "pgs_update": PHYSICS_PGS + UPDATE,  # issue 20's first candidate (README "Performance")
     "newton_update": PHYSICS_NEWTON + UPDATE,
 }
+RECIPE_ARM = ["env.actions.arm_reference=default", "env.actions.arm_scale=1.0",
+              "env.commands.ee.max_goal_distance=0.5",
+              "env.rewards.mani.terms.ee_pos_coarse={func: ee_pos_exp, weight: 2.0, params: {s: 0.25}}"]
 
 
 def waypoint_distance(runner: Runner, env, steps: int = 150) -> float:
@@ -58,7 +69,8 @@ def waypoint_distance(runner: Runner, env, steps: int = 150) -> float:
 
 
 def run(overrides: list[str], seed: int, iterations: int) -> tuple[float, float, float]:
-    """(distance before, distance after [m], training wall time [s]) of one seeded run."""
+    """(distance before, distance after [m], training wall time [s]) of one seeded run of anymal_d_arm_fixed
+    with ``overrides`` (its training and its evaluation env)."""
     torch.manual_seed(seed)
     cfg = load_task("anymal_d_arm_fixed", ["env.sim.num_envs=256", f"env.sim.seed={seed}", *overrides])
     train_env = envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env))
@@ -77,13 +89,17 @@ def main() -> None:
     parser.add_argument("--settings", nargs="+", default=list(SETTINGS), choices=list(SETTINGS))
     parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     parser.add_argument("--iterations", type=int, default=80)
+    parser.add_argument("--recipe-arm", action="store_true", help="the CPU recipes' arm actions, near goals and "
+                        "coarse kernel (RECIPE_ARM)")
     args = parser.parse_args()
-    print(f"# anymal_d_arm_fixed, 256 envs x 24 steps x {args.iterations} iterations, {os.cpu_count()} CPUs")
+    task = RECIPE_ARM if args.recipe_arm else []
+    print(f"# anymal_d_arm_fixed{' ' + ' '.join(task) if task else ''}, 256 envs x 24 steps x {args.iterations} "
+          f"iterations, {os.cpu_count()} CPUs")
     print(f"{'setting':>16} {'seed':>5} {'before [m]':>11} {'after [m]':>10} {'change':>8} {'train [s]':>10}")
     results = {name: [] for name in args.settings}
     for seed in args.seeds:  # settings interleaved, so machine noise spreads over all of them
         for name in args.settings:
-            before, after, wall = run(SETTINGS[name], seed, args.iterations)
+            before, after, wall = run(task + SETTINGS[name], seed, args.iterations)
             results[name].append((after, 100.0 * (after / before - 1.0), wall))
             print(f"{name:>16} {seed:>5} {before:>11.3f} {after:>10.3f} {results[name][-1][1]:>7.1f}% {wall:>10.0f}",
                   flush=True)

@@ -112,3 +112,25 @@ def test_exports_match_torch_for_batch_1_and_64(tmp_path):
         assert onnx_out.shape == (batch, 18)
         np.testing.assert_allclose(onnx_out, expected, atol=1e-5)
         np.testing.assert_allclose(jit_out, expected, atol=1e-5)
+
+
+def test_export_check_is_relative_to_the_outputs_and_still_rejects_other_weights(tmp_path):
+    """Outputs of ~1e4 (last layer x 1e4): float32 sums in another order differ by ~1e-3 there, which an
+    absolute 1e-5 rejected; the check scales by max(1, max |output|). An ONNX file of other weights (one bias
+    moved by 1e-3 of the outputs' scale) is still rejected."""
+    from multicritic_ppo.export import check_onnx, export_onnx
+
+    runner = make_runner(tmp_path, log=False)
+    policy = runner.alg.get_policy()
+    with torch.no_grad():
+        policy.mlp[-1].weight.mul_(1e4)
+        policy.mlp[-1].bias.mul_(1e4)
+    path = export_onnx(policy, str(tmp_path / "large.onnx"))
+    module = policy.as_onnx().eval()
+    x = torch.randn(64, module.input_size)
+    with torch.no_grad():
+        scale = module(x).abs().max().item()
+        assert scale > 1e3  # the outputs are large, so the absolute check would have been ulp-sized
+        policy.mlp[-1].bias[0] += 1e-3 * scale
+    with pytest.raises(RuntimeError, match="ONNX export differs from torch"):
+        check_onnx(policy.as_onnx().eval(), path)

@@ -263,6 +263,10 @@ env:
       term: loco/base_ang_vel_z_exp
       weight: null
       params: {s: 0.05}
+    - iteration: 2866
+      term: mani/ee_pos_coarse
+      weight: null
+      params: {s: 0.1}
     command_changes:
     - iteration: 800
       command: ee
@@ -280,7 +284,7 @@ train:
   num_steps_per_env: 24
   max_iterations: 4000
   save_interval: 50
-  max_minutes: 238.0
+  max_minutes: 264.0
   seed: 0
   device: cpu
   torch_threads: 0
