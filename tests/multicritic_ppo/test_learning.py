@@ -9,7 +9,7 @@ Stated margin: the mean distance to the commanded waypoints shrinks by at least 
 ``python scripts/learning_gate.py --settings defaults --seeds 0 1 2 --recipe-arm`` (this
 machine, 2026-12-17): 0.327 -> 0.211, 0.200 -> 0.130, 0.242 -> 0.158 m, i.e. -34.9 +- 0.3 %. (Before, this test
 ran the task as it is -- arm offsets from the current joints, whole-ball goals, the paper's kernel alone -- and
-passed at seed 0 only: at seeds 1-3 the distance grew by 0-31 %.)
+passed at seed 0 only: at seeds 1-3 the distance changed by +31, +21 and -0.3 %.)
 """
 
 import os
