@@ -1,27 +1,40 @@
 # The CPU recipe of the paper's whole task (issue 21): walk on base-velocity commands with the static-walk gait
 # while the EE tracks twist commands along trajectories to goals in the 1 m ball at the shoulder, EE commands
 # in the base frame first and in the control frame after the switch, full domain randomization plus what the
-# hardware does (action latency, harder pushes). One policy, three critics (loco, mani, cs). Differences from
-# the paper's task (anymal_d_arm), each for the ~6 hours of a 2-core machine:
-#   * the robot of the CPU recipes (anymal_d_arm_stand_cpu): the arm's weight compensated, the wrist bent away
-#     from its singularity;
-#   * every action offsets the DEFAULT pose (env.actions.leg_reference / arm_reference: default), the arm's by
-#     up to 1 rad (arm_scale 1.0): with the paper's offsets from the current joints the action is a torque and
-#     exploration a random walk -- three legs-only runs stood still (README "The decoupled baseline's legs"),
-#     and run v1 of this recipe (the arm from its current joints, scale 0.5) held arm joints 3, 5 and 6 on a
-#     joint limit 78-95 % of the time at iteration 150 (waypoint error 0.44 m) where run v2 (this setting)
-#     touched no limit (0.19 m; README "The walk-and-reach recipe");
-#   * base commands of +-0.5 m/s and rad/s (the paper's +-0.25 inside them), with the legs recipe's wider,
-#     heavier velocity kernels (s 0.25), until iteration 1954; then the paper's +-0.25 with kernels of s 0.05
-#     (standing still at a 0.25 command keeps exp(-0.0625 / 0.05) = 29 % of the tracking reward, at s 0.25
-#     78 %): run v3 walked 0.10 m/s for 0.3 at iteration 1953 (README "The walk-and-reach recipe");
+# hardware does (action latency, harder pushes). One policy, three critics (loco, mani, cs).
+# Version 4 (run v4): THE ARM FIRST. Run v3 (this file at commit 9ec6e64) trained arm and legs together; its
+# legs learned to walk by swinging the arm as a counterweight -- under the evaluation protocol at iteration
+# 3130 the EE swings +-0.15 m at the gait's frequency while walking and tracks no path (dr 0.64-0.80 m
+# standing and walking; README "The walk-and-reach recipe"). With an EE far from its waypoint the tracking
+# kernels are ~0 and a swing costs the arm nothing; an arm that already tracks loses most of its reward by
+# swinging. So: iterations 0-599 stand still (every base command zero, the stand gait) and reach goals within
+# 0.5 m (the stand recipe's skill), then walk. Differences from the paper's task (anymal_d_arm), each for the
+# ~6 hours of a 2-core machine:
+#   * the robot of the CPU recipes (anymal_d_arm_stand_cpu): the arm's weight compensated;
+#   * every action offsets the DEFAULT pose (env.actions.leg_reference / arm_reference: default): with the
+#     paper's offsets from the current joints the action is a torque and exploration a random walk -- three
+#     legs-only runs stood still (README "The decoupled baseline's legs"), and run v1 of this recipe (the arm
+#     from its current joints, scale 0.5) held arm joints 3, 5 and 6 on a joint limit 78-95 % of the time at
+#     iteration 150 (waypoint error 0.44 m) where run v2 (offsets from the default pose) touched none;
+#   * the arm's action box (q_0 +- s, within the limits) sized to the workspace: the default arm pose in the
+#     middle of the shoulder and elbow ranges (shoulder flexion 0, elbow 1.57 rad: the EE in front), the wrist
+#     bent away from its singularity (-1.0 rad: at 0 the forearm and wrist rotation axes align; run v4a, with
+#     0, lost orientation tracking from iteration 330 on, README), and one scale per joint covering its range
+#     (3.14, 1.72, 1.57, 3.14, 1.82, 3.14 rad). Runs v2 and v3 offset the CPU robot's upward-pointing pose
+#     (0, -0.7, 1.4, 0, -1, 0) by +-1 rad: that box holds 4.3 % of the whole-ball goals (8.0 % in position
+#     alone; this box 72.0 % (73.7 %), the arm's joint limits 73.7 % (75.3 %); `python scripts/reachability.py
+#     --goals 300 --restarts 2`, README) and not the evaluation's paths;
+#   * the stages: standing only until iteration 600 (base_velocity zero_probability 1.0), then the paper's
+#     +-0.25 m/s and rad/s with 20 % zero commands; velocity kernels of s 0.05 (standing still at a 0.25
+#     command keeps exp(-0.0625 / 0.05) = 29 % of the tracking reward, at s 0.25 78 %: run v3 walked 0.10 m/s
+#     for 0.3 with s 0.25 at iteration 1953 and 0.24 m/s 900 iterations after the change to s 0.05);
 #   * flat ground (the evaluation's), no terrain curriculum: rough ground costs ~1.3x physics time per step;
-#   * EE goals first within 0.5 m of the EE (the stand recipe's), within 0.75 m from iteration 800, anywhere in
-#     the whole 1 m ball from iteration 1200 (run v2 went to the whole ball at iteration 300 and its waypoint
+#   * EE goals within 0.5 m of the EE (the stand recipe's), within 0.75 m from iteration 1300, anywhere in the
+#     whole 1 m ball from iteration 1800 (run v2 went to the whole ball at iteration 300 and its waypoint
 #     error grew from 0.19 m to 0.5 m), at most 0.25 m/s along the trajectory (the evaluation's speeds); the
-#     fine orientation kernel widened
-#     (s 0.01 -> 0.05) beside a coarse one (s 0.5), the stand recipe's late settings, from the start;
-#   * the command-frame switch (base -> control frame) at iteration 1500 instead of 3000;
+#     fine orientation kernel widened (s 0.01 -> 0.05) beside a coarse one (s 0.5), the stand recipe's late
+#     settings, from the start;
+#   * the command-frame switch (base -> control frame) at iteration 2200 instead of 3000;
 #   * pushes of up to 0.5 m/s (the paper's 0.2), an action latency of 0 or 1 control step per episode;
 #   * [256, 128] networks, initial action noise 0.5, entropy bonus 0.01 (the legs recipe's);
 #   * the torso-height termination rising from 0.25 m to 0.40 m over iterations 300-600;
@@ -29,8 +42,7 @@
 #     a lag of 0.3 m exp(-e^2 / 0.005) and its gradient are 0 (run v2 added it only at iteration 1525);
 #   * the critics read a group the actor does not (critic_task: the unsaturated waypoint error, the
 #     trajectory's phase, the EE pose; envs/mdp/observations.py): the mani return depends on them, the
-#     actor's observations saturate the twist at a 0.1 m lag and hold no phase -- run v2's mani value loss was
-#     10x the loco one's and grew (README "The walk-and-reach recipe").
+#     actor's observations saturate the twist at a 0.1 m lag and hold no phase.
 task: {gym_id: AnymalDArmCpu-v0, description: "the CPU recipe of the paper's task: walk (static walk) and track EE twists"}
 base: base.yaml
 env:
@@ -38,20 +50,20 @@ env:
     num_envs: 512
   robot:
     arm_gravity_compensation: 1.0
-    default_arm_pos: [0.0, -0.7, 1.4, 0.0, -1.0, 0.0]
+    default_arm_pos: [0.0, 0.0, 1.57, 0.0, -1.0, 0.0]
   actions:
     leg_reference: default
     arm_reference: default
-    arm_scale: 1.0
+    arm_scale: [3.14, 1.72, 1.57, 3.14, 1.82, 3.14]
   commands:
     ee:
-      max_goal_distance: 0.5  # 0.75 from iteration 800, null (the whole ball) from 1200: curriculum.command_changes
+      max_goal_distance: 0.5  # 0.75 from iteration 1300, null (the whole ball) from 1800: curriculum.command_changes
       max_lin_speed: 0.25
     base_velocity:
-      lin_vel_x: [-0.5, 0.5]
-      lin_vel_y: [-0.5, 0.5]
-      ang_vel_z: [-0.5, 0.5]
-      zero_probability: 0.2
+      lin_vel_x: [-0.25, 0.25]
+      lin_vel_y: [-0.25, 0.25]
+      ang_vel_z: [-0.25, 0.25]
+      zero_probability: 1.0  # standing only; 0.2 from iteration 600 (curriculum.command_changes)
     gait:
       gait: static_walk
       frequency: 1.0
@@ -74,8 +86,8 @@ env:
   rewards:
     loco:
       terms:
-        base_lin_vel_xy_exp: {weight: 4.0, params: {s: 0.25}}
-        base_ang_vel_z_exp: {weight: 2.0, params: {s: 0.25}}
+        base_lin_vel_xy_exp: {weight: 4.0, params: {s: 0.05}}
+        base_ang_vel_z_exp: {weight: 2.0, params: {s: 0.05}}
         base_ang_vel_xy_exp: {weight: 0.5, params: {s: 0.2}}
         base_height_exp: {weight: 2.0, params: {s: 0.02}}
     mani:
@@ -83,25 +95,25 @@ env:
         ee_orient_exp: {weight: 4.0, params: {s: 0.05}}
         ee_orient_coarse: {func: ee_orient_exp, weight: 2.0, params: {s: 0.5}}
         ee_pos_coarse: {func: ee_pos_exp, weight: 2.0, params: {s: 0.25}}
+        # from iteration 577 (curriculum.reward_changes): the arm kept off its stops and inside its action clamp
+        arm_joint_limits: {weight: 0.0, params: {soft_ratio: 0.95}}
+        action_out_of_range: {weight: 0.0}
   terminations:
     min_base_height: 0.40
   curriculum:
-    switch_iteration: 1500
+    switch_iteration: 2200
     min_base_height_start: 0.25
     min_base_height_iterations: [300, 600]
     command_changes:
-      - {iteration: 800, command: ee, params: {max_goal_distance: 0.75}}
-      - {iteration: 1200, command: ee, params: {max_goal_distance: null}}
-      # run v3's fourth sitting (the iteration it had reached): the paper's +-0.25 base commands with
-      # velocity kernels narrow enough that standing still does not keep most of the reward (README)
-      - {iteration: 1954, command: base_velocity, params: {lin_vel_x: [-0.25, 0.25], lin_vel_y: [-0.25, 0.25],
-                                                           ang_vel_z: [-0.25, 0.25]}}
+      - {iteration: 600, command: base_velocity, params: {zero_probability: 0.2}}
+      - {iteration: 1300, command: ee, params: {max_goal_distance: 0.75}}
+      - {iteration: 1800, command: ee, params: {max_goal_distance: null}}
     reward_changes:
-      - {iteration: 1954, term: loco/base_lin_vel_xy_exp, params: {s: 0.05}}
-      - {iteration: 1954, term: loco/base_ang_vel_z_exp, params: {s: 0.05}}
-      # the fifth sitting's: the coarse EE position kernel's steepest point from 0.35 m to 0.22 m of error
-      # (Phi(e, s) is steepest at e = sqrt(s / 2)), the waypoint error's median at 2865 being 0.30 m (README)
-      - {iteration: 2866, term: mani/ee_pos_coarse, params: {s: 0.1}}
+      # run v4's first sitting (the iteration it had reached): its arm had collapsed onto its bounds -- elbow
+      # straight (0), forearm rotation at -3.14 (the clamp), wrist flexion and rotation on their stops, 66-97 %
+      # of the steps -- where the tracking rewards give an action beyond the clamp no gradient (README)
+      - {iteration: 577, term: mani/arm_joint_limits, weight: -10.0}
+      - {iteration: 577, term: mani/action_out_of_range, weight: -1.0}
 train:
   obs_groups: {actor: [policy, privileged], critic: [policy, privileged, critic_task]}
   actor:

@@ -70,7 +70,8 @@ class ActionsCfg:
     leg_reference: Literal["current", "default"] = "current"
     arm_reference: Literal["current", "default"] = "current"
     sigma: float = 1.0  # sigma_a, fixed normalisation of the Gaussian actions
-    arm_scale: float = 0.5  # [rad] largest arm offset per step (50 N m static torque at kp 100)
+    arm_scale: float | tuple[float, ...] = 0.5  # [rad] largest arm offset per step (50 N m static torque at kp
+    # 100); one value per arm joint (the description's arm order) to size each joint's range on its own
     leg_scale: float = 0.75  # [rad] largest leg offset per step (60 N m static torque at kp 80)
     # Action latency (mdp.actions.TargetDelay): the targets computed at control step t reach the drives
     # latency_steps control steps and latency_substeps physics substeps later (0, 0: at once, the paper's)

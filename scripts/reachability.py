@@ -2,9 +2,11 @@
 goals drawn exactly as the task's EE command draws them (``sample_goal_positions``, ``reference_orientation``,
 ``perturb_orientation``), before blaming a policy for the error left on them.
 
-Each goal is solved twice, with the robot at its default pose standing at its nominal torso height, T the
+Each goal is solved two or three times, with the robot at its default pose standing at its nominal torso height, T the
 base's yaw frame at the task-frame height (the robot at rest, so T is where the command puts it):
   arm only:    the 6 arm joints within their limits, the torso where it stands;
+  action box:  (tasks whose arm actions offset the default pose q_0 by s clamp(a, -1, 1)) the arm joints
+               within q_0 +- s and their limits: what the policy's action space can command;
   whole body:  the arm plus the torso's height in [--min-height, nominal + 0.05] m and its roll and pitch
                within +-(--max-tilt) rad (the torso's degrees of freedom that move the EE in T; T follows
                the torso's x, y and yaw, so those do not);
@@ -16,6 +18,7 @@ the goal's distance from the shoulder.
 
     python scripts/reachability.py                                   # anymal_d_arm_cpu's whole-ball goals
     python scripts/reachability.py --task anymal_d_arm --goals 2000
+    python scripts/reachability.py env.robot.default_arm_pos=[0,0,1.57,0,-1,0] env.actions.arm_scale=1.57
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ import pinocchio as pin  # noqa: E402
 import torch  # noqa: E402
 
 from deploy.baselines.kinematics import Kinematics, damped_pinv_solve, pose_error  # noqa: E402
+from envs import lie  # noqa: E402
 from envs.mdp.commands.ee_trajectory import perturb_orientation, reference_orientation, sample_goal_positions  # noqa: E402
 from envs.tasks import load_task  # noqa: E402
 from robots import ROBOTS  # noqa: E402
@@ -52,17 +56,18 @@ def goals(cfg, n: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     gen = torch.Generator().manual_seed(seed)
     pos = sample_goal_positions(n, cfg.commands.ee, shoulder, -height, gen)
     quat = perturb_orientation(reference_orientation(pos), cfg.commands.ee.orientation_perturbation, gen)
-    rot = np.stack([pin.Quaternion(*q[[1, 2, 3, 0]].tolist()).toRotationMatrix() for q in quat.double().numpy()])
+    rot = lie.matrix_from_quat(quat).double().numpy()  # (w, x, y, z) quaternions as the env keeps them
     return pos.double().numpy(), rot, shoulder.double().numpy()
 
 
 class Solver:
     """Damped least-squares IK of the EE pose over the arm joints (and, ``whole_body``, torso z, roll, pitch)."""
 
-    def __init__(self, kin: Kinematics, cfg, args, whole_body: bool):
+    def __init__(self, kin: Kinematics, cfg, args, whole_body: bool, arm_range: tuple | None = None):
         robot = kin.robot
         self.kin, self.args, self.whole_body = kin, args, whole_body
         self.arm = np.array(robot.joint_indices("arm"))
+        self.arm_range = arm_range or (kin.lower[self.arm], kin.upper[self.arm])  # (lo, hi) of the arm joints
         self.cols = list(kin.v_idx[self.arm]) + ([2, 3, 4] if whole_body else [])  # base v: body z, roll, pitch
         self.default = np.array(robot.default_pose(cfg.robot.default_arm_pos))
         self.height = robot.nominal_base_height
@@ -79,7 +84,8 @@ class Solver:
         kin, a = self.kin, self.args
         target = pos_t + np.array([0.0, 0.0, self.t_height])  # T -> world for a torso at the origin
         arm, z, roll, pitch = arm0.copy(), self.height, 0.0, 0.0
-        lo, hi = kin.lower[self.arm], kin.upper[self.arm]
+        lo, hi = self.arm_range
+        arm = np.clip(arm, lo, hi)
         for _ in range(a.iterations):
             q = self.configuration(arm, z, roll, pitch)
             kin.update(q)
@@ -101,9 +107,21 @@ class Solver:
         return float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
 
 
+def action_box(cfg, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """The arm joint targets a policy can command when its arm actions offset the default pose:
+    q* = q_0 + s clamp(a / sigma, -1, 1) in [q_0 - s, q_0 + s], within the joint limits [lo, hi]; None when
+    the arm's actions offset the current joints (no bound but the limits)."""
+    if cfg.actions.arm_reference != "default" or cfg.actions.hold_arm:
+        return None
+    q0, s = np.array(cfg.robot.default_arm_pos), cfg.actions.arm_scale
+    return np.maximum(lo, q0 - s), np.minimum(hi, q0 + s)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--task", default="anymal_d_arm_cpu")
+    parser.add_argument("overrides", nargs="*", help="dotted overrides of the task config, e.g. "
+                        "env.robot.default_arm_pos=[0,0,1.57,0,-1,0] env.actions.arm_scale=1.5")
     parser.add_argument("--goals", type=int, default=500)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--iterations", type=int, default=300)
@@ -113,7 +131,7 @@ def main() -> None:
     parser.add_argument("--min-height", type=float, default=0.40, help="[m] lowest torso (the termination's)")
     parser.add_argument("--max-tilt", type=float, default=0.3, help="[rad] torso roll / pitch")
     args = parser.parse_args()
-    cfg = load_task(args.task, []).env
+    cfg = load_task(args.task, args.overrides).env
     kin = Kinematics(ROBOTS[cfg.robot.name])
     pos, rot, shoulder = goals(cfg, args.goals, args.seed)
     distance = np.linalg.norm(pos - shoulder, axis=-1)
@@ -125,8 +143,13 @@ def main() -> None:
           f"and {math.degrees(args.rot_tol):.0f} deg; {1 + args.restarts} starts x {args.iterations} iterations")
     print(f"{'solver':>11} {'goals':>12} {'n':>5} {'pose reached':>13} {'position reached':>17} {'median best pos err [m]':>24}")
     pose_ok, best_pos = np.zeros(args.goals, dtype=bool), np.full(args.goals, np.inf)
-    for name in ("arm only", "whole body"):  # whole body keeps the arm's solutions (the torso may stay put)
-        solver = Solver(kin, cfg, args, whole_body=name == "whole body")
+    solvers = [("arm only", Solver(kin, cfg, args, False)), ("whole body", Solver(kin, cfg, args, True))]
+    box = action_box(cfg, lo, hi)
+    if box is not None:  # first, as each row keeps the goals reached by the rows before it
+        solvers.insert(0, ("action box", Solver(kin, cfg, args, False, box)))
+        print(f"# action box (the arm's targets the policy can command, default pose +- {cfg.actions.arm_scale} rad "
+              f"within the limits): lo {np.round(box[0], 2).tolist()} hi {np.round(box[1], 2).tolist()}")
+    for name, solver in solvers:  # a row keeps the rows before its solutions (the torso may stay put)
         for i in range(args.goals):
             for start in starts if not pose_ok[i] else ():
                 err = solver.solve(pos[i], rot[i], start)

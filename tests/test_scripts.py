@@ -204,3 +204,50 @@ def test_reachability_whole_body_reaches_the_pose_of_a_crouched_pitched_torso():
     pos_w, rot = kin.pose(kin.ee)
     pos_err, angle = body.solve(pos_w - np.array([0.0, 0.0, body.t_height]), rot, q_arm)
     assert pos_err <= 0.01 and angle <= 0.087
+
+
+def test_reachability_action_box_is_the_default_pose_plus_minus_the_scale_within_the_limits():
+    """The arm targets a policy offsetting the default pose q_0 by s clamp(a, -1, 1) can command: [q_0 - s, q_0 + s]
+    within the joint limits, per joint; none (the limits alone) for actions offset from the current joints.
+    A goal made by forward kinematics of a pose inside the box is reached by the solver held in the box."""
+    import numpy as np
+
+    from envs.tasks import load_task
+
+    lo, hi = np.array([-4.31, -1.72, 0.0, -4.71, -1.82, -1.57]), np.array([4.31, 1.72, 3.09, 4.71, 1.82, 4.71])
+    v3 = load_task("anymal_d_arm_cpu", ["env.robot.default_arm_pos=[0,-0.7,1.4,0,-1,0]",
+                                        "env.actions.arm_scale=1.0"]).env
+    box_lo, box_hi = reachability.action_box(v3, lo, hi)
+    np.testing.assert_allclose(box_lo, [-1.0, -1.7, 0.4, -1.0, -1.82, -1.0])  # -1 - 1 = -2 clipped to -1.82
+    np.testing.assert_allclose(box_hi, [1.0, 0.3, 2.4, 1.0, 0.0, 1.0])
+    per_joint = load_task("anymal_d_arm_cpu", ["env.robot.default_arm_pos=[0,0,1.57,0,0,0]",
+                                               "env.actions.arm_scale=[3.14,1.72,1.57,3.14,1.82,3.14]"]).env
+    box_lo, box_hi = reachability.action_box(per_joint, lo, hi)
+    np.testing.assert_allclose(box_lo, [-3.14, -1.72, 0.0, -3.14, -1.82, -1.57])
+    np.testing.assert_allclose(box_hi, [3.14, 1.72, 3.09, 3.14, 1.82, 3.14])
+    assert reachability.action_box(load_task("anymal_d_arm_stand_cpu", []).env, lo, hi) is None
+
+    solver, cfg = _reach_solver(whole_body=False)
+    boxed = reachability.Solver(solver.kin, v3, solver.args, False, reachability.action_box(v3, lo, hi))
+    q_arm = np.array([0.3, -0.9, 1.9, 0.4, -1.3, 0.5])  # inside v3's box
+    boxed.kin.update(boxed.configuration(q_arm, boxed.height, 0.0, 0.0))
+    pos_w, rot = boxed.kin.pose(boxed.kin.ee)
+    pos_err, angle = boxed.solve(pos_w - np.array([0.0, 0.0, boxed.t_height]), rot, np.array(v3.robot.default_arm_pos))
+    assert pos_err <= 0.01 and angle <= 0.087
+
+
+def test_reachability_goal_orientations_are_the_commands_frames():
+    """Without the random perturbation a goal's rotation is the reference frame: its z axis along the
+    T-origin -> goal vector, its x axis pointing down (gravity made orthogonal to z). A quaternion handed to
+    Pinocchio in the wrong component order (it takes w, x, y, z) fails this."""
+    import numpy as np
+
+    from envs.tasks import load_task
+
+    cfg = load_task("anymal_d_arm_cpu", ["env.commands.ee.orientation_perturbation=0.0"]).env
+    pos, rot, _ = reachability.goals(cfg, 20, seed=3)
+    z = pos / np.linalg.norm(pos, axis=-1, keepdims=True)
+    np.testing.assert_allclose(rot[:, :, 2], z, atol=1e-5)
+    down = np.array([0.0, 0.0, -1.0]) + z[:, 2:3] * z  # (-e_z) - ((-e_z) . z) z = -e_z + z_z z
+    np.testing.assert_allclose(rot[:, :, 0], down / np.linalg.norm(down, axis=-1, keepdims=True), atol=1e-5)
+    np.testing.assert_allclose(np.linalg.det(rot), 1.0, atol=1e-6)

@@ -3,7 +3,8 @@
     a = one value per actuated joint                     (actuator order, the robot description's joint_names)
     q_target = clip(q_t + s * clamp(a / sigma_a, -1, 1), q_min, q_max)
 
-with per-joint scale s (``arm_scale`` for the description's arm joints, ``leg_scale`` for the others). The
+with per-joint scale s (``arm_scale`` for the description's arm joints -- one value, or one per arm joint --
+``leg_scale`` for the others). The
 simulator's PD servos track q_target for the ``decimation`` substeps of the control step. With ``hold_arm``
 the arm joints' targets are their default positions q_0 and their actions are replaced by 0 before anything
 sees them (observations, action-rate rewards): a legs-only policy with the same 18-d interface.
@@ -46,7 +47,11 @@ class JointOffsetAction:
         a ``default`` reference)."""
         self.sigma = cfg.sigma
         scale = torch.full(lower.shape, cfg.leg_scale, device=lower.device)
-        scale[arm_ids] = cfg.arm_scale
+        arm_scale = torch.as_tensor(cfg.arm_scale, dtype=scale.dtype, device=scale.device)
+        n_arm = len(range(scale.shape[0])[arm_ids]) if isinstance(arm_ids, slice) else len(arm_ids)
+        if arm_scale.dim() == 1 and arm_scale.shape[0] != n_arm:
+            raise ValueError(f"env.actions.arm_scale has {arm_scale.shape[0]} values for {n_arm} arm joints")
+        scale[arm_ids] = arm_scale
         self.scale, self.lower, self.upper = scale, lower, upper
         self.held = torch.zeros(lower.shape, dtype=torch.bool, device=lower.device)  # (J,) joints held at q_0
         if cfg.hold_arm:

@@ -5,11 +5,11 @@ env:
         base_lin_vel_xy_exp:
           weight: 4.0
           func: null
-          params: {s: 0.25}
+          params: {s: 0.05}
         base_ang_vel_z_exp:
           weight: 2.0
           func: null
-          params: {s: 0.25}
+          params: {s: 0.05}
         base_height_exp:
           weight: 2.0
           func: null
@@ -85,6 +85,14 @@ env:
           weight: 2.0
           func: ee_pos_exp
           params: {s: 0.25}
+        arm_joint_limits:
+          weight: 0.0
+          func: null
+          params: {soft_ratio: 0.95}
+        action_out_of_range:
+          weight: 0.0
+          func: null
+          params: {}
       scale: 1.0
     cs:
       terms:
@@ -108,11 +116,18 @@ env:
     fixed_base: false
     fixed_base_height: 1.0
     arm_gravity_compensation: 1.0
-    default_arm_pos: [0.0, -0.7, 1.4, 0.0, -1.0, 0.0]
+    default_arm_pos: [0.0, 0.0, 1.57, 0.0, -1.0, 0.0]
     init_joint_noise: 0.1
     init_yaw_range: 3.141592653589793
-  actions: {leg_reference: default, arm_reference: default, sigma: 1.0, arm_scale: 1.0, leg_scale: 0.75, latency_steps: 0,
-    latency_substeps: 0, hold_arm: false}
+  actions:
+    leg_reference: default
+    arm_reference: default
+    sigma: 1.0
+    arm_scale: [3.14, 1.72, 1.57, 3.14, 1.82, 3.14]
+    leg_scale: 0.75
+    latency_steps: 0
+    latency_substeps: 0
+    hold_arm: false
   commands:
     ee:
       sphere_radius: 1.0
@@ -130,11 +145,11 @@ env:
       max_twist_ang: 10.0
       task_frame_height: null
     base_velocity:
-      lin_vel_x: [-0.5, 0.5]
-      lin_vel_y: [-0.5, 0.5]
-      ang_vel_z: [-0.5, 0.5]
+      lin_vel_x: [-0.25, 0.25]
+      lin_vel_y: [-0.25, 0.25]
+      ang_vel_z: [-0.25, 0.25]
       resample_range: [4.0, 8.0]
-      zero_probability: 0.2
+      zero_probability: 1.0
     gait:
       gait: static_walk
       frequency: 1.0
@@ -250,41 +265,34 @@ env:
     curriculum: false, init_max_level: 0, promote_error: 0.1, demote_error: 0.2}
   curriculum:
     command_frame: curriculum
-    switch_iteration: 1500
+    switch_iteration: 2200
     mixture_fraction: 0.5
     min_base_height_start: 0.25
     min_base_height_iterations: [300, 600]
     reward_changes:
-    - iteration: 1954
-      term: loco/base_lin_vel_xy_exp
-      weight: null
-      params: {s: 0.05}
-    - iteration: 1954
-      term: loco/base_ang_vel_z_exp
-      weight: null
-      params: {s: 0.05}
-    - iteration: 2866
-      term: mani/ee_pos_coarse
-      weight: null
-      params: {s: 0.1}
+    - iteration: 577
+      term: mani/arm_joint_limits
+      weight: -10.0
+      params: {}
+    - iteration: 577
+      term: mani/action_out_of_range
+      weight: -1.0
+      params: {}
     command_changes:
-    - iteration: 800
+    - iteration: 600
+      command: base_velocity
+      params: {zero_probability: 0.2}
+    - iteration: 1300
       command: ee
       params: {max_goal_distance: 0.75}
-    - iteration: 1200
+    - iteration: 1800
       command: ee
       params: {max_goal_distance: null}
-    - iteration: 1954
-      command: base_velocity
-      params:
-        lin_vel_x: [-0.25, 0.25]
-        lin_vel_y: [-0.25, 0.25]
-        ang_vel_z: [-0.25, 0.25]
 train:
   num_steps_per_env: 24
   max_iterations: 4000
   save_interval: 50
-  max_minutes: 264.0
+  max_minutes: 360.0
   seed: 0
   device: cpu
   torch_threads: 0

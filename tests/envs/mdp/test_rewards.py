@@ -172,6 +172,18 @@ def test_arm_joint_limits_counts_the_distance_past_the_soft_limits():
     torch.testing.assert_close(value, torch.tensor([0.091 + 0.157, 0.0]), rtol=1e-4, atol=1e-5)
 
 
+def test_action_out_of_range_counts_the_actions_beyond_the_clamp():
+    # sigma_a 2: the clamp is |a| <= 2; arm actions (2.0, -3.0, 0.5, 5.0, -2.2, 0) are 0, 0.5, 0, 1.5, 0.1, 0
+    # sigma_a past it (|a| / 2 - 1); the legs' large actions do not count
+    env = make_env()
+    env.action = NS(sigma=2.0)
+    arm = torch.tensor([[2.0, -3.0, 0.5, 5.0, -2.2, 0.0], [0.0] * 6])
+    env.buffers.actions = torch.cat([arm, torch.full((2, 12), 9.0)], dim=1)
+    torch.testing.assert_close(R.action_out_of_range(env), torch.tensor([0.5 + 1.5 + 0.1, 0.0]))
+    legs = R.action_out_of_range(env, joints="legs")
+    torch.testing.assert_close(legs, torch.tensor([12 * 3.5, 12 * 3.5]))
+
+
 def test_reward_changes_by_iteration_set_weights_and_params_later_ones_win_and_revert():
     from envs.env_cfg import CurriculumCfg, RewardChangeCfg, TerrainCfg
     from envs.mdp.curriculum import CurriculumManager

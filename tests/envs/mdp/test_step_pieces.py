@@ -72,6 +72,24 @@ def test_actions_relative_to_the_default_pose():
         JointOffsetAction(cfg, torch.tensor([1]), lower, upper)
 
 
+def test_one_arm_scale_per_arm_joint():
+    # joints 1 and 3 are the arm with scales 3.0 and 0.5, from the default pose (0.5, -1.0); joints 0, 2 legs
+    # (current, 0.75): q_target = clip(q_ref + s_j clamp(a / sigma, -1, 1), lo, hi)
+    cfg = ActionsCfg(sigma=1.0, arm_scale=(3.0, 0.5), leg_scale=0.75, arm_reference="default")
+    lower, upper = torch.full((4,), -3.0), torch.full((4,), 3.0)
+    arm = torch.tensor([1, 3])
+    mapping = JointOffsetAction(cfg, arm, lower, upper, default_pos=torch.tensor([0.0, 0.5, 0.0, -1.0]))
+    q = torch.tensor([[0.1, 2.0, -0.2, 0.0]])
+    a = torch.tensor([[0.4, 0.5, -0.4, -2.0]])  # joint 1: 0.5 + 3.0 * 0.5 = 2.0; joint 3: -1.0 - 0.5 (clamped)
+    torch.testing.assert_close(mapping.targets(a, q), torch.tensor([[0.1 + 0.3, 2.0, -0.2 - 0.3, -1.5]]))
+    a = torch.tensor([[0.0, 1.0, 0.0, 1.0]])  # joint 1: 0.5 + 3.0 = 3.5, clipped to the limit 3.0
+    torch.testing.assert_close(mapping.targets(a, q), torch.tensor([[0.1, 3.0, -0.2, -0.5]]))
+    torch.testing.assert_close(mapping.actions_for(torch.tensor([[0.1, -0.4, -0.2, -0.8]]), q),
+                               torch.tensor([[0.0, -0.9 / 3.0, 0.0, 0.2 / 0.5]]))
+    with pytest.raises(ValueError, match="3 values for 2 arm joints"):
+        JointOffsetAction(ActionsCfg(arm_scale=(1.0, 1.0, 1.0)), arm, lower, upper)
+
+
 def test_contact_and_air_time_timers_over_time():
     # one env, two feet; foot 0: contact, air, air, contact, contact; foot 1 always in contact
     buffers = MdpBuffers(1, 1, 2, 4, contact_force=1.0, device=torch.device("cpu"))
