@@ -48,7 +48,7 @@ class JointOffsetAction:
         self.sigma = cfg.sigma
         scale = torch.full(lower.shape, cfg.leg_scale, device=lower.device)
         arm_scale = torch.as_tensor(cfg.arm_scale, dtype=scale.dtype, device=scale.device)
-        n_arm = len(range(scale.shape[0])[arm_ids]) if isinstance(arm_ids, slice) else len(arm_ids)
+        n_arm = scale[arm_ids].numel()  # arm_ids: a slice or an index tensor
         if arm_scale.dim() == 1 and arm_scale.shape[0] != n_arm:
             raise ValueError(f"env.actions.arm_scale has {arm_scale.shape[0]} values for {n_arm} arm joints")
         scale[arm_ids] = arm_scale
