@@ -2,6 +2,12 @@
 # while the EE tracks twist commands along trajectories to goals in the 1 m ball at the shoulder, EE commands
 # in the base frame first and in the control frame after the switch, full domain randomization plus what the
 # hardware does (action latency, harder pushes). One policy, three critics (loco, mani, cs).
+# Version 5 (run v5): v4 with ONE INITIAL EXPLORATION NOISE PER JOINT. v4 drew every action with std 0.5 and
+# the arm's actions are scaled by up to 3.14 rad (below), so its arm explored with 0.8-1.6 rad of joint noise:
+# the wrist's std never came down (0.44-0.48 at iteration 978), no orientation kernel could tell one wrist
+# action from another, and the forearm and wrist ended parked on their stops and clamp (orientation untracked,
+# waypoint dtheta 96 deg mean). v5 starts each arm joint at 0.25 rad (train.algorithm.init_noise_std) and
+# keeps the two penalties v4 added at iteration 577 from the start.
 # Version 4 (run v4): THE ARM FIRST. Run v3 (this file at commit 9ec6e64) trained arm and legs together; its
 # legs learned to walk by swinging the arm as a counterweight -- under the evaluation protocol at iteration
 # 3130 the EE swings +-0.15 m at the gait's frequency while walking and tracks no path (dr 0.64-0.80 m
@@ -36,7 +42,7 @@
 #     settings, from the start;
 #   * the command-frame switch (base -> control frame) at iteration 2200 instead of 3000;
 #   * pushes of up to 0.5 m/s (the paper's 0.2), an action latency of 0 or 1 control step per episode;
-#   * [256, 128] networks, initial action noise 0.5, entropy bonus 0.01 (the legs recipe's);
+#   * [256, 128] networks, entropy bonus 0.01 (the legs recipe's), initial action noise 0.5 on the legs;
 #   * the torso-height termination rising from 0.25 m to 0.40 m over iterations 300-600;
 #   * a coarse EE position kernel 2.0 x Phi(e_r, 0.25) beside the paper's Phi(e_r, 0.005), from the start: at
 #     a lag of 0.3 m exp(-e^2 / 0.005) and its gradient are 0 (run v2 added it only at iteration 1525);
@@ -95,9 +101,9 @@ env:
         ee_orient_exp: {weight: 4.0, params: {s: 0.05}}
         ee_orient_coarse: {func: ee_orient_exp, weight: 2.0, params: {s: 0.5}}
         ee_pos_coarse: {func: ee_pos_exp, weight: 2.0, params: {s: 0.25}}
-        # from iteration 577 (curriculum.reward_changes): the arm kept off its stops and inside its action clamp
-        arm_joint_limits: {weight: 0.0, params: {soft_ratio: 0.95}}
-        action_out_of_range: {weight: 0.0}
+        # the arm kept off its stops and inside its action clamp (run v4 needed both from iteration 577)
+        arm_joint_limits: {weight: -10.0, params: {soft_ratio: 0.95}}
+        action_out_of_range: {weight: -1.0}
   terminations:
     min_base_height: 0.40
   curriculum:
@@ -108,12 +114,6 @@ env:
       - {iteration: 600, command: base_velocity, params: {zero_probability: 0.2}}
       - {iteration: 1300, command: ee, params: {max_goal_distance: 0.75}}
       - {iteration: 1800, command: ee, params: {max_goal_distance: null}}
-    reward_changes:
-      # run v4's first sitting (the iteration it had reached): its arm had collapsed onto its bounds -- elbow
-      # straight (0), forearm rotation at -3.14 (the clamp), wrist flexion and rotation on their stops, 66-97 %
-      # of the steps -- where the tracking rewards give an action beyond the clamp no gradient (README)
-      - {iteration: 577, term: mani/arm_joint_limits, weight: -10.0}
-      - {iteration: 577, term: mani/action_out_of_range, weight: -1.0}
 train:
   obs_groups: {actor: [policy, privileged], critic: [policy, privileged, critic_task]}
   actor:
@@ -121,7 +121,12 @@ train:
   critic:
     hidden_dims: [256, 128]
   algorithm:
-    init_noise_std: 0.5
+    # one initial std per action (arm joints, then the legs): 0.25 rad of joint-space noise on each arm joint
+    # (std = 0.25 / arm_scale), 0.5 x 0.75 = 0.375 rad on the legs. Run v4 (0.5 on every action) started the arm
+    # with 0.8-1.6 rad of noise; the wrist's never came down (0.44-0.48 at iteration 978) and the wrist ended
+    # parked on its stops, orientation untracked
+    init_noise_std: [0.080, 0.145, 0.159, 0.080, 0.137, 0.080,
+                     0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
     entropy_coef: 0.01
   max_iterations: 4000
   save_interval: 50

@@ -120,9 +120,23 @@ class WallTimeReached(Exception):
     """Raised after the log of the iteration at which the run's training wall time reached ``max_minutes``."""
 
 
+def per_action_std(train_cfg: dict, num_actions: int) -> None:
+    """Turn a per-action ``init_std`` list of the Gaussian heads into the tensor rsl-rl multiplies (in place),
+    after checking that it has one value per action."""
+    for key in ("actor", "student", "teacher"):
+        dist = (train_cfg.get(key) or {}).get("distribution_cfg") or {}
+        std = dist.get("init_std")
+        if isinstance(std, (list, tuple)):
+            if len(std) != num_actions:
+                raise ValueError(f"{key}: init_noise_std has {len(std)} values, the env has {num_actions} actions "
+                                 "(give one value, or one per action in the env's action order)")
+            dist["init_std"] = torch.tensor(std, dtype=torch.float32)
+
+
 class Runner(OnPolicyRunner):
     def __init__(self, env, train_cfg: dict, log_dir: str | None = None, device: str = "cpu",
                  meta: dict | None = None) -> None:
+        per_action_std(train_cfg, int(env.num_actions))
         super().__init__(env, train_cfg, log_dir, device)
         self.meta = dict(meta or {})
         obs = self.env.get_observations()

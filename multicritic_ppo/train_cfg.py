@@ -34,7 +34,15 @@ class AlgorithmCfg:
     gamma: float = 0.99
     lam: float = 0.95
     max_grad_norm: float = 1.0
-    init_noise_std: float = 1.0  # initial std of the Gaussian policy
+    # initial std of the Gaussian policy: one value, or one per action in the env's action order (arm joints, then
+    # legs); the exploration noise in joint space is this times the action scale of each joint
+    init_noise_std: float | tuple[float, ...] = 1.0
+
+    def __post_init__(self) -> None:
+        stds = self.init_noise_std if isinstance(self.init_noise_std, tuple) else (self.init_noise_std,)
+        if not stds or not all(x > 0 for x in stds):
+            raise ValueError(f"train.algorithm.init_noise_std must be > 0 (one value or one per action), got "
+                             f"{self.init_noise_std}")
 
 
 @dataclass(frozen=True)
@@ -90,8 +98,11 @@ def _model(cfg: ModelCfg, class_name: str, **extra: Any) -> dict:
             "obs_normalization": cfg.obs_normalization, **extra}
 
 
-def _gaussian(init_std: float) -> dict:
-    return {"class_name": "GaussianDistribution", "init_std": init_std, "std_type": "scalar"}
+def _gaussian(init_std: float | tuple[float, ...]) -> dict:
+    """rsl-rl's Gaussian head; a per-action std (a list here) becomes a tensor in ``Runner`` once the env's
+    action count is known (``per_action_std``)."""
+    std = list(init_std) if isinstance(init_std, tuple) else init_std
+    return {"class_name": "GaussianDistribution", "init_std": std, "std_type": "scalar"}
 
 
 def to_rsl_rl(cfg: TrainCfg, run_name: str = "") -> dict:

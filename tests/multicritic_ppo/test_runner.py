@@ -134,3 +134,16 @@ def test_export_check_is_relative_to_the_outputs_and_still_rejects_other_weights
         policy.mlp[-1].bias[0] += 1e-3 * scale
     with pytest.raises(RuntimeError, match="ONNX export differs from torch"):
         check_onnx(policy.as_onnx().eval(), path)
+
+
+def test_one_initial_std_per_action(tmp_path):
+    """train.algorithm.init_noise_std as a list sets each action's initial std; a wrong length says so."""
+    stds = [0.1 * (i + 1) for i in range(18)]  # anymal_d_arm_fixed: 6 arm + 12 leg actions
+    runner = make_runner(tmp_path, extra=[f"train.algorithm.init_noise_std={stds}"], log=False)
+    torch.testing.assert_close(runner.alg.actor.distribution.std_param.detach(), torch.tensor(stds))
+    scalar = make_runner(tmp_path, extra=["train.algorithm.init_noise_std=0.3"], log=False)
+    torch.testing.assert_close(scalar.alg.actor.distribution.std_param.detach(), torch.full((18,), 0.3))
+    with pytest.raises(ValueError, match="init_noise_std has 3 values, the env has 18 actions"):
+        make_runner(tmp_path, extra=["train.algorithm.init_noise_std=[0.1, 0.2, 0.3]"], log=False)
+    with pytest.raises(ValueError, match="must be > 0"):
+        load_task("anymal_d_arm_fixed", ["train.algorithm.init_noise_std=[0.1, -0.2]"])
