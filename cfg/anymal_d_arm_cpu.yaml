@@ -7,7 +7,11 @@
 # the wrist's std never came down (0.44-0.48 at iteration 978), no orientation kernel could tell one wrist
 # action from another, and the forearm and wrist ended parked on their stops and clamp (orientation untracked,
 # waypoint dtheta 96 deg mean). v5 starts each arm joint at 0.25 rad (train.algorithm.init_noise_std) and
-# keeps the two penalties v4 added at iteration 577 from the start.
+# keeps the two penalties v4 added at iteration 577 from the start. And walking from iteration 251, not 600:
+# v4's legs, standing for 600 iterations, had lowered their action std from 0.5 to 0.07-0.33 and did not
+# step in the 378 iterations of walking commands that followed; v5's arm tracked at 251 (training errors
+# 0.18 m / 0.25 rad, v4 0.20 m / 0.72 rad) with the legs' std still at 0.3-0.4 (the run stopped at 250 and
+# resumed with this change).
 # Version 4 (run v4): THE ARM FIRST. Run v3 (this file at commit 9ec6e64) trained arm and legs together; its
 # legs learned to walk by swinging the arm as a counterweight -- under the evaluation protocol at iteration
 # 3130 the EE swings +-0.15 m at the gait's frequency while walking and tracks no path (dr 0.64-0.80 m
@@ -30,7 +34,7 @@
 #     (0, -0.7, 1.4, 0, -1, 0) by +-1 rad: that box holds 4.3 % of the whole-ball goals (8.0 % in position
 #     alone; this box 72.0 % (73.7 %), the arm's joint limits 73.7 % (75.3 %); `python scripts/reachability.py
 #     --goals 300 --restarts 2`, README) and not the evaluation's paths;
-#   * the stages: standing only until iteration 600 (base_velocity zero_probability 1.0), then the paper's
+#   * the stages: standing only until iteration 251 (v4: 600; base_velocity zero_probability 1.0), then the paper's
 #     +-0.25 m/s and rad/s with 20 % zero commands; velocity kernels of s 0.05 (standing still at a 0.25
 #     command keeps exp(-0.0625 / 0.05) = 29 % of the tracking reward, at s 0.25 78 %: run v3 walked 0.10 m/s
 #     for 0.3 with s 0.25 at iteration 1953 and 0.24 m/s 900 iterations after the change to s 0.05);
@@ -69,7 +73,7 @@ env:
       lin_vel_x: [-0.25, 0.25]
       lin_vel_y: [-0.25, 0.25]
       ang_vel_z: [-0.25, 0.25]
-      zero_probability: 1.0  # standing only; 0.2 from iteration 600 (curriculum.command_changes)
+      zero_probability: 1.0  # standing only; 0.2 from iteration 251 (curriculum.command_changes)
     gait:
       gait: static_walk
       frequency: 1.0
@@ -111,7 +115,7 @@ env:
     min_base_height_start: 0.25
     min_base_height_iterations: [300, 600]
     command_changes:
-      - {iteration: 600, command: base_velocity, params: {zero_probability: 0.2}}
+      - {iteration: 251, command: base_velocity, params: {zero_probability: 0.2}}  # v4: 600 (header)
       - {iteration: 1300, command: ee, params: {max_goal_distance: 0.75}}
       - {iteration: 1800, command: ee, params: {max_goal_distance: null}}
 train:
