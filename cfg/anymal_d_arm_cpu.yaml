@@ -2,6 +2,14 @@
 # while the EE tracks twist commands along trajectories to goals in the 1 m ball at the shoulder, EE commands
 # in the base frame first and in the control frame after the switch, full domain randomization plus what the
 # hardware does (action latency, harder pushes). One policy, three critics (loco, mani, cs).
+# Version 6 (run v6): v5 WALKING FROM THE START, AND A THIRD POSITION KERNEL. Run v5 (below) stood until
+# iteration 251: at 602 its EE orientation tracked (waypoint dtheta 6.9 deg mean; v4 96) but its legs did not
+# step in 350 iterations of walking commands (v_x 0.00 for 0.2 m/s, no foot unloaded), as v4's had not in 378;
+# every run that walked from iteration 0 (v1-v3) stepped by iteration 150. And its EE settled 0.25 m from the
+# waypoints (v4 0.04): between the paper's kernel exp(-e^2 / 0.005) (0.13 at 0.1 m, 0 at 0.2 m) and the coarse
+# one of s 0.25 (0.85 at 0.2 m) the position reward is flat from 0.1 to 0.3 m, where the orientation kernel of
+# s 0.05 is steep: the arm traded position for orientation. The kernel ladder now has s 0.005, 0.04, 0.25 m^2
+# (widths 0.07, 0.2, 0.5 m), as orientation has 0.05 and 0.5 rad^2.
 # Version 5 (run v5): v4 with ONE INITIAL EXPLORATION NOISE PER JOINT. v4 drew every action with std 0.5 and
 # the arm's actions are scaled by up to 3.14 rad (below), so its arm explored with 0.8-1.6 rad of joint noise:
 # the wrist's std never came down (0.44-0.48 at iteration 978), no orientation kernel could tell one wrist
@@ -18,8 +26,8 @@
 # standing and walking; README "The walk-and-reach recipe"). With an EE far from its waypoint the tracking
 # kernels are ~0 and a swing costs the arm nothing; an arm that already tracks loses most of its reward by
 # swinging. So: iterations 0-599 stand still (every base command zero, the stand gait) and reach goals within
-# 0.5 m (the stand recipe's skill), then walk. Differences from the paper's task (anymal_d_arm), each for the
-# ~6 hours of a 2-core machine:
+# 0.5 m (the stand recipe's skill), then walk (v6 walks from the start again).
+# Differences of this version from the paper's task (anymal_d_arm), each for the ~6 hours of a 2-core machine:
 #   * the robot of the CPU recipes (anymal_d_arm_stand_cpu): the arm's weight compensated;
 #   * every action offsets the DEFAULT pose (env.actions.leg_reference / arm_reference: default): with the
 #     paper's offsets from the current joints the action is a torque and exploration a random walk -- three
@@ -34,8 +42,8 @@
 #     (0, -0.7, 1.4, 0, -1, 0) by +-1 rad: that box holds 4.3 % of the whole-ball goals (8.0 % in position
 #     alone; this box 72.0 % (73.7 %), the arm's joint limits 73.7 % (75.3 %); `python scripts/reachability.py
 #     --goals 300 --restarts 2`, README) and not the evaluation's paths;
-#   * the stages: standing only until iteration 251 (v4: 600; base_velocity zero_probability 1.0), then the paper's
-#     +-0.25 m/s and rad/s with 20 % zero commands; velocity kernels of s 0.05 (standing still at a 0.25
+#   * the paper's +-0.25 m/s and rad/s base commands with 20 % zero commands from the start (v4 and v5 stood
+#     first); velocity kernels of s 0.05 (standing still at a 0.25
 #     command keeps exp(-0.0625 / 0.05) = 29 % of the tracking reward, at s 0.25 78 %: run v3 walked 0.10 m/s
 #     for 0.3 with s 0.25 at iteration 1953 and 0.24 m/s 900 iterations after the change to s 0.05);
 #   * flat ground (the evaluation's), no terrain curriculum: rough ground costs ~1.3x physics time per step;
@@ -48,8 +56,9 @@
 #   * pushes of up to 0.5 m/s (the paper's 0.2), an action latency of 0 or 1 control step per episode;
 #   * [256, 128] networks, entropy bonus 0.01 (the legs recipe's), initial action noise 0.5 on the legs;
 #   * the torso-height termination rising from 0.25 m to 0.40 m over iterations 300-600;
-#   * a coarse EE position kernel 2.0 x Phi(e_r, 0.25) beside the paper's Phi(e_r, 0.005), from the start: at
-#     a lag of 0.3 m exp(-e^2 / 0.005) and its gradient are 0 (run v2 added it only at iteration 1525);
+#   * EE position kernels 2.0 x Phi(e_r, 0.04) and 2.0 x Phi(e_r, 0.25) beside the paper's Phi(e_r, 0.005), from
+#     the start: at a lag of 0.3 m exp(-e^2 / 0.005) and its gradient are 0 (run v2 added the coarse one only at
+#     iteration 1525; v6 the middle one);
 #   * the critics read a group the actor does not (critic_task: the unsaturated waypoint error, the
 #     trajectory's phase, the EE pose; envs/mdp/observations.py): the mani return depends on them, the
 #     actor's observations saturate the twist at a 0.1 m lag and hold no phase.
@@ -73,7 +82,7 @@ env:
       lin_vel_x: [-0.25, 0.25]
       lin_vel_y: [-0.25, 0.25]
       ang_vel_z: [-0.25, 0.25]
-      zero_probability: 1.0  # standing only; 0.2 from iteration 251 (curriculum.command_changes)
+      zero_probability: 0.2  # walking from the start (v4: standing until 600, v5 until 251; header)
     gait:
       gait: static_walk
       frequency: 1.0
@@ -104,6 +113,7 @@ env:
       terms:
         ee_orient_exp: {weight: 4.0, params: {s: 0.05}}
         ee_orient_coarse: {func: ee_orient_exp, weight: 2.0, params: {s: 0.5}}
+        ee_pos_mid: {func: ee_pos_exp, weight: 2.0, params: {s: 0.04}}
         ee_pos_coarse: {func: ee_pos_exp, weight: 2.0, params: {s: 0.25}}
         # the arm kept off its stops and inside its action clamp (run v4 needed both from iteration 577)
         arm_joint_limits: {weight: -10.0, params: {soft_ratio: 0.95}}
@@ -115,7 +125,6 @@ env:
     min_base_height_start: 0.25
     min_base_height_iterations: [300, 600]
     command_changes:
-      - {iteration: 251, command: base_velocity, params: {zero_probability: 0.2}}  # v4: 600 (header)
       - {iteration: 1300, command: ee, params: {max_goal_distance: 0.75}}
       - {iteration: 1800, command: ee, params: {max_goal_distance: null}}
 train:
