@@ -81,10 +81,22 @@ env:
           weight: 2.0
           func: ee_orient_exp
           params: {s: 0.5}
+        ee_pos_mid:
+          weight: 2.0
+          func: ee_pos_exp
+          params: {s: 0.04}
         ee_pos_coarse:
           weight: 2.0
           func: ee_pos_exp
           params: {s: 0.25}
+        arm_joint_limits:
+          weight: -10.0
+          func: null
+          params: {soft_ratio: 0.95}
+        action_out_of_range:
+          weight: -1.0
+          func: null
+          params: {}
       scale: 1.0
     cs:
       terms:
@@ -141,7 +153,7 @@ env:
       lin_vel_y: [-0.25, 0.25]
       ang_vel_z: [-0.25, 0.25]
       resample_range: [4.0, 8.0]
-      zero_probability: 1.0
+      zero_probability: 0.2
     gait:
       gait: static_walk
       frequency: 1.0
@@ -263,9 +275,6 @@ env:
     min_base_height_iterations: [300, 600]
     reward_changes: []
     command_changes:
-    - iteration: 600
-      command: base_velocity
-      params: {zero_probability: 0.2}
     - iteration: 1300
       command: ee
       params: {max_goal_distance: 0.75}
@@ -289,9 +298,23 @@ train:
     hidden_dims: [256, 128]
     activation: elu
     obs_normalization: true
-  algorithm: {multi_critic: true, batched_critics: false, learning_rate: 0.0003, schedule: adaptive, desired_kl: 0.01,
-    entropy_coef: 0.01, value_loss_coef: 1.0, clip_param: 0.2, use_clipped_value_loss: true, num_learning_epochs: 8,
-    num_mini_batches: 4, gamma: 0.99, lam: 0.95, max_grad_norm: 1.0, init_noise_std: 0.5}
+  algorithm:
+    multi_critic: true
+    batched_critics: false
+    learning_rate: 0.0003
+    schedule: adaptive
+    desired_kl: 0.01
+    entropy_coef: 0.01
+    value_loss_coef: 1.0
+    clip_param: 0.2
+    use_clipped_value_loss: true
+    num_learning_epochs: 8
+    num_mini_batches: 4
+    gamma: 0.99
+    lam: 0.95
+    max_grad_norm: 1.0
+    init_noise_std: [0.08, 0.145, 0.159, 0.08, 0.137, 0.08, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5,
+      0.5]
   distillation:
     learning_rate: 0.001
     num_learning_epochs: 8
