@@ -45,7 +45,8 @@
 #   * the paper's +-0.25 m/s and rad/s base commands with 20 % zero commands from the start (v4 and v5 stood
 #     first); velocity kernels of s 0.05 (standing still at a 0.25
 #     command keeps exp(-0.0625 / 0.05) = 29 % of the tracking reward, at s 0.25 78 %: run v3 walked 0.10 m/s
-#     for 0.3 with s 0.25 at iteration 1953 and 0.24 m/s 900 iterations after the change to s 0.05);
+#     for 0.3 with s 0.25 at iteration 1953 and 0.24 m/s 900 iterations after the change to s 0.05); from
+#     iteration 1293 (run v6 walked 0.08 m/s for 0.2 there, its EE tracking) twice the weights and s 0.025;
 #   * flat ground (the evaluation's), no terrain curriculum: rough ground costs ~1.3x physics time per step;
 #   * EE goals within 0.5 m of the EE (the stand recipe's), within 0.75 m from iteration 1300, anywhere in the
 #     whole 1 m ball from iteration 1800 (run v2 went to the whole ball at iteration 300 and its waypoint
@@ -124,6 +125,10 @@ env:
     switch_iteration: 2200
     min_base_height_start: 0.25
     min_base_height_iterations: [300, 600]
+    reward_changes:  # run v6 walked at 0.08 m/s for 0.2 at 1292 (training error 0.13 m/s, flat since 800, standing
+      #               still scores ~0.15): velocity tracking a larger and sharper share of the loco advantage
+      - {iteration: 1293, term: loco/base_lin_vel_xy_exp, weight: 8.0, params: {s: 0.025}}
+      - {iteration: 1293, term: loco/base_ang_vel_z_exp, weight: 4.0, params: {s: 0.025}}
     command_changes:
       - {iteration: 1300, command: ee, params: {max_goal_distance: 0.75}}
       - {iteration: 1800, command: ee, params: {max_goal_distance: null}}

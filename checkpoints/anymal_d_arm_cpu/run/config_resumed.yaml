@@ -273,7 +273,15 @@ env:
     mixture_fraction: 0.5
     min_base_height_start: 0.25
     min_base_height_iterations: [300, 600]
-    reward_changes: []
+    reward_changes:
+    - iteration: 1293
+      term: loco/base_lin_vel_xy_exp
+      weight: 8.0
+      params: {s: 0.025}
+    - iteration: 1293
+      term: loco/base_ang_vel_z_exp
+      weight: 4.0
+      params: {s: 0.025}
     command_changes:
     - iteration: 1300
       command: ee
