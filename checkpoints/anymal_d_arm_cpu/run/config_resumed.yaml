@@ -293,7 +293,7 @@ train:
   num_steps_per_env: 24
   max_iterations: 4000
   save_interval: 50
-  max_minutes: 360.0
+  max_minutes: 330.0
   seed: 0
   device: cpu
   torch_threads: 0
