@@ -41,8 +41,8 @@ if not os.environ.get("DISPLAY"):
 
 from cfg import ConfigError
 
-DEFAULT_CHECKPOINT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "checkpoints", "anymal_d_arm_stand_cpu",
-                                  "model.pt")
+DEFAULT_CHECKPOINT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "checkpoints", "anymal_d_arm_cpu",
+                                  "model.pt")  # the walk-and-reach teacher (issue 21)
 EVAL_OVERRIDES = ["env.randomization.enabled=false", "env.terrain.type=plane", "env.sim.episode_length_s=1000.0"]
 DEFAULT_LEGS = os.path.join(os.path.dirname(os.path.dirname(DEFAULT_CHECKPOINT)), "anymal_d_arm_walk_cpu", "model.pt")
 DEFAULT_STUDENT = os.path.join(os.path.dirname(os.path.dirname(DEFAULT_CHECKPOINT)), "anymal_d_arm_cpu_student", "model.pt")

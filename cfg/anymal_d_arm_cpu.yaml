@@ -146,5 +146,7 @@ train:
     init_noise_std: [0.080, 0.145, 0.159, 0.080, 0.137, 0.080,
                      0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
     entropy_coef: 0.01
-  max_iterations: 4000
+  # run v6, the shipped policy, ended at iteration 3381 when its 330 min of training wall time ran out
+  # (train.max_minutes; iterations 0-3381): this trains the same count
+  max_iterations: 3382
   save_interval: 50

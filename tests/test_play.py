@@ -143,10 +143,10 @@ def test_shipped_default_policy_evaluates_and_its_onnx_matches(tmp_path):
     recs = json.load(open(out / "metrics.json"))
     assert len(recs) == 18 and all(r["falls"] == 0 and r["dr"] < 0.05 for r in recs)  # 0.5 s of each line
     ckpt = torch.load(play.DEFAULT_CHECKPOINT, weights_only=False, map_location="cpu")
-    assert not any("optimizer" in k for k in ckpt) and ckpt["meta"]["task"] == "anymal_d_arm_stand_cpu"
-    cfg = load_task("anymal_d_arm_stand_cpu", ["env.sim.num_envs=1"])
+    assert not any("optimizer" in k for k in ckpt) and ckpt["meta"]["task"] == "anymal_d_arm_cpu"
+    cfg = load_task("anymal_d_arm_cpu", ["env.sim.num_envs=1"])
     runner = Runner(envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env)), to_rsl_rl(cfg.train), log_dir=None,
-                    meta={"task": "anymal_d_arm_stand_cpu", "mode": "rl"})
+                    meta={"task": "anymal_d_arm_cpu", "mode": "rl"})
     runner.load(play.DEFAULT_CHECKPOINT, load_cfg={"actor": True, "critic": True, "iteration": True})
     module = runner.alg.get_policy().as_onnx().eval()
     x = torch.randn(64, module.input_size, generator=torch.Generator().manual_seed(0))
