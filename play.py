@@ -134,13 +134,14 @@ def load_config(task: str, checkpoint_dir: str, overrides):
 
 
 def checkpoint_info(path: str) -> tuple[str | None, int, str]:
-    """(task, completed iterations, mode) of a checkpoint: mode ``rl`` (a PPO actor) or ``distillation`` (a
-    student), from its metadata."""
-    from multicritic_ppo.runner import completed_iterations, read_checkpoint
+    """(task, iteration, mode) of a checkpoint, from its metadata: the iteration whose curricula it was trained at
+    last (its completed iterations; a student's count on from its teacher's) and its mode, ``rl`` (a PPO actor)
+    or ``distillation`` (a student)."""
+    from multicritic_ppo.runner import curriculum_iteration, read_checkpoint
 
     loaded = read_checkpoint(path)
     meta = loaded.get("meta") or {}
-    return meta.get("task"), completed_iterations(loaded), meta.get("mode", "rl")
+    return meta.get("task"), curriculum_iteration(loaded), meta.get("mode", "rl")
 
 
 def eval_env_cfg(task_cfg, num_envs: int, perturbation=None):

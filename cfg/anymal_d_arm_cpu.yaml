@@ -146,6 +146,11 @@ train:
     init_noise_std: [0.080, 0.145, 0.159, 0.080, 0.137, 0.080,
                      0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
     entropy_coef: 0.01
+  distillation:  # `train.py --distill --teacher <v6>`: the student collects with 0.02 on each arm action (0.03-0.06
+    #             rad of joint noise at the arm's scales; the default 0.1 would be 0.16-0.31 rad, 3-10x the
+    #             teacher's own final noise on the shoulder and wrist) and 0.1 on the legs (0.075 rad)
+    init_noise_std: [0.02, 0.02, 0.02, 0.02, 0.02, 0.02,
+                     0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1]
   # run v6, the shipped policy, ended at iteration 3381 when its 330 min of training wall time ran out
   # (train.max_minutes; iterations 0-3381): this trains the same count
   max_iterations: 3382

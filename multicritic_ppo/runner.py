@@ -2,7 +2,9 @@
 (SPEC 5-6). ``learn`` is rsl-rl's own loop; this class adds, through its hooks:
 
   * the env is told the learning iteration before each iteration (``set_learning_iteration``: curricula),
-    first in ``learn`` and then from an rsl-rl iteration callback;
+    first in ``learn`` and then from an rsl-rl iteration callback; a distilled student's env goes on from its
+    teacher's last iteration (``curriculum_offset``, kept in the checkpoint): the student learns, and is
+    evaluated, on the commands, frames and terminations the teacher ended its training with;
   * per-group logs come from ``MultiCriticPPO``: ``Groups/<name>/{step_reward,return,advantage_std,
     episode_reward}`` and ``Loss/value_<name>`` beside rsl-rl's usual logs; the env's curriculum state
     comes through its ``extras["log"]``; ``Perf/rss_mb`` is the resident memory of the process;
@@ -65,6 +67,12 @@ def completed_iterations(checkpoint: dict) -> int:
     if "iterations" in checkpoint:
         return int(checkpoint["iterations"])
     return int(checkpoint.get("iter") or 0)
+
+
+def curriculum_iteration(checkpoint: dict) -> int:
+    """The learning iteration whose curricula a checkpoint's policy was trained at last: its completed
+    iterations, plus (a student's) the iterations of the teacher it was distilled from (``curriculum_offset``)."""
+    return completed_iterations(checkpoint) + int(checkpoint.get("curriculum_offset", 0))
 
 
 class CheckpointMismatch(ValueError):
@@ -153,6 +161,7 @@ class Runner(OnPolicyRunner):
         self.iteration_callbacks.append(Runner._after_iteration)
         self.alg.update = self._update_on_threads(self.alg.update)
         self.logger.log = self._stop_after_log(self.logger.log)
+        self.curriculum_offset = 0  # added to the iteration the env's curricula see (a student's: its teacher's)
         self.wall_s_before = 0.0  # training wall time of the earlier sittings (a resumed checkpoint's wall_s)
         self._learn_started: float | None = None
         self._budget_reached = False
@@ -247,7 +256,7 @@ class Runner(OnPolicyRunner):
     def _set_env_iteration(self, it: int) -> None:
         setter = getattr(self.env, "set_learning_iteration", None)
         if setter is not None:
-            setter(it)
+            setter(it + self.curriculum_offset)
 
     # --------------------------------------------------------------------------------- checkpoints
     def save(self, path: str, infos: dict | None = None) -> None:
@@ -255,7 +264,8 @@ class Runner(OnPolicyRunner):
         ``iter`` (the last completed iteration's index) it holds ``iterations``, the number completed."""
         saved = self.alg.save()
         saved.update({"iter": self.current_learning_iteration, "iterations": self.completed_iterations,
-                      "wall_s": self.training_wall_s, "infos": infos, "meta": self.meta})
+                      "wall_s": self.training_wall_s, "curriculum_offset": self.curriculum_offset, "infos": infos,
+                      "meta": self.meta})
         with atomic_path(path) as tmp:
             torch.save(saved, tmp)
         self.logger.save_model(path, self.current_learning_iteration)  # uploads where W&B / Neptune log
@@ -282,6 +292,7 @@ class Runner(OnPolicyRunner):
             done = completed_iterations(loaded)
             self.current_learning_iteration = done - 1 if done > 0 else None
             self.wall_s_before = float(loaded.get("wall_s", 0.0))  # 0 for checkpoints older than the field
+            self.curriculum_offset = int(loaded.get("curriculum_offset", 0))
         return loaded["infos"]
 
     def warm_start(self, path: str, action_std: float | None = None) -> None:
@@ -298,7 +309,8 @@ class Runner(OnPolicyRunner):
                 self.alg.actor.distribution.std_param.fill_(action_std)
 
     def load_teacher(self, path: str) -> None:
-        """Load a trained actor as the distillation teacher; its network must equal the teacher config."""
+        """Load a trained actor as the distillation teacher; its network must equal the teacher config. The
+        student's env goes on from the teacher's curricula: its iteration counts on from the teacher's last."""
         loaded = read_checkpoint(path, self.device)
         saved = (loaded.get("meta") or {}).get("networks", {}).get("actor")
         teacher = self.meta["networks"]["teacher"]
@@ -309,13 +321,14 @@ class Runner(OnPolicyRunner):
         if diff:
             raise CheckpointMismatch(f"teacher {path} does not fit the teacher network:\n  " + "\n  ".join(diff))
         self.alg.load(loaded, {"teacher": True}, strict=True)
+        self.curriculum_offset = curriculum_iteration(loaded)
 
     def export(self, out_dir: str, formats=("onnx", "jit")) -> dict[str, str]:
         """Export the policy (actor or student) with its observation normaliser; the ONNX file carries the
         deployment card (env config, observation groups, command frame) that ``deploy`` reads."""
         policy = self.alg.get_policy()
         done = self.completed_iterations
-        frame = getattr(self.env, "control_frame_at", lambda it: True)(done)
+        frame = getattr(self.env, "control_frame_at", lambda it: True)(done + self.curriculum_offset)
         card = {"env_cfg": json.dumps(getattr(self.env, "cfg", {})), "obs_groups": json.dumps(list(policy.obs_groups)),
                 "use_control_frame": "true" if frame else "false", "iteration": str(done)}
         return export_policy(policy, out_dir, formats, metadata=card)

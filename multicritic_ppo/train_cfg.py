@@ -57,7 +57,8 @@ class DistillationCfg:
     max_grad_norm: float | None = None
     student_obs: tuple[str, ...] = ("policy",)
     teacher_obs: tuple[str, ...] = ("policy_clean", "privileged")
-    init_noise_std: float = 0.1
+    init_noise_std: float | tuple[float, ...] = 0.1  # the student's action noise while it collects (one value or
+    # one per action); fixed: the behaviour-cloning loss trains the mean only
 
 
 @dataclass(frozen=True)

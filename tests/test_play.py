@@ -133,27 +133,41 @@ def test_missing_checkpoint_is_a_clear_error(tmp_path):
         play.main(["--run", str(tmp_path)])
 
 
-def test_shipped_default_policy_evaluates_and_its_onnx_matches(tmp_path):
-    """`python play.py` with no arguments: the shipped checkpoint fits its task; its ONNX file is that policy."""
-    import numpy as np
-    import onnxruntime as ort
-
+def test_shipped_default_policy_evaluates(tmp_path):
+    """`python play.py` with no arguments evaluates the shipped checkpoint."""
     out = tmp_path / "default"
     play.main(["--eval", "linear", "--max-duration", "7.5", "--starts", "3", "--out", str(out), "--no-progress"])
     recs = json.load(open(out / "metrics.json"))
     assert len(recs) == 18 and all(r["falls"] == 0 and r["dr"] < 0.05 for r in recs)  # 0.5 s of each line
-    ckpt = torch.load(play.DEFAULT_CHECKPOINT, weights_only=False, map_location="cpu")
-    assert not any("optimizer" in k for k in ckpt) and ckpt["meta"]["task"] == "anymal_d_arm_cpu"
-    cfg = load_task("anymal_d_arm_cpu", ["env.sim.num_envs=1"])
-    runner = Runner(envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env)), to_rsl_rl(cfg.train), log_dir=None,
-                    meta={"task": "anymal_d_arm_cpu", "mode": "rl"})
-    runner.load(play.DEFAULT_CHECKPOINT, load_cfg={"actor": True, "critic": True, "iteration": True})
+
+
+@pytest.mark.parametrize("shipped", ["policy", "student"])
+def test_shipped_checkpoints_fit_their_task_and_their_onnx_is_the_policy(shipped):
+    """The shipped policy and its distilled student (the deployment artefact) load into their task; each ONNX
+    file is its checkpoint's policy, and the student's reads the policy observations only, in the control frame
+    its teacher ended in."""
+    import types
+
+    import numpy as np
+    import onnxruntime as ort
+
+    from deploy.controller import Card
+
+    path = play.DEFAULT_CHECKPOINT if shipped == "policy" else play.DEFAULT_STUDENT
+    task, iteration, mode = play.checkpoint_info(path)
+    assert task == play.checkpoint_info(play.DEFAULT_CHECKPOINT)[0]  # play.py --targets pairs them by task
+    assert not any("optimizer" in k for k in torch.load(path, weights_only=False, map_location="cpu"))
+    cfg = play.load_config(task, os.path.dirname(path), [])
+    _, runner, _ = play.load_policy(types.SimpleNamespace(allow_task_mismatch=False), task, cfg, path, "cpu")
     module = runner.alg.get_policy().as_onnx().eval()
     x = torch.randn(64, module.input_size, generator=torch.Generator().manual_seed(0))
-    session = ort.InferenceSession(os.path.join(os.path.dirname(play.DEFAULT_CHECKPOINT), "exports", "policy.onnx"))
+    session = ort.InferenceSession(os.path.join(os.path.dirname(path), "exports", "policy.onnx"))
     with torch.inference_mode():
         expected = module(x).numpy()
     np.testing.assert_allclose(session.run(None, {"obs": x.numpy()})[0], expected, atol=1e-5)
+    card = Card.from_session(session)
+    assert card.obs_groups == (["policy"] if shipped == "student" else ["policy", "privileged"])
+    assert card.use_control_frame and mode == ("distillation" if shipped == "student" else "rl")
 
 
 def test_perturbed_evaluation_and_robustness_table(checkpoint, tmp_path):

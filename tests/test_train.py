@@ -60,6 +60,11 @@ def test_second_robot_trains_exports_and_deploys(tmp_path):
 
 
 def test_train_resume_and_distill(tmp_path, capsys):
+    import onnxruntime as ort
+
+    from deploy.controller import Card
+    from multicritic_ppo.runner import curriculum_iteration, read_checkpoint
+
     run = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "2", "--log_root", str(tmp_path),
                       "--run_name", "teacher", *TINY])
     assert os.path.basename(run).endswith("_teacher") and os.path.dirname(run) == str(tmp_path / "anymal_d_arm_fixed")
@@ -81,11 +86,19 @@ def test_train_resume_and_distill(tmp_path, capsys):
 
     assert runs.run_config(run) == os.path.join(run, "config_resumed.yaml")
     assert play.load_config("anymal_d_arm_fixed", run, []).env.terminations.min_base_height == 0.3
+    # the student's curricula go on from the teacher's 3 iterations: with the frame switch at 3, its one iteration
+    # is at iteration 4 (control frame) and its ONNX says so; counted from 0 it would be at 1 (base frame)
     student = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
-                          "--distill", "--teacher", run, "--run_name", "student", *TINY])
+                          "--distill", "--teacher", run, "--run_name", "student", *TINY,
+                          "curriculum.switch_iteration=3"])
     assert os.path.exists(os.path.join(student, "exports", "policy.onnx"))
     cfg = yaml.safe_load(open(os.path.join(student, "config.yaml")))
     assert cfg["env"]["observations"]["noise"] and cfg["env"]["observations"]["clean_copy"]
+    saved = read_checkpoint(os.path.join(student, "model_0.pt"))
+    assert (saved["iterations"], saved["curriculum_offset"], curriculum_iteration(saved)) == (1, 3, 4)
+    assert play.checkpoint_info(os.path.join(student, "model_0.pt")) == ("anymal_d_arm_fixed", 4, "distillation")
+    card = Card.from_session(ort.InferenceSession(os.path.join(student, "exports", "policy.onnx")))
+    assert card.use_control_frame and card.obs_groups == ["policy"]
     # play.py evaluates a student checkpoint (its policy observations only, with its training noise)
     play.main(["--run", student, "--eval", "linear", "--max-duration", "0.5", "--out", str(tmp_path / "eval"),
                "--no-progress", "--starts", "1", "--no-robustness"])
