@@ -186,6 +186,14 @@ def load_policy(args, task: str, task_cfg, checkpoint: str, device: str):
     return runner.get_inference_policy(device), runner, iteration
 
 
+def iteration_text(runner, iteration: int) -> str:
+    """"iteration N" of a loaded policy: its own iterations, and for a student where its curricula stand (its
+    teacher's iterations plus its own, the iteration its evaluation env is set to)."""
+    offset = runner.curriculum_offset
+    own = f"iteration {iteration - offset}"
+    return f"{own}, curricula at {iteration} = its teacher's {offset} + its own" if offset else own
+
+
 def load_checkpoint(args):
     """(checkpoint path, task, task config, (policy, runner, iteration)) of ``--run`` / ``--checkpoint``."""
     checkpoint = resolve_checkpoint(args)
@@ -331,7 +339,7 @@ def evaluate_targets(args, policy, runner, task_cfg, iteration: int, out_dir: st
         same_starts = [f"env.sim.seed={task_cfg.env.sim.seed}"]  # the evaluation's starts are drawn from it
         s_cfg = load_config(s_task or args.task, os.path.dirname(os.path.abspath(args.student)), same_starts)
         s_policy, deployed, s_iteration = load_policy(args, s_task, s_cfg, args.student, args.device)
-        print(f"student: {args.student} (task {s_task}, iteration {s_iteration})")
+        print(f"student: {args.student} (task {s_task}, {iteration_text(deployed, s_iteration)})")
         student = evaluate(args, s_policy, s_cfg, s_iteration, os.path.join(out_dir, "student"))
     deploy_dir = os.path.join(out_dir, "deploy")
     onnx = deployed.export(deploy_dir, ["onnx"])["onnx"]  # the evaluated checkpoint's, not a run's latest export
@@ -461,7 +469,7 @@ def main(argv=None) -> None:
         args.out = args.out or os.path.join(os.path.dirname(os.path.abspath(args.onnx)), "eval")
         return main_from_play(args)
     checkpoint, task, task_cfg, (policy, runner, iteration) = load_checkpoint(args)
-    print(f"policy: {checkpoint} (task {task}, iteration {iteration})")
+    print(f"policy: {checkpoint} (task {task}, {iteration_text(runner, iteration)})")
     for perturbation in (args.perturbation, *(args.robustness_set if args.run_robustness else [])):
         eval_env_cfg(task_cfg, 1, perturbation)  # every condition fits the task before any of them runs
     base = os.path.dirname(os.path.abspath(checkpoint))

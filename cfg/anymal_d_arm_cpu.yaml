@@ -116,6 +116,11 @@ env:
         ee_orient_coarse: {func: ee_orient_exp, weight: 2.0, params: {s: 0.5}}
         ee_pos_mid: {func: ee_pos_exp, weight: 2.0, params: {s: 0.04}}
         ee_pos_coarse: {func: ee_pos_exp, weight: 2.0, params: {s: 0.25}}
+        # the precision stage (fine-tune from iteration 3382, curriculum.reward_changes): kernels of width 0.03 m
+        # and 0.1 rad, where the protocol's standing errors (0.039 m / 7.4 deg at 3381) sit on the flat tops of
+        # the s 0.005 and 0.05 kernels (0.73 and 0.72 of their peaks)
+        ee_pos_fine: {func: ee_pos_exp, weight: 0.0, params: {s: 0.001}}
+        ee_orient_fine: {func: ee_orient_exp, weight: 0.0, params: {s: 0.01}}
         # the arm kept off its stops and inside its action clamp (run v4 needed both from iteration 577)
         arm_joint_limits: {weight: -10.0, params: {soft_ratio: 0.95}}
         action_out_of_range: {weight: -1.0}
@@ -129,6 +134,8 @@ env:
       #               still scores ~0.15): velocity tracking a larger and sharper share of the loco advantage
       - {iteration: 1293, term: loco/base_lin_vel_xy_exp, weight: 8.0, params: {s: 0.025}}
       - {iteration: 1293, term: loco/base_ang_vel_z_exp, weight: 4.0, params: {s: 0.025}}
+      - {iteration: 3382, term: mani/ee_pos_fine, weight: 4.0}
+      - {iteration: 3382, term: mani/ee_orient_fine, weight: 2.0}
     command_changes:
       - {iteration: 1300, command: ee, params: {max_goal_distance: 0.75}}
       - {iteration: 1800, command: ee, params: {max_goal_distance: null}}
@@ -152,6 +159,7 @@ train:
     init_noise_std: [0.02, 0.02, 0.02, 0.02, 0.02, 0.02,
                      0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1]
   # run v6, the shipped policy, ended at iteration 3381 when its 330 min of training wall time ran out
-  # (train.max_minutes; iterations 0-3381): this trains the same count
+  # (train.max_minutes; iterations 0-3381): this trains the same count. The precision stage (3382-3599, README
+  # "Tenth sitting") resumed it to 360 min: --resume <run> --max_minutes 360 --max_iterations 1000
   max_iterations: 3382
   save_interval: 50

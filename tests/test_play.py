@@ -11,6 +11,7 @@ import play
 from envs.tasks import load_task
 from envs.eval import SUITES
 from multicritic_ppo import Runner, to_rsl_rl
+from multicritic_ppo.runner import completed_iterations, read_checkpoint
 from ppo_fixtures import zero_last_layer
 
 SMALL = ["train.actor.hidden_dims=[32, 32]", "train.critic.hidden_dims=[32, 32]"]
@@ -155,8 +156,12 @@ def test_shipped_checkpoints_fit_their_task_and_their_onnx_is_the_policy(shipped
 
     path = play.DEFAULT_CHECKPOINT if shipped == "policy" else play.DEFAULT_STUDENT
     task, iteration, mode = play.checkpoint_info(path)
-    assert task == play.checkpoint_info(play.DEFAULT_CHECKPOINT)[0]  # play.py --targets pairs them by task
-    assert not any("optimizer" in k for k in torch.load(path, weights_only=False, map_location="cpu"))
+    teacher_task, teacher_iteration, _ = play.checkpoint_info(play.DEFAULT_CHECKPOINT)
+    assert task == teacher_task  # play.py --targets pairs them by task
+    loaded = read_checkpoint(path)
+    assert not any("optimizer" in k for k in loaded)
+    # a student's curricula count on from the shipped teacher's: it was distilled from that teacher
+    assert iteration == completed_iterations(loaded) + (teacher_iteration if shipped == "student" else 0)
     cfg = play.load_config(task, os.path.dirname(path), [])
     _, runner, _ = play.load_policy(types.SimpleNamespace(allow_task_mismatch=False), task, cfg, path, "cpu")
     module = runner.alg.get_policy().as_onnx().eval()

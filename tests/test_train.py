@@ -103,6 +103,7 @@ def test_train_resume_and_distill(tmp_path, capsys):
     play.main(["--run", student, "--eval", "linear", "--max-duration", "0.5", "--out", str(tmp_path / "eval"),
                "--no-progress", "--starts", "1", "--no-robustness"])
     assert len(json.load(open(tmp_path / "eval" / "metrics.json"))) == 6
+    assert "iteration 1, curricula at 4 = its teacher's 3 + its own" in capsys.readouterr().out
 
 
 def test_wall_time_budget_stops_saves_and_counts_every_sitting(tmp_path, capsys):
