@@ -158,8 +158,8 @@ train:
     #             teacher's own final noise on the shoulder and wrist) and 0.1 on the legs (0.075 rad)
     init_noise_std: [0.02, 0.02, 0.02, 0.02, 0.02, 0.02,
                      0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1]
-  # run v6, the shipped policy, ended at iteration 3381 when its 330 min of training wall time ran out
-  # (train.max_minutes; iterations 0-3381): this trains the same count. The precision stage (3382-3599, README
-  # "Tenth sitting") resumed it to 360 min: --resume <run> --max_minutes 360 --max_iterations 1000
-  max_iterations: 3382
+  # run v6, the shipped policy: iterations 0-3381 in 330 min of training wall time, then the precision stage
+  # (3382-3599, README "Tenth sitting"; the fine EE kernels of curriculum.reward_changes) to its 6 hours
+  # (360 min, train.py --max_minutes): this trains the same count, 3600 iterations
+  max_iterations: 3600
   save_interval: 50

@@ -18,6 +18,13 @@
    the mean horizontal speed of a foot in contact (slip) and its highest point. A foot that never leaves the
    ground, or one that drags in its swing, shows here long before the tracking error says why.
 
+4. Where the EE error comes from (``--anatomy-starts`` starts of each ``--anatomy-suites`` run, standing and,
+   for a task with base-velocity commands, walking): per run the EE's time-mean offset from the desired pose
+   in T (x, y, z [mm]) and its norm, the RMS of the error about that mean (what varies in time), the torso's
+   roll/pitch rate RMS [rad/s], the RMS of the EE speed in T [m/s] and the frequency with the most power in
+   it [Hz]. A large offset with a small variation is a static error (a steady state off the target); a large
+   variation at the gait's footfall frequency with a high torso rate is the torso shaking the arm.
+
 The config is the run's (``multicritic_ppo.runs.run_config``, overrides on top) and the checkpoint's iteration sets the
 curricula, as in ``play.py``.
 """
@@ -47,6 +54,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--train-envs", type=int, default=64)
     p.add_argument("--train-seconds", type=float, default=20.0)
     p.add_argument("--gait-command", default="0.2,0,0", help="part 3: the base command v_x,v_y,w_z [m/s, rad/s]")
+    p.add_argument("--anatomy-suites", default="rotation,linear", help="part 4: the evaluation suites it runs")
+    p.add_argument("--anatomy-starts", type=int, default=4, help="part 4: random starts per run")
     p.add_argument("overrides", nargs="*", help="dotted overrides of the run's config")
     return p.parse_args(argv)
 
@@ -163,6 +172,60 @@ def gait(policy, cfg, iteration: int, num_envs: int, seconds: float, command: li
             f"highest foot point {per_foot(R['height'].amax(dim=0).mean(dim=0))} m"]
 
 
+def offset_and_variation(err: torch.Tensor, valid: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Split errors ``err`` (T, B, 3) over the ``valid`` steps (T, B) of each run b into
+        offset_b = mean_k e_k,   variation_b = sqrt(mean_k |e_k - offset_b|^2),   rms_b = sqrt(mean_k |e_k|^2)
+    (rms^2 = |offset|^2 + variation^2); a run without a valid step gives zeros."""
+    w = valid.float().unsqueeze(-1)
+    n = w.sum(0).clamp_min(1.0)  # (B, 1)
+    offset = (err * w).sum(0) / n
+    variation = ((((err - offset) ** 2) * w).sum(0) / n).sum(-1).sqrt()
+    rms = (((err ** 2) * w).sum(0) / n).sum(-1).sqrt()
+    return offset, variation, rms
+
+
+def peak_frequency(x: torch.Tensor, dt: float) -> float:
+    """The frequency [Hz] of the largest non-constant Fourier component of the samples ``x`` (K,) taken every dt."""
+    if len(x) < 4:
+        return float("nan")
+    power = torch.fft.rfft(x - x.mean()).abs()
+    power[0] = 0.0
+    return float(torch.fft.rfftfreq(len(x), dt)[int(power.argmax())])
+
+
+def error_anatomy(policy, cfg, iteration: int, suites: list[str], starts: int, max_duration: float | None) -> list[str]:
+    """Part 4: the EE error of the evaluation runs split into a static offset and a time-varying part, beside
+    the torso's roll/pitch rate and the EE's speed in T."""
+    import play
+    from envs.eval import build_runs, rollout, with_starts
+
+    states = ["standing", "walking"] if play.commands_base_velocity(cfg) else ["standing"]
+    lines = [f"EE error anatomy ({starts} starts per run; offset x y z [mm] in T, |offset|, variation and rms [mm], "
+             "torso roll/pitch rate rms [rad/s], EE speed in T rms [m/s] and its peak frequency [Hz])"]
+    for state in states:
+        runs = with_starts(build_runs(suites, [state]), starts)
+        env = play.make_env(cfg, len(runs), "cpu", iteration)
+        rate = []
+        trace = rollout(env, policy, runs, max_duration, progress=False, seed=cfg.env.sim.seed,
+                        on_step=lambda k, *_: rate.append(env.robot.base_ang_vel_b[:, :2].norm(dim=-1).clone()))
+        offset, variation, rms = offset_and_variation(trace.pos - trace.pos_des, trace.scored)
+        valid = trace.scored[1:] & trace.scored[:-1]  # both ends of a finite difference scored
+        speed = ((trace.pos[1:] - trace.pos[:-1]) / trace.dt).norm(dim=-1)  # (T-1, B)
+        rate = torch.stack(rate)[1:]
+        n = valid.float().sum(0).clamp_min(1.0)
+        rate_rms = ((rate ** 2 * valid).sum(0) / n).sqrt()
+        speed_rms = ((speed ** 2 * valid).sum(0) / n).sqrt()
+        for name in dict.fromkeys(r.name for r in runs):
+            ids = [b for b, r in enumerate(runs) if r.name == name]
+            o = offset[ids].mean(0) * 1000
+            peak = sum(peak_frequency(speed[valid[:, b], b], trace.dt) for b in ids) / len(ids)
+            lines.append(f"  {name}: offset {o[0]:+6.1f} {o[1]:+6.1f} {o[2]:+6.1f} |offset| "
+                         f"{offset[ids].norm(dim=-1).mean() * 1000:5.1f} variation {variation[ids].mean() * 1000:5.1f} "
+                         f"rms {rms[ids].mean() * 1000:5.1f}; torso rate {rate_rms[ids].mean():.3f}; EE speed "
+                         f"{speed_rms[ids].mean():.3f} peak {peak:.2f}")
+    return lines
+
+
 def main(argv=None) -> list[str]:
     args = parse_args(argv)
     policy, cfg, iteration = load(args)
@@ -176,6 +239,8 @@ def main(argv=None) -> list[str]:
         if len(command) != 3:
             sys.exit(f"error: --gait-command takes v_x,v_y,w_z, got '{args.gait_command}'")
         lines += gait(policy, cfg, iteration, args.train_envs, args.train_seconds, command)
+    lines += error_anatomy(policy, cfg, iteration, args.anatomy_suites.split(","), args.anatomy_starts,
+                           args.max_duration)
     print("\n".join(lines))
     return lines
 

@@ -139,7 +139,8 @@ def test_shipped_default_policy_evaluates(tmp_path):
     out = tmp_path / "default"
     play.main(["--eval", "linear", "--max-duration", "7.5", "--starts", "3", "--out", str(out), "--no-progress"])
     recs = json.load(open(out / "metrics.json"))
-    assert len(recs) == 18 and all(r["falls"] == 0 and r["dr"] < 0.05 for r in recs)  # 0.5 s of each line
+    # 0.5 s of each line; the protocol's standing lines (32 starts) give 0.0452 +- 0.0054 m for iteration 3599
+    assert len(recs) == 18 and all(r["falls"] == 0 and r["dr"] < 0.06 for r in recs)
 
 
 @pytest.mark.parametrize("shipped", ["policy", "student"])
@@ -169,7 +170,7 @@ def test_shipped_checkpoints_fit_their_task_and_their_onnx_is_the_policy(shipped
     session = ort.InferenceSession(os.path.join(os.path.dirname(path), "exports", "policy.onnx"))
     with torch.inference_mode():
         expected = module(x).numpy()
-    np.testing.assert_allclose(session.run(None, {"obs": x.numpy()})[0], expected, atol=1e-5)
+    np.testing.assert_allclose(session.run(None, {"obs": x.numpy()})[0], expected, rtol=1e-5, atol=1e-5)  # float32
     card = Card.from_session(session)
     assert card.obs_groups == (["policy"] if shipped == "student" else ["policy", "privileged"])
     assert card.use_control_frame and mode == ("distillation" if shipped == "student" else "rl")

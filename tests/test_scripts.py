@@ -132,7 +132,8 @@ def test_ship_checkpoint_drops_the_optimizer_and_exports(tmp_path):
 def test_diagnose_policy_samples_every_run_and_the_training_commands(tmp_path):
     run = random_run(tmp_path / "run")
     lines = diagnose_policy.main(["--run", str(run), "--every", "0.1", "--max-duration", "0.5",
-                                  "--train-envs", "2", "--train-seconds", "0.1"])
+                                  "--train-envs", "2", "--train-seconds", "0.1", "--anatomy-suites", "rotation",
+                                  "--anatomy-starts", "1"])
     assert lines[0] == "iteration 0" and lines[1].startswith("evaluation runs (torso-height termination 0.250 m)")
     names = [ln.split(":")[0] for ln in lines if ln.endswith("fall") or ln.endswith("fell")]
     assert len(names) == 11 and "circle_standing_0.1" in names  # 6 linear, 3 circle, 2 semicircle runs
@@ -141,8 +142,38 @@ def test_diagnose_policy_samples_every_run_and_the_training_commands(tmp_path):
     # 0.1 s after the spawn (torso 0.59 m, default arm pose): at most ~5 cm of fall, the elbow near 1.4 rad
     height, elbow = float(first[first.index("h") + 1]), float(first[first.index("arm") + 3])
     assert first[:2] == ["t", "0.1"] and abs(height - 0.59) < 0.1 and abs(elbow - 1.4) < 0.3
-    fractions = [float(x) for x in lines[-1].split(":")[1].split()]
+    on_limit = [ln for ln in lines if ln.startswith("  fraction of steps on a limit")]
+    fractions = [float(x) for x in on_limit[0].split(":")[1].split()]
     assert len(fractions) == 6 and all(0.0 <= f <= 1.0 for f in fractions)
+    # part 4, a standing task: the three rotation runs, standing only; 0.5 s ends before any scored step
+    anatomy = lines[[k for k, ln in enumerate(lines) if ln.startswith("EE error anatomy")][0] + 1:]
+    assert [ln.split(":")[0] for ln in anatomy] == [f"  rotation_{a}_standing_1" for a in "xyz"]
+    assert "|offset|   0.0 variation   0.0 rms   0.0" in anatomy[0]
+
+
+def test_offset_and_variation_split_the_error_into_its_mean_and_what_varies():
+    """Run 0: errors (1, 0, 0) and (3, 0, 0) -> offset (2, 0, 0), variation 1, rms sqrt(5);
+    run 1: (0, 3, 4) and an unscored (100, 100, 100) -> offset (0, 3, 4), variation 0, rms 5."""
+    import torch
+
+    err = torch.tensor([[[1.0, 0, 0], [0, 3, 4]], [[3, 0, 0], [100, 100, 100]]])  # (T=2, B=2, 3)
+    valid = torch.tensor([[True, True], [True, False]])
+    offset, variation, rms = diagnose_policy.offset_and_variation(err, valid)
+    assert torch.allclose(offset, torch.tensor([[2.0, 0, 0], [0, 3, 4]]))
+    assert torch.allclose(variation, torch.tensor([1.0, 0.0])) and torch.allclose(rms, torch.tensor([5 ** 0.5, 5.0]))
+    # rms^2 = |offset|^2 + variation^2
+    assert torch.allclose(rms ** 2, offset.norm(dim=-1) ** 2 + variation ** 2)
+
+
+def test_peak_frequency_finds_a_sine_beside_a_constant():
+    """7 + sin(2 pi 4 t) sampled at 50 Hz for 2 s (bins of 0.5 Hz): the peak is at 4 Hz, the constant ignored."""
+    import math
+
+    import torch
+
+    t = torch.arange(100) * 0.02
+    assert diagnose_policy.peak_frequency(7.0 + torch.sin(2 * math.pi * 4.0 * t), 0.02) == 4.0
+    assert math.isnan(diagnose_policy.peak_frequency(torch.ones(3), 0.02))
 
 
 def test_diagnose_policy_gait_part_of_a_standing_policy_under_a_walk_command(tmp_path):
@@ -151,8 +182,12 @@ def test_diagnose_policy_gait_part_of_a_standing_policy_under_a_walk_command(tmp
     in stance 3/4 of the time (swing fraction 0.25; 5 whole cycles at 1 Hz are scored)."""
     run = random_run(tmp_path / "run", task="anymal_d_arm_cpu", zero_actions=True)
     lines = diagnose_policy.main(["--run", str(run), "--max-duration", "0.1", "--train-envs", "2",
-                                  "--train-seconds", "6", "--gait-command", "0.3,0,0"])
+                                  "--train-seconds", "6", "--gait-command", "0.3,0,0", "--anatomy-suites", "rotation",
+                                  "--anatomy-starts", "1"])
     part = lines[[k for k, ln in enumerate(lines) if ln.startswith("gait under the base command")][0]:]
+    anatomy = part[[k for k, ln in enumerate(part) if ln.startswith("EE error anatomy")][0] + 1:]
+    assert [ln.split(":")[0] for ln in anatomy] == [f"  rotation_{a}_{s}_1" for s in ("standing", "walking")
+                                                    for a in "xyz"]  # a walking task: both states
     assert "feet LF LH RF RH" in part[0]
     contact, stance = (ln.split("; ")[k].split()[-4:] for k, ln in ((0, part[2]), (1, part[2])))
     assert contact == ["1.00"] * 4 and stance == ["0.75"] * 4

@@ -89,6 +89,14 @@ env:
           weight: 2.0
           func: ee_pos_exp
           params: {s: 0.25}
+        ee_pos_fine:
+          weight: 0.0
+          func: ee_pos_exp
+          params: {s: 0.001}
+        ee_orient_fine:
+          weight: 0.0
+          func: ee_orient_exp
+          params: {s: 0.01}
         arm_joint_limits:
           weight: -10.0
           func: null
@@ -282,6 +290,14 @@ env:
       term: loco/base_ang_vel_z_exp
       weight: 4.0
       params: {s: 0.025}
+    - iteration: 3382
+      term: mani/ee_pos_fine
+      weight: 4.0
+      params: {}
+    - iteration: 3382
+      term: mani/ee_orient_fine
+      weight: 2.0
+      params: {}
     command_changes:
     - iteration: 1300
       command: ee
@@ -291,9 +307,9 @@ env:
       params: {max_goal_distance: null}
 train:
   num_steps_per_env: 24
-  max_iterations: 4000
+  max_iterations: 1000
   save_interval: 50
-  max_minutes: 330.0
+  max_minutes: 360.0
   seed: 0
   device: cpu
   torch_threads: 0
@@ -331,7 +347,8 @@ train:
     max_grad_norm: null
     student_obs: [policy]
     teacher_obs: [policy_clean, privileged]
-    init_noise_std: 0.1
+    init_noise_std: [0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1,
+      0.1]
   obs_groups:
     actor: [policy, privileged]
     critic: [policy, privileged, critic_task]

@@ -89,6 +89,14 @@ env:
           weight: 2.0
           func: ee_pos_exp
           params: {s: 0.25}
+        ee_pos_fine:
+          weight: 0.0
+          func: ee_pos_exp
+          params: {s: 0.001}
+        ee_orient_fine:
+          weight: 0.0
+          func: ee_orient_exp
+          params: {s: 0.01}
         arm_joint_limits:
           weight: -10.0
           func: null
@@ -282,6 +290,14 @@ env:
       term: loco/base_ang_vel_z_exp
       weight: 4.0
       params: {s: 0.025}
+    - iteration: 3382
+      term: mani/ee_pos_fine
+      weight: 4.0
+      params: {}
+    - iteration: 3382
+      term: mani/ee_orient_fine
+      weight: 2.0
+      params: {}
     command_changes:
     - iteration: 1300
       command: ee
