@@ -198,6 +198,7 @@ def error_anatomy(policy, cfg, iteration: int, suites: list[str], starts: int, m
     the torso's roll/pitch rate and the EE's speed in T."""
     import play
     from envs.eval import build_runs, rollout, with_starts
+    from envs.eval.metrics import _mean_rmse
 
     states = ["standing", "walking"] if play.commands_base_velocity(cfg) else ["standing"]
     lines = [f"EE error anatomy ({starts} starts per run; offset x y z [mm] in T, |offset|, variation and rms [mm], "
@@ -211,10 +212,8 @@ def error_anatomy(policy, cfg, iteration: int, suites: list[str], starts: int, m
         offset, variation, rms = offset_and_variation(trace.pos - trace.pos_des, trace.scored)
         valid = trace.scored[1:] & trace.scored[:-1]  # both ends of a finite difference scored
         speed = ((trace.pos[1:] - trace.pos[:-1]) / trace.dt).norm(dim=-1)  # (T-1, B)
-        rate = torch.stack(rate)[1:]
-        n = valid.float().sum(0).clamp_min(1.0)
-        rate_rms = ((rate ** 2 * valid).sum(0) / n).sqrt()
-        speed_rms = ((speed ** 2 * valid).sum(0) / n).sqrt()
+        rate_rms = _mean_rmse(torch.stack(rate)[1:], valid)[1]
+        speed_rms = _mean_rmse(speed, valid)[1]
         for name in dict.fromkeys(r.name for r in runs):
             ids = [b for b, r in enumerate(runs) if r.name == name]
             o = offset[ids].mean(0) * 1000
