@@ -99,6 +99,11 @@ class EeCommandCfg:
     reject_box_max: tuple[float, float, float] = (0.6, 0.45, 0.2)  # [m]
     min_goal_height: float = 0.1  # [m] goals at least this high above the ground
     max_goal_distance: float | None = None  # [m] goals at most this far from the EE (None: anywhere, the paper)
+    # [decision, CPU recipes] a fraction of the goals drawn uniformly in the ball of radius near_goal_distance
+    # about the EE (still inside the workspace ball, outside the cuboid, above the ground) instead of in the whole
+    # ball: short moves and holds near where the arm is, where the precision kernels have a slope (0: the paper)
+    near_goal_fraction: float = 0.0
+    near_goal_distance: float = 0.3  # [m]
     orientation_perturbation: float = math.pi / 4  # [rad] U(+-) about each reference axis
     duration_range: Range = (1.0, 5.0)  # [s] trajectory duration, before the speed limits
     max_lin_speed: float = 0.5  # [m/s] durations stretch so that the mean speed stays below this
@@ -113,6 +118,12 @@ class EeCommandCfg:
     max_twist_lin: float | None = 5.0  # [m/s]
     max_twist_ang: float | None = 10.0  # [rad/s]
     task_frame_height: float | None = None  # [m] T origin above the ground; None: robot's nominal height
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.near_goal_fraction <= 1.0:
+            raise ValueError(f"env.commands.ee.near_goal_fraction must be in [0, 1], got {self.near_goal_fraction}")
+        if self.near_goal_distance <= 0.0:
+            raise ValueError(f"env.commands.ee.near_goal_distance must be > 0 [m], got {self.near_goal_distance}")
 
 
 @dataclass(frozen=True)

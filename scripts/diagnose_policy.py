@@ -9,8 +9,10 @@
 2. The training commands (sampled goals, no evaluation trajectory) on ``--train-envs`` envs for
    ``--train-seconds``: mean and median orientation and position error against the waypoint, the mean
    orientation error against the goal, the mean torso height, and the fraction of steps each arm joint
-   spends within 0.02 rad of a limit. A gap between 1 and 2 means the evaluation leaves the training
-   distribution; a large 2 means the policy has not learned it.
+   spends within 0.02 rad of a limit; and the EE-goal distance of the steps 0.5 s or more into a hold (the
+   share within 20 and 50 mm, the median; all, goals behind the shoulder, goals 0.8 m or more from it). A
+   gap between 1 and 2 means the evaluation leaves the training distribution; a large 2 means the policy has
+   not learned it.
 3. (a task with base-velocity commands) The gait under a fixed base command ``--gait-command`` on the same
    envs and seconds (the first second skipped): the measured base velocity against it, the torso height, per
    foot the fraction of steps in contact (force above the MDP's contact threshold) against the commanded
@@ -25,8 +27,8 @@
    it [Hz]. A large offset with a small variation is a static error (a steady state off the target); a large
    variation at the gait's footfall frequency with a high torso rate is the torso shaking the arm.
 
-The config is the run's (``multicritic_ppo.runs.run_config``, overrides on top) and the checkpoint's iteration sets the
-curricula, as in ``play.py``.
+``--parts`` runs a subset (e.g. ``--parts 2``). The config is the run's (``multicritic_ppo.runs.run_config``,
+overrides on top) and the checkpoint's iteration sets the curricula, as in ``play.py``.
 """
 
 from __future__ import annotations
@@ -56,6 +58,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--gait-command", default="0.2,0,0", help="part 3: the base command v_x,v_y,w_z [m/s, rad/s]")
     p.add_argument("--anatomy-suites", default="rotation,linear", help="part 4: the evaluation suites it runs")
     p.add_argument("--anatomy-starts", type=int, default=4, help="part 4: random starts per run")
+    p.add_argument("--parts", default="1,2,3,4", help="the parts to run, e.g. 2 or 2,4")
     p.add_argument("overrides", nargs="*", help="dotted overrides of the run's config")
     return p.parse_args(argv)
 
@@ -106,14 +109,15 @@ def evaluation_runs(policy, cfg, iteration: int, every: float, max_duration: flo
 
 
 def training_commands(policy, cfg, iteration: int, num_envs: int, seconds: float) -> list[str]:
-    """Part 2: tracking and joint-limit statistics under the training commands."""
+    """Part 2: tracking and joint-limit statistics under the training commands, and how close the EE gets to
+    the goals it holds (``settled_holds``)."""
     import play
     from envs import lie
 
     env = play.make_env(cfg, num_envs, "cpu", iteration)
     env.reset()
     obs = env.refresh_commands()
-    wp_angle, wp_dist, goal_angle, height, on_limit = [], [], [], [], []
+    wp_angle, wp_dist, goal_angle, height, on_limit, holds = [], [], [], [], [], []
     for _ in range(max(int(seconds / env.step_dt), 1)):
         with torch.inference_mode():
             obs = env.step(policy(obs))[0]
@@ -125,6 +129,9 @@ def training_commands(policy, cfg, iteration: int, num_envs: int, seconds: float
         arm = env.scene.joint_ids("arm")
         q, lo, hi = r.joint_pos[:, arm], env.scene.joint_lower[arm], env.scene.joint_upper[arm]
         on_limit.append((q < lo + LIMIT_MARGIN) | (q > hi - LIMIT_MARGIN))
+        settled = ee.elapsed > ee.duration + SETTLE_TIME
+        holds.append(torch.cat(((r.ee_pos_t - ee.goal_pos).norm(dim=-1, keepdim=True), ee.goal_pos,
+                                (ee.goal_pos - ee.shoulder_t).norm(dim=-1, keepdim=True)), dim=-1)[settled])
     deg = 180.0 / math.pi
     wp_angle, wp_dist = torch.stack(wp_angle) * deg, torch.stack(wp_dist)
     limit = torch.stack(on_limit).float().mean(dim=(0, 1))
@@ -133,7 +140,32 @@ def training_commands(policy, cfg, iteration: int, num_envs: int, seconds: float
             f"dr mean {wp_dist.mean():.3f} median {wp_dist.median():.3f} m",
             f"  goal dtheta mean {torch.stack(goal_angle).mean() * deg:.1f} deg; torso height mean "
             f"{torch.stack(height).mean():.3f} m",
-            "  fraction of steps on a limit, arm joints 1-6: " + " ".join(f"{x:.3f}" for x in limit.tolist())]
+            "  fraction of steps on a limit, arm joints 1-6: " + " ".join(f"{x:.3f}" for x in limit.tolist()),
+            *settled_holds(torch.cat(holds))]
+
+
+SETTLE_TIME = 0.5  # [s] into a hold before its EE-goal distance counts
+
+
+def settled_holds(holds: torch.Tensor) -> list[str]:
+    """Lines on the EE-goal distance d of the steps at least SETTLE_TIME into a hold, ``holds`` (K, 5) =
+    (d, goal x y z in T, goal distance from the shoulder): the share within 20 and 50 mm and the median, over
+    all and by where the goal is (behind the shoulder, x < 0 in T; 0.8 m or more from the shoulder)."""
+    if not len(holds):
+        return ["  settled holds: none"]
+    d, goal_x, reach = holds[:, 0], holds[:, 1], holds[:, 4]
+
+    def line(name: str, m: torch.Tensor) -> str:
+        if not m.any():
+            return f"  {name}: none"
+        x = d[m]
+        return (f"  {name}: {m.float().mean():.3f} of the steps; within 20 mm {(x < 0.02).float().mean():.3f}, "
+                f"within 50 mm {(x < 0.05).float().mean():.3f}, median {x.median() * 1000:.0f} mm")
+
+    all_ = torch.ones_like(d, dtype=torch.bool)
+    return [f"  settled holds ({SETTLE_TIME:g} s after the goal is reached, {len(d)} env steps), EE-goal distance:",
+            line("all", all_), line("goal behind the shoulder (x < 0)", goal_x < 0),
+            line("goal >= 0.8 m from the shoulder", reach >= 0.8)]
 
 
 def gait(policy, cfg, iteration: int, num_envs: int, seconds: float, command: list[float]) -> list[str]:
@@ -227,19 +259,25 @@ def error_anatomy(policy, cfg, iteration: int, suites: list[str], starts: int, m
 
 def main(argv=None) -> list[str]:
     args = parse_args(argv)
+    parts = {p.strip() for p in args.parts.split(",")}
+    if not parts or parts - {"1", "2", "3", "4"}:
+        sys.exit(f"error: --parts takes a comma-separated subset of 1,2,3,4, got '{args.parts}'")
     policy, cfg, iteration = load(args)
-    lines = [f"iteration {iteration}"]
-    lines += evaluation_runs(policy, cfg, iteration, args.every, args.max_duration)
-    lines += training_commands(policy, cfg, iteration, args.train_envs, args.train_seconds)
     import play
 
-    if play.commands_base_velocity(cfg):
+    lines = [f"iteration {iteration}"]
+    if "1" in parts:
+        lines += evaluation_runs(policy, cfg, iteration, args.every, args.max_duration)
+    if "2" in parts:
+        lines += training_commands(policy, cfg, iteration, args.train_envs, args.train_seconds)
+    if "3" in parts and play.commands_base_velocity(cfg):
         command = [float(x) for x in args.gait_command.split(",")]
         if len(command) != 3:
             sys.exit(f"error: --gait-command takes v_x,v_y,w_z, got '{args.gait_command}'")
         lines += gait(policy, cfg, iteration, args.train_envs, args.train_seconds, command)
-    lines += error_anatomy(policy, cfg, iteration, args.anatomy_suites.split(","), args.anatomy_starts,
-                           args.max_duration)
+    if "4" in parts:
+        lines += error_anatomy(policy, cfg, iteration, args.anatomy_suites.split(","), args.anatomy_starts,
+                               args.max_duration)
     print("\n".join(lines))
     return lines
 

@@ -151,6 +151,17 @@ def test_diagnose_policy_samples_every_run_and_the_training_commands(tmp_path):
     assert "|offset|   0.0 variation   0.0 rms   0.0" in anatomy[0]
 
 
+def test_diagnose_policy_runs_only_the_parts_asked_for(tmp_path):
+    import pytest
+
+    run = random_run(tmp_path / "run")
+    lines = diagnose_policy.main(["--run", str(run), "--parts", "2", "--train-envs", "2", "--train-seconds", "0.1"])
+    assert lines[0] == "iteration 0" and lines[1] == "training commands (2 envs, 0.1 s)"
+    assert not any(ln.startswith(("evaluation runs", "EE error anatomy")) for ln in lines)
+    with pytest.raises(SystemExit, match="subset of 1,2,3,4, got '5'"):
+        diagnose_policy.main(["--run", str(run), "--parts", "5"])
+
+
 def test_offset_and_variation_split_the_error_into_its_mean_and_what_varies():
     """Run 0: errors (1, 0, 0) and (3, 0, 0) -> offset (2, 0, 0), variation 1, rms sqrt(5);
     run 1: (0, 3, 4) and an unscored (100, 100, 100) -> offset (0, 3, 4), variation 0, rms 5."""
@@ -163,6 +174,23 @@ def test_offset_and_variation_split_the_error_into_its_mean_and_what_varies():
     assert torch.allclose(variation, torch.tensor([1.0, 0.0])) and torch.allclose(rms, torch.tensor([5 ** 0.5, 5.0]))
     # rms^2 = |offset|^2 + variation^2
     assert torch.allclose(rms ** 2, offset.norm(dim=-1) ** 2 + variation ** 2)
+
+
+def test_settled_holds_shares_by_where_the_goal_is():
+    """Four hold steps (d [m], goal x y z, goal distance from the shoulder): d 0.01 and 0.03 in front and near,
+    0.3 behind (x -0.2), 0.6 far (0.9 m): within 20 mm 1/4, within 50 mm 2/4, median of (0.01, 0.03, 0.3, 0.6)
+    = torch's lower middle 0.03 m; behind: one step (1/4), 0.3 m; far: one step, 0.6 m."""
+    import torch
+
+    holds = torch.tensor([[0.01, 0.5, 0.0, 0.0, 0.4], [0.03, 0.6, 0.1, 0.0, 0.5],
+                          [0.30, -0.2, 0.0, 0.5, 0.6], [0.60, 0.9, 0.0, 0.3, 0.9]])
+    lines = diagnose_policy.settled_holds(holds)
+    assert "4 env steps" in lines[0]
+    assert lines[1] == "  all: 1.000 of the steps; within 20 mm 0.250, within 50 mm 0.500, median 30 mm"
+    assert lines[2] == ("  goal behind the shoulder (x < 0): 0.250 of the steps; within 20 mm 0.000, within 50 mm "
+                        "0.000, median 300 mm")
+    assert lines[3].endswith("0.250 of the steps; within 20 mm 0.000, within 50 mm 0.000, median 600 mm")
+    assert diagnose_policy.settled_holds(torch.zeros(0, 5)) == ["  settled holds: none"]
 
 
 def test_peak_frequency_finds_a_sine_beside_a_constant():

@@ -37,19 +37,29 @@ def sample_goal_positions(n: int, cfg: EeCommandCfg, shoulder_t: torch.Tensor, g
                           ) -> torch.Tensor:
     """Goal positions (n, 3) in T by rejection sampling, ``candidates`` draws per env in one batch.
 
-    Uniform in the ball: direction ~ normalised Gaussian, radius = R u^(1/3). With ``max_goal_distance``
-    candidates farther than that from the EE (``ee_pos_t``) are rejected too. An env whose candidates are all
-    rejected takes its EE position (no motion) or, without a distance limit (probability ~1e-8 with the
-    default cuboid), a point in front of the shoulder.
+    Uniform in the ball: direction ~ normalised Gaussian, radius = R u^(1/3), about the shoulder. With
+    ``max_goal_distance`` candidates farther than that from the EE (``ee_pos_t``) are rejected too. With
+    ``near_goal_fraction`` p > 0 each env is "near" with probability p: its candidates are drawn uniformly in
+    the ball of radius ``near_goal_distance`` about the EE instead, and the same rules reject them (outside the
+    workspace ball, in the cuboid, below the ground, farther than ``max_goal_distance``). An env whose
+    candidates are all rejected takes its EE position (no motion) or, without a distance limit and not near
+    (probability ~1e-8 with the default cuboid), a point in front of the shoulder.
     """
     device = shoulder_t.device
     direction = lie.normalize(torch.randn(n, candidates, 3, generator=gen, device=device))
-    radius = cfg.sphere_radius * torch.rand(n, candidates, 1, generator=gen, device=device) ** (1.0 / 3.0)
-    points = shoulder_t + direction * radius
+    u = torch.rand(n, candidates, 1, generator=gen, device=device) ** (1.0 / 3.0)
+    points = shoulder_t + direction * (cfg.sphere_radius * u)
+    near = torch.zeros(n, dtype=torch.bool, device=device)
+    if cfg.near_goal_fraction > 0.0 and ee_pos_t is not None:  # draws nothing more when off (the paper's stream)
+        near = torch.rand(n, generator=gen, device=device) < cfg.near_goal_fraction
+        around_ee = ee_pos_t.unsqueeze(1) + direction * (cfg.near_goal_distance * u)
+        points = torch.where(near.view(n, 1, 1), around_ee, points)
     lo, hi = torch.tensor(cfg.reject_box_min, device=device), torch.tensor(cfg.reject_box_max, device=device)
     in_box = ((points > lo) & (points < hi)).all(dim=-1)
     valid = ~in_box & (points[..., 2] > ground_z_t + cfg.min_goal_height)
+    valid &= ~near.unsqueeze(1) | ((points - shoulder_t).norm(dim=-1) <= cfg.sphere_radius)  # a near point may leave it
     fallback = shoulder_t + torch.tensor([0.7 * cfg.sphere_radius, 0.0, 0.0], device=device)
+    fallback = torch.where(near.unsqueeze(-1), ee_pos_t, fallback) if near.any() else fallback.expand(n, 3)
     if cfg.max_goal_distance is not None and ee_pos_t is not None:
         valid &= (points - ee_pos_t.unsqueeze(1)).norm(dim=-1) <= cfg.max_goal_distance
         fallback = ee_pos_t

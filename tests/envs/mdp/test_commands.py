@@ -35,6 +35,32 @@ def test_goals_in_sphere_outside_cuboid_above_ground():
     assert goals[:, 0].min() < -0.7 and goals[:, 0].max() > 1.0 and goals[:, 2].max() > 1.2
 
 
+def test_near_goals_around_the_ee_and_the_paper_stream_kept():
+    import dataclasses
+
+    n = 4000
+    ee = SHOULDER + torch.tensor([0.5, 0.1, -0.2])  # inside the ball, in front of the cuboid
+    ee_n = ee.expand(n, 3)
+    near_cfg = dataclasses.replace(CFG, near_goal_fraction=0.5, near_goal_distance=0.3)
+    goals = sample_goal_positions(n, near_cfg, SHOULDER, GROUND, gen(3), ee_pos_t=ee_n)
+    d = (goals - ee).norm(dim=-1)
+    # whole-ball goals are within 0.3 m of this EE with probability at most (0.3 / 1)^3 = 0.027: the share
+    # within 0.3 m is the near fraction 0.5 (a near draw that falls back stays at the EE) plus at most 0.5 x 0.027
+    share = (d <= 0.3 + 1e-6).float().mean()
+    assert 0.47 < share < 0.53
+    assert ((goals - SHOULDER).norm(dim=-1) <= CFG.sphere_radius + 1e-6).all()
+    lo, hi = torch.tensor(CFG.reject_box_min), torch.tensor(CFG.reject_box_max)
+    assert not ((goals > lo) & (goals < hi)).all(dim=-1).any()
+    # uniform in the small ball: the median distance of a near goal is 0.3 x 0.5^(1/3) = 0.238 m
+    near = d[d <= 0.3]
+    assert abs(float(near.median()) - 0.3 * 0.5 ** (1 / 3)) < 0.01
+    # fraction 0 draws exactly the paper's goals (the same random stream), with or without an EE given
+    torch.testing.assert_close(sample_goal_positions(50, CFG, SHOULDER, GROUND, gen(4), ee_pos_t=ee_n[:50]),
+                               sample_goal_positions(50, CFG, SHOULDER, GROUND, gen(4)))
+    with pytest.raises(ValueError, match="near_goal_fraction"):
+        EeCommandCfg(near_goal_fraction=1.5)
+
+
 def test_reference_orientation_axes():
     goals = sample_goal_positions(500, CFG, SHOULDER, GROUND, gen(1))
     rot = lie.matrix_from_quat(reference_orientation(goals))

@@ -1,0 +1,40 @@
+# Version 7 of the walk-and-reach CPU recipe (issue 21), IN TRAINING: the shipped policy is v6's
+# (anymal_d_arm_cpu.yaml, checkpoints/anymal_d_arm_cpu); this file is folded into that one when v7 is shipped.
+# v7 = v6 with
+#   * NEAR GOALS: half of the EE goals drawn uniformly within 0.3 m of the EE (env.commands.ee.near_goal_fraction;
+#     the other half as before, within max_goal_distance and, from iteration 1800, anywhere in the 1 m ball).
+#     Under its own training commands (the training randomization, 128 envs x 40 s, the deterministic policy,
+#     holds 0.5 s after the goal is reached) v6 at 3599 ends 9.8 % of its settled holds within 50 mm of the
+#     goal and 0.9 % within 20 mm (median 254 mm); the 35 % of holds with a goal behind the shoulder (x < 0 in T)
+#     are never reached (median 613 mm), those with a goal 0.8-1 m from the shoulder (51 %) rarely (median 350
+#     mm). The evaluation's paths are short moves near the arm's default pose, where the fine kernels have
+#     their slope, and training all but never visits that: the standing rows miss by a static offset of
+#     25-44 mm (README "What the missed rows are made of"). The near goals put half of the training there;
+#   * the torso roll/pitch-rate term at the paper's weight 2.5 from iteration 1293 (with the velocity change):
+#     v6 walks with its torso rocking at 0.68 rad/s RMS (a 4 Hz shake of the EE); a 255-iteration probe from
+#     3599 at 2.5 cut that by 12 % and the training falls from 14.3 % to 9.6 % of episodes;
+#   * the paper's physics and v6's update, unchanged (400 Hz x 8 Newton; [256, 128] critics, 8 epochs). Run v7a (2026-12-21,
+#   846 iterations, logs only) had issue 20's CPU settings on top (200 Hz x 4 PGS 10, [128, 128] critics, 5 epochs;
+#   2.2 s per iteration against v6's 4.4 on a fast host): at iteration 800 its EE position beat the shipped v6's
+#   (standing lines dr 0.028 m, 12 runs) but it stood rolled by -0.34 rad and pitched +0.2 rad at a torso height
+#   of 0.43 m, and its EE orientation was off by 24.5 deg on the lines (training error 0.50 rad where v6 had
+#   0.19 at 775), wrist joint 5 on a limit 28 % of the time. Which of the two changes did that is not known
+#   (near goals from the default pose ask for smaller rotations than whole-ball goals: median 45 against 91 deg),
+#   so v7 keeps the settings v6 was trained with and changes the goals only.
+task: {gym_id: AnymalDArmCpuV7-v0, description: "v7 of the walk-and-reach CPU recipe (in training): v6 with near goals and the paper's torso-rate weight"}
+base: anymal_d_arm_cpu.yaml
+env:
+  commands:
+    ee:
+      near_goal_fraction: 0.5
+      near_goal_distance: 0.3
+  curriculum:
+    reward_changes:  # v6's four changes, and the torso roll/pitch-rate weight
+      - {iteration: 1293, term: loco/base_lin_vel_xy_exp, weight: 8.0, params: {s: 0.025}}
+      - {iteration: 1293, term: loco/base_ang_vel_z_exp, weight: 4.0, params: {s: 0.025}}
+      - {iteration: 1293, term: loco/base_ang_vel_xy_exp, weight: 2.5}
+      - {iteration: 3382, term: mani/ee_pos_fine, weight: 4.0}
+      - {iteration: 3382, term: mani/ee_orient_fine, weight: 2.0}
+train:
+  # the budget is 6 hours of training wall time (train.py --max_minutes 360); set to the count reached when shipped
+  max_iterations: 20000
