@@ -1,4 +1,4 @@
-# Version 7 of the walk-and-reach CPU recipe (issue 21), IN TRAINING: the shipped policy is v6's
+# Version 7 of the walk-and-reach CPU recipe (issue 21), NEXT TO TRAIN: the shipped policy is v6's
 # (anymal_d_arm_cpu.yaml, checkpoints/anymal_d_arm_cpu); this file is folded into that one when v7 is shipped.
 # v7 = v6 with
 #   * NEAR GOALS: half of the EE goals drawn uniformly within 0.3 m of the EE (env.commands.ee.near_goal_fraction;
@@ -21,7 +21,7 @@
 #   0.19 at 775), wrist joint 5 on a limit 28 % of the time. Which of the two changes did that is not known
 #   (near goals from the default pose ask for smaller rotations than whole-ball goals: median 45 against 91 deg),
 #   so v7 keeps the settings v6 was trained with and changes the goals only.
-task: {gym_id: AnymalDArmCpuV7-v0, description: "v7 of the walk-and-reach CPU recipe (in training): v6 with near goals and the paper's torso-rate weight"}
+task: {gym_id: AnymalDArmCpuV7-v0, description: "v7 of the walk-and-reach CPU recipe (next to train): v6 with near goals and the paper's torso-rate weight"}
 base: anymal_d_arm_cpu.yaml
 env:
   commands:
