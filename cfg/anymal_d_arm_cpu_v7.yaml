@@ -3,10 +3,11 @@
 # v7 = v6 with
 #   * NEAR GOALS: half of the EE goals drawn uniformly within 0.3 m of the EE (env.commands.ee.near_goal_fraction;
 #     the other half as before, within max_goal_distance and, from iteration 1800, anywhere in the 1 m ball).
-#     Under its own training commands (the training randomization, 128 envs x 40 s, the deterministic policy,
-#     holds 0.5 s after the goal is reached) v6 at 3599 ends 9.8 % of its settled holds within 50 mm of the
-#     goal and 0.9 % within 20 mm (median 254 mm); the 35 % of holds with a goal behind the shoulder (x < 0 in T)
-#     are never reached (median 613 mm), those with a goal 0.8-1 m from the shoulder (51 %) rarely (median 350
+#     Under its own training commands (`python scripts/diagnose_policy.py --checkpoint
+#     checkpoints/anymal_d_arm_cpu/model.pt --parts 2 --train-envs 128 --train-seconds 40`: the deterministic
+#     policy, steps 0.5 s or more into a hold) v6 at 3599 has the EE within 50 mm of the goal on 9.2 % of them and
+#     within 20 mm on 0.8 % (median 236 mm); the 37 % with a goal behind the shoulder (x < 0 in T) never within
+#     50 mm (median 619 mm), the 50 % with a goal 0.8-1 m from the shoulder on 5.8 % (median 307
 #     mm). The evaluation's paths are short moves near the arm's default pose, where the fine kernels have
 #     their slope, and training all but never visits that: the standing rows miss by a static offset of
 #     25-44 mm (README "What the missed rows are made of"). The near goals put half of the training there;

@@ -59,7 +59,8 @@ def sample_goal_positions(n: int, cfg: EeCommandCfg, shoulder_t: torch.Tensor, g
     valid = ~in_box & (points[..., 2] > ground_z_t + cfg.min_goal_height)
     valid &= ~near.unsqueeze(1) | ((points - shoulder_t).norm(dim=-1) <= cfg.sphere_radius)  # a near point may leave it
     fallback = shoulder_t + torch.tensor([0.7 * cfg.sphere_radius, 0.0, 0.0], device=device)
-    fallback = torch.where(near.unsqueeze(-1), ee_pos_t, fallback) if near.any() else fallback.expand(n, 3)
+    if near.any():  # a near env that finds no goal stays where its EE is
+        fallback = torch.where(near.unsqueeze(-1), ee_pos_t, fallback)
     if cfg.max_goal_distance is not None and ee_pos_t is not None:
         valid &= (points - ee_pos_t.unsqueeze(1)).norm(dim=-1) <= cfg.max_goal_distance
         fallback = ee_pos_t
