@@ -14,17 +14,18 @@
 #   * the torso roll/pitch-rate term at the paper's weight 2.5 from iteration 1293 (with the velocity change):
 #     v6 walks with its torso rocking at 0.68 rad/s RMS (a 4 Hz shake of the EE); a 255-iteration probe from
 #     3599 at 2.5 cut that by 12 % and the training falls from 14.3 % to 9.6 % of episodes;
-#   * the paper's physics and v6's update, unchanged (400 Hz x 8 Newton; [256, 128] critics, 8 epochs). Run v7a (2026-12-21,
-#   846 iterations, logs only) had issue 20's CPU settings on top (200 Hz x 4 PGS 10, [128, 128] critics, 5 epochs;
-#   2.2 s per iteration against v6's 4.4 on a fast host): at iteration 800 its EE position beat the shipped v6's
-#   (standing lines dr 0.028 m, 12 runs) but it stood rolled by -0.34 rad and pitched +0.2 rad at a torso height
-#   of 0.43 m, and its EE orientation was off by 24.5 deg on the lines (training error 0.50 rad where v6 had
-#   0.19 at 775), wrist joint 5 on a limit 28 % of the time. Which of the two changes did that is not known
-#   (near goals from the default pose ask for smaller rotations than whole-ball goals: median 45 against 91 deg),
-#   so v7 keeps the settings v6 was trained with and changes the goals only.
-task: {gym_id: AnymalDArmCpuV7-v0, description: "v7 of the walk-and-reach CPU recipe (next to train): v6 with near goals and the paper's torso-rate weight"}
+#   * issue 20's PHYSICS settings (200 Hz x 4 substeps, PGS 10 iterations; control stays at 50 Hz) with v6's update
+#     ([256, 128] critics, 8 epochs). Run v7a (2026-12-21, 846 iterations, logs only) had all of issue 20's CPU
+#     settings (the physics and [128, 128] critics, 5 epochs): at iteration 800 its EE position beat the shipped
+#     v6's (standing lines dr 0.028 m, 12 runs) but it stood rolled by -0.34 rad at a torso height of 0.43 m with
+#     its EE orientation off by 24.5 deg. Two one-seed probes on anymal_d_arm_cpu split the settings (README "Run
+#     v7"): v6 + all CPU settings (v6cand, 402 iterations) tilted, crouched and pushed the arm on its limits the same
+#     way, v6 + the physics part only (physonly, 187 iterations) kept v6's posture, so the update part is the suspect
+#     and v7 takes the physics part only (~1.3-1.5x v6's iterations per hour).
+task: {gym_id: AnymalDArmCpuV7-v0, description: "v7 of the walk-and-reach CPU recipe (in training): v6 with near goals, the paper's torso-rate weight and 200 Hz PGS physics"}
 base: anymal_d_arm_cpu.yaml
 env:
+  sim: {timestep: 0.005, decimation: 4, solver: pgs, iterations: 10}  # issue 20's physics part; the paper's: 0.0025 x 8, newton
   commands:
     ee:
       near_goal_fraction: 0.5
