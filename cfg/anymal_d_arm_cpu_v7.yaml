@@ -21,7 +21,11 @@
 #     its EE orientation off by 24.5 deg. Two one-seed probes on anymal_d_arm_cpu split the settings (README "Run
 #     v7"): v6 + all CPU settings (v6cand, 402 iterations) tilted, crouched and pushed the arm on its limits the same
 #     way, v6 + the physics part only (physonly, 187 iterations) kept v6's posture, so the update part is the suspect
-#     and v7 takes the physics part only (~1.3-1.5x v6's iterations per hour).
+#     and v7 takes the physics part only (~1.3-1.5x v6's iterations per hour);
+#   * a TORSO-HEIGHT precision kernel (loco/base_height_fine, s 0.002, weight 2.0) from iteration 3382 with the EE
+#     fine kernels, added before sitting 2's second part (at 2741): the quick pass at 2196 had the torso at 0.475 m
+#     standing (nominal 0.538, the protocol's band 0.05 m), where v6's s 0.02 kernel is at 0.82 of its peak and
+#     nearly flat; the s 0.002 kernel has ~4x its slope 30 mm from the nominal height.
 task: {gym_id: AnymalDArmCpuV7-v0, description: "v7 of the walk-and-reach CPU recipe (in training): v6 with near goals, the paper's torso-rate weight and 200 Hz PGS physics"}
 base: anymal_d_arm_cpu.yaml
 env:
@@ -30,6 +34,10 @@ env:
     ee:
       near_goal_fraction: 0.5
       near_goal_distance: 0.3
+  rewards:
+    loco:
+      terms:
+        base_height_fine: {func: base_height_exp, weight: 0.0, params: {s: 0.002}}
   curriculum:
     reward_changes:  # v6's four changes, and the torso roll/pitch-rate weight
       - {iteration: 1293, term: loco/base_lin_vel_xy_exp, weight: 8.0, params: {s: 0.025}}
@@ -37,6 +45,7 @@ env:
       - {iteration: 1293, term: loco/base_ang_vel_xy_exp, weight: 2.5}
       - {iteration: 3382, term: mani/ee_pos_fine, weight: 4.0}
       - {iteration: 3382, term: mani/ee_orient_fine, weight: 2.0}
+      - {iteration: 3382, term: loco/base_height_fine, weight: 2.0}
 train:
   # the budget is 6 hours of training wall time (train.py --max_minutes 360); set to the count reached when shipped
   max_iterations: 20000

@@ -15,7 +15,7 @@ training config can ask for the same thing:
     noise=X         the student observation noise at X times its ranges        env.observations.noise*
 
 The randomization-based keys switch the randomizer on with every other range at its nominal value (null
-friction = the model's, zero masses, forces and pushes), which simulates exactly what the unperturbed
+friction = the model's, zero masses, forces and pushes, no extra latency), which simulates exactly what the unperturbed
 evaluation does (``tests/envs/eval/test_perturb.py``).
 
 The robustness table runs ``ROBUSTNESS_SUITE`` under the ``STANDARD`` set and unperturbed, from the same
@@ -53,7 +53,8 @@ ROBUSTNESS_SUITE = ("linear", 0.1)  # the 30 cm lines along x, y, z of T at 0.1 
 NOMINAL_RANDOMIZATION = ("enabled=true", "foot_friction=null", "foot_dynamic_friction=null",
                          "torso_mass_delta=[0.0, 0.0]", "ee_mass=[0.0, 0.0]", "torso_force=0.0", "torso_torque=0.0",
                          "ee_force=0.0", "push_lin_vel=0.0", "push_ang_vel=0.0", "push_lin_speed=null",
-                         "push_interval_range=[1.0e9, 1.0e9]")
+                         "push_interval_range=[1.0e9, 1.0e9]", "latency_steps=null")  # a training config's
+# extra random latency (env.randomization.latency_steps) is off too: latency is a perturbation of its own
 
 
 @dataclass(frozen=True)

@@ -29,7 +29,8 @@ class Trace:
     base_cmd: torch.Tensor  # (T, B, 3) the base velocity command (v_x, v_y, w_z) the step was taken under
     height: torch.Tensor  # (T, B) torso height above the ground [m]
     scored: torch.Tensor  # (T, B) steps of the scored phase, before any fall
-    fell: torch.Tensor  # (B,) the run ended in a fall (deploy.fall: the env's terminations in the evaluation)
+    fell: torch.Tensor  # (B,) the run ended in a fall before its end (deploy.fall: the env's terminations in the
+    #                     evaluation), or its simulation diverged
     fell_in_approach: torch.Tensor  # (B,) ... before its scored phase began
 
 
@@ -85,9 +86,12 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
         time_next = env.commands.ee.time + env.step_dt
         base_cmd = env.commands.base_velocity.command.clone()  # the command the policy acted on
         env.commands.base_velocity.fixed = commander.base_commands(time_next)
-        obs, _, _, terminated, _, _ = env.step(actions)
-        fell_in_approach |= terminated & ~fell & (time_next < start - 0.5 * env.step_dt)
-        fell |= terminated
+        obs, _, _, terminated, _, info = env.step(actions)
+        # a fall (or a diverged simulation, which the env resets) counts while its run lasts: a run batched with
+        # longer ones is not charged for what its robot does after its end
+        failed = (terminated | info["diverged"]) & (time_next < ends + 0.5 * env.step_dt)
+        fell_in_approach |= failed & ~fell & (time_next < start - 0.5 * env.step_dt)
+        fell |= failed
         t = env.commands.ee.time.clone()  # per env: restarts after a fall (no longer scored then)
         pos_des, quat_des = commander.desired(t, env.robot)
         for name, value in (("pos", env.robot.ee_pos_t), ("quat", env.robot.ee_quat_t),

@@ -105,6 +105,38 @@ def test_rollout_keeps_the_task_gait_unless_a_run_names_one():
     assert swing_after(build_runs(["gait_transfer"])) == 0.5  # the trot the run commands
 
 
+def test_a_fall_counts_only_while_its_run_lasts_and_a_divergence_is_a_fall():
+    """Two runs batched together, 7 s of approach and settling + 0.1 s and + 0.3 s scored, 365 steps of 0.02 s.
+    At step 358 (t = 7.18 s, after the short run's end at 7.1 s, before the long one's at 7.3 s) the env reports
+    a termination of the short run's robot and a diverged simulation of the long run's; every other step
+    neither (the env's own terminations masked, so only the rollout's bookkeeping is under test)."""
+    import dataclasses
+
+    from deploy import fall
+    from envs.env import LocoManipEnv
+    from envs.eval import rollout
+    from envs.tasks import load_task
+
+    base = build_runs(["linear"], ["standing"])[0]
+    runs = [dataclasses.replace(base, duration=0.1), dataclasses.replace(base, duration=0.3)]
+    evaluation = ["env.randomization.enabled=false", "env.terrain.type=plane", *fall.env_overrides()]
+    env = LocoManipEnv(load_task("anymal_d_arm_stand", ["env.sim.num_envs=2", *evaluation]).env)
+    real_step, calls = env.step, []
+
+    def step(actions):
+        obs, reward, groups, _, time_out, info = real_step(actions)
+        late = len(calls) == 358
+        calls.append(late)
+        info = {**info, "diverged": torch.tensor([False, late])}
+        return obs, reward, groups, torch.tensor([late, False]), time_out, info
+
+    env.step = step
+    hold = lambda obs: (env.scene.default_joint_pos - env.robot.joint_pos) / env.action.scale  # stands 7.3 s
+    trace = rollout(env, hold, runs, progress=False)
+    assert len(calls) == 365 and trace.fell.tolist() == [False, True]
+    assert trace.fell_in_approach.tolist() == [False, False]
+
+
 def test_records_report_the_base_velocity_error_over_the_scored_steps():
     """vel_error = mean |v_cmd,xy - v_xy| over the scored steps only: commands 0.2 m/s along x; measured
     (0.1, 0) (error 0.1), (0.2, 0.05) (0.05), then a step outside the scored phase (0.0, 0.0) not counted."""

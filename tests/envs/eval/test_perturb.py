@@ -47,11 +47,13 @@ def test_nominal_randomization_simulates_the_unperturbed_evaluation():
     """A push of 0 m/s and the nominal friction switch the randomizer on at nominal values -- with the wrench
     intervals switching every 1-2 steps so that their zero forces are applied too: from the same initial
     states the simulation and the observations stay the unperturbed ones (to the float32 rounding of the
-    nominal masses and friction the randomizer writes back, 6e-7 relative)."""
+    nominal masses and friction the randomizer writes back, 6e-7 relative). The config trains with one extra
+    control step of random latency, as the walk-and-reach recipes do: the perturbations switch it off."""
     fast = ["env.randomization.wrench_on_range=[0.02, 0.04]", "env.randomization.wrench_off_range=[0.02, 0.04]"]
+    trained = ["env.sim.num_envs=2", "env.randomization.latency_steps=[1, 1]"]
     envs = []
     for spec, extra in (("none", []), ("push=0,every=0.1", fast), ("friction=0.8", fast)):
-        cfg = load_task("anymal_d_arm_stand", [*EVAL, "env.sim.num_envs=2", *parse(spec).overrides(), *extra])
+        cfg = load_task("anymal_d_arm_stand", [*EVAL, *trained, *parse(spec).overrides(), *extra])
         envs.append(LocoManipEnv(cfg.env))
     start = envs[0].sample_initial_states(2, torch.Generator().manual_seed(0))
     for env in envs:
