@@ -25,7 +25,11 @@
 #   * a TORSO-HEIGHT precision kernel (loco/base_height_fine, s 0.002, weight 2.0) from iteration 3382 with the EE
 #     fine kernels, added before sitting 2's second part (at 2741): the quick pass at 2196 had the torso at 0.475 m
 #     standing (nominal 0.538, the protocol's band 0.05 m), where v6's s 0.02 kernel is at 0.82 of its peak and
-#     nearly flat; the s 0.002 kernel has ~4x its slope 30 mm from the nominal height.
+#     nearly flat; the s 0.002 kernel has ~4x its slope 30 mm from the nominal height;
+#   * a BASE-VELOCITY precision kernel (loco/base_lin_vel_xy_fine, s 0.01, weight 4.0) from iteration 3762, added at
+#     3761 in sitting 2: v7's training base velocity error stayed at 0.12-0.13 m/s over 3382-3760 (v6 0.082-0.085
+#     at the same iterations; the quick pass at 2196: 0.107 m/s walking, target 0.08). With it the loco reward's
+#     slope in the error is ~1.5x at 0.125 m/s and ~1.9x at 0.08 m/s.
 task: {gym_id: AnymalDArmCpuV7-v0, description: "v7 of the walk-and-reach CPU recipe (in training): v6 with near goals, the paper's torso-rate weight and 200 Hz PGS physics"}
 base: anymal_d_arm_cpu.yaml
 env:
@@ -38,6 +42,7 @@ env:
     loco:
       terms:
         base_height_fine: {func: base_height_exp, weight: 0.0, params: {s: 0.002}}
+        base_lin_vel_xy_fine: {func: base_lin_vel_xy_exp, weight: 0.0, params: {s: 0.01}}
   curriculum:
     reward_changes:  # v6's four changes, and the torso roll/pitch-rate weight
       - {iteration: 1293, term: loco/base_lin_vel_xy_exp, weight: 8.0, params: {s: 0.025}}
@@ -46,6 +51,7 @@ env:
       - {iteration: 3382, term: mani/ee_pos_fine, weight: 4.0}
       - {iteration: 3382, term: mani/ee_orient_fine, weight: 2.0}
       - {iteration: 3382, term: loco/base_height_fine, weight: 2.0}
+      - {iteration: 3762, term: loco/base_lin_vel_xy_fine, weight: 4.0}
 train:
   # the budget is 6 hours of training wall time (train.py --max_minutes 360); set to the count reached when shipped
   max_iterations: 20000
