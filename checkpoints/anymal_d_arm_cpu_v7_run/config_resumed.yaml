@@ -50,6 +50,14 @@ env:
           weight: 0.0001
           func: null
           params: {s: 4.0}
+        base_height_fine:
+          weight: 0.0
+          func: base_height_exp
+          params: {s: 0.002}
+        base_lin_vel_xy_fine:
+          weight: 0.0
+          func: base_lin_vel_xy_exp
+          params: {s: 0.01}
       scale: 1.0
     mani:
       terms:
@@ -304,6 +312,14 @@ env:
       term: mani/ee_orient_fine
       weight: 2.0
       params: {}
+    - iteration: 3382
+      term: loco/base_height_fine
+      weight: 2.0
+      params: {}
+    - iteration: 3762
+      term: loco/base_lin_vel_xy_fine
+      weight: 4.0
+      params: {}
     command_changes:
     - iteration: 1300
       command: ee
@@ -315,7 +331,7 @@ train:
   num_steps_per_env: 24
   max_iterations: 20000
   save_interval: 50
-  max_minutes: 150.0
+  max_minutes: 270.0
   seed: 0
   device: cpu
   torch_threads: 0
