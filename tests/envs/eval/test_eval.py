@@ -116,11 +116,12 @@ def test_a_fall_counts_only_while_its_run_lasts_and_a_divergence_is_a_fall():
     from envs.env import LocoManipEnv
     from envs.eval import rollout
     from envs.tasks import load_task
+    from play import EVAL_OVERRIDES
 
     base = build_runs(["linear"], ["standing"])[0]
     runs = [dataclasses.replace(base, duration=0.1), dataclasses.replace(base, duration=0.3)]
-    evaluation = ["env.randomization.enabled=false", "env.terrain.type=plane", *fall.env_overrides()]
-    env = LocoManipEnv(load_task("anymal_d_arm_stand", ["env.sim.num_envs=2", *evaluation]).env)
+    evaluation = [*EVAL_OVERRIDES, *fall.env_overrides(), "env.sim.num_envs=2"]  # as play.make_env
+    env = LocoManipEnv(load_task("anymal_d_arm_stand", evaluation).env)
     real_step, calls = env.step, []
 
     def step(actions):
