@@ -2,7 +2,8 @@
 
 Step reward of a term (the ONE place where weights, group scales and dt are applied):
     r_k = weight_k * scale_group(k) * value_k * dt
-Group reward R_g = sum of its terms; the env's reward is sum_g R_g. Per-episode sums of every r_k are
+Group reward R_g = sum of its terms; the env's reward is sum_g R_g. A term whose weight (or group scale) is 0
+now is not evaluated at all (its r_k is 0: a term scheduled in later costs nothing before). Per-episode sums of every r_k are
 logged at reset as ``reward/<group>/<term>`` (mean over the envs that reset). ``apply`` sets the terms to
 their configuration changed by a list of ``RewardChangeCfg`` (the curriculum manager's reward schedule).
 """
@@ -47,6 +48,7 @@ class RewardManager:
                 group_index.append(g)
         self.weights = torch.tensor([t.weight * f for _, t, f, _ in self._configured], device=device)
         self.group_index = torch.tensor(group_index, device=device)
+        self._active = self._nonzero(self.weights)
         self.episode_sums = torch.zeros(num_envs, len(self._terms), device=device)
         self.last_terms = torch.zeros(num_envs, len(self._terms), device=device)  # r_k of the last step
 
@@ -68,7 +70,13 @@ class RewardManager:
         for k, (name, term, factor, where) in enumerate(self._configured):
             self._terms[k] = resolve_term(name, term.func, params[k], where)
             self.weights[k] = weights[k] * factor
+        self._active = self._nonzero(self.weights)
         self._applied = tuple(changes)
+
+    @staticmethod
+    def _nonzero(weights: torch.Tensor) -> list[int]:
+        """The terms to evaluate: those with a nonzero factor weight * scale * dt."""
+        return (weights != 0).nonzero().squeeze(-1).tolist()
 
     @property
     def num_groups(self) -> int:
@@ -76,7 +84,10 @@ class RewardManager:
 
     def compute(self, env: "LocoManipEnv", valid: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """Total reward (N,) and group rewards (N, G) of this step; envs not ``valid`` get 0."""
-        values = torch.stack([func(env, **params) for func, params in self._terms], dim=1)
+        values = torch.zeros_like(self.last_terms)
+        for k in self._active:
+            func, params = self._terms[k]
+            values[:, k] = func(env, **params)
         weighted = values * self.weights
         if valid is not None:
             weighted = torch.where(valid.unsqueeze(-1), weighted, 0.0)

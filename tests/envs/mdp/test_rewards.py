@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from envs import lie
-from envs.env_cfg import RewardGroupCfg, RewardTermCfg
+from envs.env_cfg import RewardChangeCfg, RewardGroupCfg, RewardTermCfg
 from envs.mdp import rewards as R
 from envs.mdp.reward_manager import RewardManager
 
@@ -142,6 +142,27 @@ def test_manager_sums_weights_dt_and_scales_only_their_group():
     assert set(log) == {"reward/loco/is_alive", "reward/loco/base_lin_vel_xy_exp", "reward/mani/ee_pos_exp"}
     assert log["reward/loco/is_alive"].item() == pytest.approx(0.5 * DT * 0.5)
     assert base.episode_sums.abs().sum() == 0
+
+
+def test_a_term_of_weight_zero_is_not_evaluated_until_a_change_weights_it(monkeypatch):
+    calls = []
+
+    def is_alive(env):
+        calls.append(1)
+        return torch.tensor([1.0, 0.0])
+
+    is_alive.__module__ = R.__name__  # a term function of envs.mdp.rewards, as the resolver requires
+    monkeypatch.setattr(R, "is_alive", is_alive)
+    cfg = groups_cfg()
+    cfg["loco"].terms["is_alive"] = RewardTermCfg(weight=0.0)
+    manager, env = RewardManager(cfg, DT, 2, torch.device("cpu")), make_env()
+    total, _ = manager.compute(env)
+    assert calls == []
+    torch.testing.assert_close(total, (2.0 * torch.tensor([E(-0.5), 1.0]) + 5.0 * torch.tensor([E(-0.02), 1.0])) * DT)
+    manager.apply([RewardChangeCfg(iteration=0, term="loco/is_alive", weight=0.5)])
+    _, groups = manager.compute(env)
+    assert calls == [1]
+    torch.testing.assert_close(groups[:, 0], (0.5 * torch.tensor([1.0, 0.0]) + 2.0 * torch.tensor([E(-0.5), 1.0])) * DT)
 
 
 def test_manager_rejects_unknown_terms_and_params():
