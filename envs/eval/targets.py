@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 PUSH = "push=0.5,every=3"  # the perturbation of the push target (in the standard robustness set)
 LATENCY = "latency=1"  # one control step, 20 ms at 50 Hz
 DEPLOY_REFERENCE, DEPLOY_FAST = "400 Hz newton", "1000 Hz newton"  # deploy.sim_loop.Physics labels
+PROTOCOL_STARTS = 32  # the evaluation protocol's random starts per path: fewer, and the table says so
 
 
 @dataclass(frozen=True)
@@ -173,10 +174,20 @@ def target_rows(ev: Evidence) -> list[Row]:
     return [row for build in ROW_BUILDERS for row in build(ev)]
 
 
+def starts_per_path(recs: list[dict]) -> int | None:
+    """The fewest starts any run (path, speed and state) of ``recs`` was evaluated from."""
+    counts = [len(rs) for rs in _groups(recs, "name").values()]
+    return min(counts) if counts else None
+
+
 def targets_table(ev: Evidence) -> str:
     rows = target_rows(ev)
     mark = {True: "yes", False: "**no**", None: "not measured"}
     lines = ["| | target | ours | paper | met |", "|---|---|---|---|---|"]
+    starts = starts_per_path(ev.recs)
+    if starts is not None and starts < PROTOCOL_STARTS:
+        lines[:0] = [f"**Not the protocol: {starts} random start(s) per path, it needs >= {PROTOCOL_STARTS} "
+                     f"(play.py --starts).**", ""]
     lines += [f"| {r.name} | {r.target} | {r.measured} | {r.paper} | {mark[r.met]} |" for r in rows]
     met = sum(r.met is True for r in rows)
     missing = sum(r.met is None for r in rows)

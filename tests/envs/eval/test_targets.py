@@ -61,5 +61,13 @@ def test_the_table_counts_met_missed_and_unmeasured():
     table = targets_table(Evidence(recs=[rec("linear", "standing", dr=0.01, dtheta=1.0)], nominal_height=0.538))
     assert "| standing, linear dr / dtheta | <= 0.02 m / <= 6 deg | 0.0100 / 1.00 | 0.0095 m / 1.61 deg | yes |" in table
     assert table.strip().endswith("3 of 14 targets met, 0 missed, 11 not measured")
+    assert table.startswith("**Not the protocol: 1 random start(s) per path, it needs >= 32")
     with pytest.raises(KeyError):  # records without their keys are a bug of the caller, not a silent row
         target_rows(Evidence(recs=[{"suite": "linear"}]))
+
+
+def test_the_table_says_when_a_path_had_fewer_starts_than_the_protocol():
+    full = [rec("linear", "standing", start=k) for k in range(32)]
+    assert targets_table(Evidence(recs=full)).startswith("| | target |")
+    short = full + [rec("circle", "standing", start=k) for k in range(31)]  # one path with 31 starts
+    assert targets_table(Evidence(recs=short)).startswith("**Not the protocol: 31 random start(s) per path")
