@@ -331,7 +331,7 @@ train:
   num_steps_per_env: 24
   max_iterations: 20000
   save_interval: 50
-  max_minutes: 270.0
+  max_minutes: 360.0
   seed: 0
   device: cpu
   torch_threads: 0
