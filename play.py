@@ -82,7 +82,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                         f"({TARGET_SUITES}) standing and walking, the robustness table, the student (--student) on "
                         "the same runs, the deploy loop at 400 Hz and 1 kHz, then targets.md")
     p.add_argument("--no-targets", action="store_true", help="skip the targets evaluation of a plain `play.py`")
-    p.add_argument("--student", help="--targets: the distilled student's checkpoint (default with the shipped policy: "
+    p.add_argument("--student", help="--targets: the distilled student's checkpoint or run folder (its latest; default "
+                   "with the shipped policy: "
                    "the shipped checkpoints/anymal_d_arm_cpu_student/model.pt, if present)")
     p.add_argument("--out", help="output folder (default: <run>/eval; with --onnx: <onnx folder>/eval)")
     p.add_argument("--max-duration", type=float, help="cut every evaluation batch after this many seconds")
@@ -447,8 +448,12 @@ def check_args(args) -> None:
         sys.exit("error: --targets evaluates in the env unperturbed: leave out --onnx, --compare, --perturb, --export, "
                  "--video and --viewer (--eval / --path / --states / --starts choose its runs)")
     args.run_robustness = not args.no_robustness and (args.robustness is not None or plain or args.run_targets)
+    if args.student and os.path.isdir(args.student):
+        from multicritic_ppo.runs import latest_checkpoint
+
+        args.student = latest_checkpoint(args.student)  # a student's run folder: its latest checkpoint
     if args.student and not os.path.isfile(args.student):
-        raise FileNotFoundError(f"--student {args.student}: no such file")
+        raise FileNotFoundError(f"--student {args.student}: no such file or run folder")
     if args.student and not args.run_targets:
         sys.exit("error: --student is evaluated by --targets")
     if (args.run_targets and not args.student and not (args.run or args.checkpoint) and os.path.isfile(DEFAULT_STUDENT)

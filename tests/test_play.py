@@ -255,7 +255,7 @@ def test_targets_evaluates_the_policy_its_student_and_the_deploy_loop(tmp_path):
     student = saved_run(tmp_path / "student", "anymal_d_arm_cpu", ["env.observations.noise=true",
                                                                   "env.observations.clean_copy=true"], distill=True)
     out = tmp_path / "eval"
-    play.main(["--run", str(teacher), "--targets", "--student", str(student / "model_0.pt"), "--eval", "linear",
+    play.main(["--run", str(teacher), "--targets", "--student", str(student), "--eval", "linear",  # its latest
                "--states", "standing", "--no-robustness", "--starts", "1", "--max-duration", "7.04",
                "--out", str(out), "--no-progress"])  # 2 control steps scored after the approach and settle
     assert len(json.load(open(out / "metrics.json"))) == len(json.load(open(out / "student" / "metrics.json"))) == 6
