@@ -3,7 +3,7 @@
 Step reward of a term (the ONE place where weights, group scales and dt are applied):
     r_k = weight_k * scale_group(k) * value_k * dt
 Group reward R_g = sum of its terms; the env's reward is sum_g R_g. A term whose weight (or group scale) is 0
-now is not evaluated at all (its r_k is 0: a term scheduled in later costs nothing before). Per-episode sums of every r_k are
+is not evaluated (its r_k is 0: a term scheduled in later costs nothing before). Per-episode sums of every r_k are
 logged at reset as ``reward/<group>/<term>`` (mean over the envs that reset). ``apply`` sets the terms to
 their configuration changed by a list of ``RewardChangeCfg`` (the curriculum manager's reward schedule).
 """
