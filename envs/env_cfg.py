@@ -274,6 +274,9 @@ class RandomizationCfg:
     #                                                    friction); null: equal to the static one
     torso_mass_delta: Range = (-10.0, 10.0)  # [kg] added to the torso at reset
     ee_mass: Range = (0.0, 1.8)  # [kg] payload at the EE at reset (its weight is never gravity-compensated)
+    # probability that an episode carries no payload at all (m_ee = 0, the robot the evaluation runs) instead of
+    # a draw from ee_mass: a prior for a policy that must infer the payload (the student)
+    ee_mass_zero_prob: float = 0.0
     torso_force: float = 50.0  # [N] per axis, world frame, during "on" intervals
     torso_torque: float = 20.0  # [N m] per axis
     ee_force: float = 3.0  # [N] per axis
@@ -290,6 +293,8 @@ class RandomizationCfg:
     latency_steps: tuple[int, int] | None = None
 
     def __post_init__(self) -> None:
+        if not 0.0 <= self.ee_mass_zero_prob <= 1.0:
+            raise ValueError(f"env.randomization.ee_mass_zero_prob must be in [0, 1], got {self.ee_mass_zero_prob}")
         if self.latency_steps is not None and not 0 <= self.latency_steps[0] <= self.latency_steps[1]:
             raise ValueError(f"env.randomization.latency_steps must be [low, high] with 0 <= low <= high, got "
                              f"{list(self.latency_steps)}")

@@ -22,7 +22,8 @@
   * torch threads per phase: ``collect_torch_threads`` (default 1) while the env steps, ``torch_threads``
     (default: every CPU) for the update (see ``benchmarks/train_throughput.py`` for why).
 The same runner drives teacher training (``MultiCriticPPO`` or the stock ``PPO`` ablation) and student
-distillation (rsl-rl ``Distillation``).
+distillation (rsl-rl ``Distillation``; its behaviour loss optionally weighted per action,
+``train.distillation.loss_weights``).
 """
 
 from __future__ import annotations
@@ -141,6 +142,18 @@ def per_action_std(train_cfg: dict, num_actions: int) -> None:
             dist["init_std"] = torch.tensor(std, dtype=torch.float32)
 
 
+def weighted_loss(loss_fn, weights: torch.Tensor):
+    """``loss_fn`` (rsl-rl's mse / huber, mean-reduced) weighted per action i, normalised by the mean weight:
+        L = mean_{samples, i}(w_i l(a_i, a*_i)) / mean_i(w_i)
+    (uniform weights: ``loss_fn`` itself)."""
+    w = weights / weights.mean()
+
+    def loss(actions: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        return (w.to(actions.device) * loss_fn(actions, target, reduction="none")).mean()
+
+    return loss
+
+
 class Runner(OnPolicyRunner):
     def __init__(self, env, train_cfg: dict, log_dir: str | None = None, device: str = "cpu",
                  meta: dict | None = None) -> None:
@@ -158,6 +171,12 @@ class Runner(OnPolicyRunner):
             "obs_groups": train_cfg["obs_groups"],
             "reward_groups": list(getattr(self.env, "reward_group_names", [])),
         })
+        weights = train_cfg.get("loss_weights")
+        if isinstance(self.alg, Distillation) and weights is not None:
+            if len(weights) != int(env.num_actions):
+                raise ValueError(f"train.distillation.loss_weights has {len(weights)} values, the env has "
+                                 f"{int(env.num_actions)} actions (one per action, in the env's action order)")
+            self.alg.loss_fn = weighted_loss(self.alg.loss_fn, torch.tensor(weights, dtype=torch.float32))
         self.iteration_callbacks.append(Runner._after_iteration)
         self.alg.update = self._update_on_threads(self.alg.update)
         self.logger.log = self._stop_after_log(self.logger.log)
@@ -289,11 +308,24 @@ class Runner(OnPolicyRunner):
         loaded = read_checkpoint(path, map_location or self.device)
         self.check_checkpoint(loaded, path, allow_other_task)
         if self.alg.load(loaded, load_cfg, strict):
+            self._learning_rate_from_config()
             done = completed_iterations(loaded)
             self.current_learning_iteration = done - 1 if done > 0 else None
             self.wall_s_before = float(loaded.get("wall_s", 0.0))  # 0 for checkpoints older than the field
             self.curriculum_offset = int(loaded.get("curriculum_offset", 0))
         return loaded["infos"]
+
+    def _learning_rate_from_config(self) -> None:
+        """After an optimizer's state is loaded: a fixed learning rate (Distillation, PPO's ``fixed`` schedule) is
+        this run's config's. torch restores the saved one with the moments; rsl-rl's Distillation would keep it
+        while logging the config's, its PPO would keep it silently. An ``adaptive`` schedule goes on from the
+        saved, adapted rate (rsl-rl's PPO)."""
+        alg_cfg = self.cfg["algorithm"]
+        if alg_cfg.get("schedule", "fixed") == "adaptive":
+            return
+        self.alg.learning_rate = float(alg_cfg["learning_rate"])
+        for group in self.alg.optimizer.param_groups:
+            group["lr"] = self.alg.learning_rate
 
     def warm_start(self, path: str, action_std: float | None = None) -> None:
         """Start from the actor and critics (with their normalisers and the actor's noise, or ``action_std`` for

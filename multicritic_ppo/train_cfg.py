@@ -59,6 +59,15 @@ class DistillationCfg:
     teacher_obs: tuple[str, ...] = ("policy_clean", "privileged")
     init_noise_std: float | tuple[float, ...] = 0.1  # the student's action noise while it collects (one value or
     # one per action); fixed: the behaviour-cloning loss trains the mean only
+    # one weight per action of the behaviour loss, None: rsl-rl's unweighted mean. Weighted:
+    #   L = mean_{samples, i}(w_i l(a_i, a*_i)) / mean_i(w_i)        (l: loss_type elementwise)
+    # so uniform weights give rsl-rl's loss. w_i = s_i^2 (s_i the action's joint scale) makes it the loss of the
+    # joint targets in rad^2, not of the normalised actions
+    loss_weights: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if self.loss_weights is not None and not all(w > 0 for w in self.loss_weights):
+            raise ValueError(f"train.distillation.loss_weights must be > 0 (one per action), got {self.loss_weights}")
 
 
 @dataclass(frozen=True)
@@ -146,6 +155,7 @@ def to_rsl_rl_distillation(cfg: TrainCfg, run_name: str = "") -> dict:
         "algorithm": {"class_name": "Distillation", "learning_rate": d.learning_rate,
                       "num_learning_epochs": d.num_learning_epochs, "gradient_length": d.gradient_length,
                       "loss_type": d.loss_type, "max_grad_norm": d.max_grad_norm},
+        "loss_weights": None if d.loss_weights is None else list(d.loss_weights),
         "student": _model(cfg.actor, "MLPModel", distribution_cfg=_gaussian(d.init_noise_std)),
         "teacher": _model(cfg.actor, "MLPModel", distribution_cfg=_gaussian(cfg.algorithm.init_noise_std)),
         "logger": cfg.logger,

@@ -139,8 +139,9 @@ def test_shipped_default_policy_evaluates(tmp_path):
     out = tmp_path / "default"
     play.main(["--eval", "linear", "--max-duration", "7.5", "--starts", "3", "--out", str(out), "--no-progress"])
     recs = json.load(open(out / "metrics.json"))
-    # 0.5 s of each line; the protocol's standing lines (32 starts) give 0.0452 +- 0.0054 m for iteration 3599
-    assert len(recs) == 18 and all(r["falls"] == 0 and r["dr"] < 0.06 for r in recs)
+    # 0.5 s of each line, standing: 0.0021-0.0118 m (mean 0.0055) for the shipped v7 at 5987 (the protocol's standing
+    # lines, 32 starts: 0.0120 m); v6's 3599, shipped before it, had 0.045 m: the bound tells them apart
+    assert len(recs) == 18 and all(r["falls"] == 0 and r["dr"] < 0.025 for r in recs)
 
 
 @pytest.mark.parametrize("shipped", ["policy", "student"])

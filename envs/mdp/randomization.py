@@ -6,7 +6,8 @@ At reset, per env:
     foot static friction    mu_s,f ~ U(0.5, 1.2) per foot   (MuJoCo's sliding friction)
     foot dynamic friction   mu_d,f ~ U(0.3, 1.2) per foot   (recorded only: MuJoCo has a single coefficient)
     torso mass              m_torso + dm,  dm ~ U(-10, 10) kg (inertia scaled with the mass)
-    EE payload              m_ee ~ U(0, 1.8) kg, a point mass at the flange
+    EE payload              m_ee ~ U(0, 1.8) kg, a point mass at the flange (m_ee = 0 with probability
+                            ee_mass_zero_prob, 0 by default)
 The push timer expires at the control step nearest its interval (within dt / 2: float32 sums of dt miss zero by
 up to ~1e-5 s, so a push every 3 s would otherwise come a step late); the wrench timers (random durations) at
 or below 1e-6 s.
@@ -50,7 +51,11 @@ def sample_torso_mass_delta(n: int, cfg: RandomizationCfg, gen, device) -> torch
 
 
 def sample_ee_mass(n: int, cfg: RandomizationCfg, gen, device) -> torch.Tensor:
-    return uniform((n,), *cfg.ee_mass, gen, device)
+    """m_ee = 0 with probability ``ee_mass_zero_prob``, else U(ee_mass)."""
+    mass = uniform((n,), *cfg.ee_mass, gen, device)
+    if cfg.ee_mass_zero_prob > 0.0:
+        mass = torch.where(torch.rand((n,), generator=gen, device=device) < cfg.ee_mass_zero_prob, 0.0, mass)
+    return mass
 
 
 def sample_torso_wrench(n: int, cfg: RandomizationCfg, gen, device) -> torch.Tensor:

@@ -136,6 +136,54 @@ def test_export_check_is_relative_to_the_outputs_and_still_rejects_other_weights
         check_onnx(policy.as_onnx().eval(), path)
 
 
+def test_weighted_behaviour_loss_by_hand():
+    """L = mean(w_i l(a_i, a*_i)) / mean(w): actions (1, 0) and (0, 2) against 0 with w = (3, 1): squared errors
+    (1, 0; 0, 4), weighted (3, 0; 0, 4), mean 7/4, / mean(w) 2 = 0.875 (unweighted: 5/4)."""
+    from multicritic_ppo.runner import weighted_loss
+
+    a, target = torch.tensor([[1.0, 0.0], [0.0, 2.0]]), torch.zeros(2, 2)
+    mse = torch.nn.functional.mse_loss
+    assert weighted_loss(mse, torch.tensor([3.0, 1.0]))(a, target).item() == pytest.approx(0.875)
+    assert weighted_loss(mse, torch.tensor([5.0, 5.0]))(a, target).item() == pytest.approx(mse(a, target).item())
+
+
+def test_distillation_loss_weights_reach_the_algorithm(tmp_path):
+    """train.distillation.loss_weights: one per action, positive; the student's loss is the weighted one."""
+    from multicritic_ppo import to_rsl_rl_distillation
+
+    weights = [4.0] * 6 + [1.0] * 12
+    cfg = load_task("anymal_d_arm_fixed", ["env.sim.num_envs=4", "env.observations.noise=true",
+                                           "env.observations.clean_copy=true", *SMALL,
+                                           f"train.distillation.loss_weights={weights}"])
+    env = envs.RslRlVecEnv(envs.LocoManipEnv(cfg.env))
+    runner = Runner(env, to_rsl_rl_distillation(cfg.train), log_dir=None, meta={"task": "anymal_d_arm_fixed"})
+    a, target = torch.zeros(2, 18), torch.zeros(2, 18)
+    a[:, 0] = 1.0  # an arm action off by 1: 4 / 18 / mean(w) (2) = 1/9
+    assert runner.alg.loss_fn(a, target).item() == pytest.approx(1.0 / 9.0)
+    with pytest.raises(ValueError, match="loss_weights has 2 values, the env has 18 actions"):
+        cfg2 = load_task("anymal_d_arm_fixed", ["env.sim.num_envs=4", "env.observations.clean_copy=true", *SMALL,
+                                                "train.distillation.loss_weights=[1.0, 2.0]"])
+        Runner(envs.RslRlVecEnv(envs.LocoManipEnv(cfg2.env)), to_rsl_rl_distillation(cfg2.train), log_dir=None)
+    with pytest.raises(ValueError, match="loss_weights must be > 0"):
+        load_task("anymal_d_arm_fixed", ["train.distillation.loss_weights=[1.0, 0.0]"])
+
+
+def test_resume_uses_this_runs_learning_rate(tmp_path):
+    """A resumed optimizer keeps its moments but steps at the resuming config's learning rate (torch's
+    load_state_dict restores the saved one, which a fixed schedule would keep while logging the new one)."""
+    runner = make_runner(tmp_path, extra=["train.algorithm.schedule=fixed", "train.algorithm.learning_rate=1e-3"])
+    runner.learn(1)
+    other = make_runner(tmp_path / "other", extra=["train.algorithm.schedule=fixed",
+                                                    "train.algorithm.learning_rate=2e-4"], log=False)
+    other.load(str(tmp_path / "model_0.pt"))
+    assert [g["lr"] for g in other.alg.optimizer.param_groups] == [2e-4] and other.alg.learning_rate == 2e-4
+    assert other.alg.optimizer.state_dict()["state"]  # the moments came with it
+    # an adaptive schedule goes on from the saved, adapted rate (rsl-rl's PPO)
+    adaptive = make_runner(tmp_path / "adaptive", extra=["train.algorithm.learning_rate=2e-4"], log=False)
+    adaptive.load(str(tmp_path / "model_0.pt"))
+    assert adaptive.alg.learning_rate == runner.alg.learning_rate
+
+
 def test_one_initial_std_per_action(tmp_path):
     """train.algorithm.init_noise_std as a list sets each action's initial std; a wrong length says so."""
     stds = [0.1 * (i + 1) for i in range(18)]  # anymal_d_arm_fixed: 6 arm + 12 leg actions

@@ -89,6 +89,14 @@ env:
           weight: 2.0
           func: ee_pos_exp
           params: {s: 0.25}
+        ee_pos_fine:
+          weight: 0.0
+          func: ee_pos_exp
+          params: {s: 0.001}
+        ee_orient_fine:
+          weight: 0.0
+          func: ee_orient_exp
+          params: {s: 0.01}
         arm_joint_limits:
           weight: -10.0
           func: null
@@ -113,7 +121,7 @@ env:
           func: null
           params: {}
       scale: 1.0
-  sim: {num_envs: 512, backend: mujoco, nthread: 0, decimation: 8, timestep: null, solver: null, iterations: null,
+  sim: {num_envs: 512, backend: mujoco, nthread: 0, decimation: 4, timestep: 0.005, solver: pgs, iterations: 10,
     tolerance: null, episode_length_s: 20.0, seed: 0}
   robot:
     name: anymal_d_arm
@@ -139,6 +147,8 @@ env:
       reject_box_max: [0.6, 0.45, 0.2]
       min_goal_height: 0.1
       max_goal_distance: 0.5
+      near_goal_fraction: 0.5
+      near_goal_distance: 0.3
       orientation_perturbation: 0.7853981633974483
       duration_range: [1.0, 5.0]
       max_lin_speed: 0.25
@@ -273,7 +283,27 @@ env:
     mixture_fraction: 0.5
     min_base_height_start: 0.25
     min_base_height_iterations: [300, 600]
-    reward_changes: []
+    reward_changes:
+    - iteration: 1293
+      term: loco/base_lin_vel_xy_exp
+      weight: 8.0
+      params: {s: 0.025}
+    - iteration: 1293
+      term: loco/base_ang_vel_z_exp
+      weight: 4.0
+      params: {s: 0.025}
+    - iteration: 1293
+      term: loco/base_ang_vel_xy_exp
+      weight: 2.5
+      params: {}
+    - iteration: 3382
+      term: mani/ee_pos_fine
+      weight: 4.0
+      params: {}
+    - iteration: 3382
+      term: mani/ee_orient_fine
+      weight: 2.0
+      params: {}
     command_changes:
     - iteration: 1300
       command: ee
@@ -283,9 +313,9 @@ env:
       params: {max_goal_distance: null}
 train:
   num_steps_per_env: 24
-  max_iterations: 4000
+  max_iterations: 20000
   save_interval: 50
-  max_minutes: 360.0
+  max_minutes: 120.0
   seed: 0
   device: cpu
   torch_threads: 0
@@ -323,7 +353,8 @@ train:
     max_grad_norm: null
     student_obs: [policy]
     teacher_obs: [policy_clean, privileged]
-    init_noise_std: 0.1
+    init_noise_std: [0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1,
+      0.1]
   obs_groups:
     actor: [policy, privileged]
     critic: [policy, privileged, critic_task]

@@ -50,6 +50,14 @@ env:
           weight: 0.0001
           func: null
           params: {s: 4.0}
+        base_height_fine:
+          weight: 0.0
+          func: base_height_exp
+          params: {s: 0.002}
+        base_lin_vel_xy_fine:
+          weight: 0.0
+          func: base_lin_vel_xy_exp
+          params: {s: 0.01}
       scale: 1.0
     mani:
       terms:
@@ -121,7 +129,7 @@ env:
           func: null
           params: {}
       scale: 1.0
-  sim: {num_envs: 512, backend: mujoco, nthread: 0, decimation: 8, timestep: null, solver: null, iterations: null,
+  sim: {num_envs: 512, backend: mujoco, nthread: 0, decimation: 4, timestep: 0.005, solver: pgs, iterations: 10,
     tolerance: null, episode_length_s: 20.0, seed: 0}
   robot:
     name: anymal_d_arm
@@ -147,6 +155,8 @@ env:
       reject_box_max: [0.6, 0.45, 0.2]
       min_goal_height: 0.1
       max_goal_distance: 0.5
+      near_goal_fraction: 0.5
+      near_goal_distance: 0.3
       orientation_perturbation: 0.7853981633974483
       duration_range: [1.0, 5.0]
       max_lin_speed: 0.25
@@ -290,6 +300,10 @@ env:
       term: loco/base_ang_vel_z_exp
       weight: 4.0
       params: {s: 0.025}
+    - iteration: 1293
+      term: loco/base_ang_vel_xy_exp
+      weight: 2.5
+      params: {}
     - iteration: 3382
       term: mani/ee_pos_fine
       weight: 4.0
@@ -297,6 +311,14 @@ env:
     - iteration: 3382
       term: mani/ee_orient_fine
       weight: 2.0
+      params: {}
+    - iteration: 3382
+      term: loco/base_height_fine
+      weight: 2.0
+      params: {}
+    - iteration: 3762
+      term: loco/base_lin_vel_xy_fine
+      weight: 4.0
       params: {}
     command_changes:
     - iteration: 1300
@@ -307,7 +329,7 @@ env:
       params: {max_goal_distance: null}
 train:
   num_steps_per_env: 24
-  max_iterations: 1000
+  max_iterations: 20000
   save_interval: 50
   max_minutes: 360.0
   seed: 0

@@ -200,3 +200,18 @@ def test_torso_wrench_goes_to_the_base_and_the_ee_force_to_the_ee_body():
     assert (wrench[:, 0, :3].abs() <= 50).all() and (wrench[:, 0, 3:].abs() <= 20).all() and wrench[:, 0].abs().sum() > 0
     torch.testing.assert_close(wrench[:, 1, :3], r.ee_force.value)
     assert (wrench[:, 1, 3:] == 0).all() and (wrench[:, 1, :3].abs() <= 3).all() and wrench[:, 1].abs().sum() > 0
+
+
+def test_ee_mass_zero_prob_gives_the_nominal_payload_that_often():
+    from envs.mdp.randomization import sample_ee_mass
+    n, gen = 40000, torch.Generator().manual_seed(3)
+    mass = sample_ee_mass(n, RandomizationCfg(ee_mass=(0.5, 1.5), ee_mass_zero_prob=0.25), gen, "cpu")
+    zero = mass == 0.0
+    # Bernoulli(0.25) over 40000 draws: std sqrt(0.25 * 0.75 / 40000) = 0.0022; the rest U(0.5, 1.5), mean 1.0
+    assert abs(zero.float().mean().item() - 0.25) < 0.01
+    assert mass[~zero].min() >= 0.5 and mass[~zero].max() <= 1.5 and abs(mass[~zero].mean().item() - 1.0) < 0.01
+    # the default draws U(ee_mass) only: no exact zero in a range that excludes it
+    assert (sample_ee_mass(n, RandomizationCfg(ee_mass=(0.5, 1.5)), gen, "cpu") >= 0.5).all()
+    assert (sample_ee_mass(8, RandomizationCfg(ee_mass_zero_prob=1.0), gen, "cpu") == 0).all()
+    with pytest.raises(ValueError, match="ee_mass_zero_prob must be in"):
+        RandomizationCfg(ee_mass_zero_prob=1.5)

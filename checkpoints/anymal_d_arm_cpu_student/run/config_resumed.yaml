@@ -260,8 +260,8 @@ env:
           func: null
           params: {}
     history_length: 4
-    noise: false
-    clean_copy: false
+    noise: true
+    clean_copy: true
     noise_ranges: {joint_pos_history: 0.01, projected_gravity: 0.01, base_lin_vel: 0.01, base_ang_vel: 0.1, joint_pos: 0.01,
       joint_vel: 0.2}
     noise_scale: 1.0
@@ -329,9 +329,9 @@ env:
       params: {max_goal_distance: null}
 train:
   num_steps_per_env: 24
-  max_iterations: 20000
+  max_iterations: 5988
   save_interval: 50
-  max_minutes: 360.0
+  max_minutes: 70.0
   seed: 0
   device: cpu
   torch_threads: 0
@@ -371,6 +371,7 @@ train:
     teacher_obs: [policy_clean, privileged]
     init_noise_std: [0.02, 0.02, 0.02, 0.02, 0.02, 0.02, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1,
       0.1]
+    loss_weights: null
   obs_groups:
     actor: [policy, privileged]
     critic: [policy, privileged, critic_task]
