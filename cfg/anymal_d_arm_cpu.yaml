@@ -201,6 +201,9 @@ train:
     #             teacher's own final noise on the shoulder and wrist) and 0.1 on the legs (0.075 rad)
     init_noise_std: [0.02, 0.02, 0.02, 0.02, 0.02, 0.02,
                      0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1]
+    # the shipped student: 70 min with this file's randomization, then 25 more with no EE payload (`--resume <it>
+    # --max_minutes 95 "env.randomization.ee_mass=[0.0, 0.0]"`): distilled with the payload it held the arm as for
+    # ~1.5 kg whatever it carried (1.63x the teacher's position error); without it 1.06x (README)
   # run v7, the shipped policy: iterations 0-5987 in 360 min of training wall time (train.py --max_minutes 360,
   # four sittings on this 2-core machine; README "Run v7"); this trains the same count, 5988 iterations
   max_iterations: 5988

@@ -171,7 +171,10 @@ def test_shipped_checkpoints_fit_their_task_and_their_onnx_is_the_policy(shipped
     session = ort.InferenceSession(os.path.join(os.path.dirname(path), "exports", "policy.onnx"))
     with torch.inference_mode():
         expected = module(x).numpy()
-    np.testing.assert_allclose(session.run(None, {"obs": x.numpy()})[0], expected, rtol=1e-5, atol=1e-5)  # float32
+    # float32: the rounding of a 3-layer MLP grows with its outputs' scale (|a| up to ~10 here), so the absolute
+    # tolerance is relative to it
+    atol = 1e-5 * max(1.0, float(np.abs(expected).max()))
+    np.testing.assert_allclose(session.run(None, {"obs": x.numpy()})[0], expected, rtol=1e-5, atol=atol)
     card = Card.from_session(session)
     assert card.obs_groups == (["policy"] if shipped == "student" else ["policy", "privileged"])
     assert card.use_control_frame and mode == ("distillation" if shipped == "student" else "rl")
@@ -262,7 +265,9 @@ def test_targets_evaluates_the_policy_its_student_and_the_deploy_loop(tmp_path):
     assert len(json.load(open(out / "metrics.json"))) == len(json.load(open(out / "student" / "metrics.json"))) == 6
     assert not (out / "robustness.json").exists()  # (the robustness table's own test: test_robustness_...)
     deploy = json.load(open(out / "deploy" / "sim_to_sim.json"))
-    assert set(deploy) == {"400 Hz newton", "1000 Hz newton"} and len(deploy["1000 Hz newton"]) == 3  # 3 lines x 1
+    # the reference physics, the fast one and, since the recipe trains at 200 Hz PGS, its own training physics
+    assert set(deploy) == {"400 Hz newton", "1000 Hz newton", "200 Hz pgs it 10"}
+    assert all(len(recs) == 3 for recs in deploy.values())  # 3 lines x 1 start
     rows = {line.split(" | ")[0].lstrip("| "): line for line in open(out / "targets.md").read().splitlines()
             if line.startswith("| ")}
     assert rows["walking, linear dr / dtheta"].endswith("| not measured |")

@@ -16,6 +16,7 @@ policy (155)                                       privileged (32)
   ee_goal_pose_command  7  goal position, quaternion (w x y z) in the command frame
   swing_height_command  F  h_f of the gait
   command               d  a further command term's (params: term), none in the paper's groups
+  constant              d  a fixed value (params: value), a probe in place of a measured term
 critic-only terms (a group that only train.obs_groups.critic names; not in the paper's groups, cfg/anymal_d_arm_cpu.yaml):
   ee_waypoint_error 6  (r_i - r_EE, theta_i boxminus theta_EE) in T, unsaturated
   ee_trajectory_phase 3  alpha, time to go [s], hold left [s]
@@ -143,6 +144,13 @@ def ee_wrench(env: "LocoManipEnv") -> torch.Tensor:
 
 def ee_mass(env: "LocoManipEnv") -> torch.Tensor:
     return env.randomizer.ee_mass.unsqueeze(-1)
+
+
+def constant(env: "LocoManipEnv", value: list[float]) -> torch.Tensor:
+    """(N, len(value)) of ``value`` for every env: a probe in place of a measured term of the same size, e.g.
+    ``env.observations.groups.privileged.ee_mass.func=constant ...params.value=[1.8]`` evaluates a teacher
+    that believes in a 1.8 kg payload whatever it carries."""
+    return torch.tensor(value, dtype=torch.float32, device=env.device).expand(env.num_envs, len(value))
 
 
 # ------------------------------------------------------------------------------ critic-only terms

@@ -156,6 +156,18 @@ def test_randomized_values_in_range_and_in_privileged_obs():
     assert (r.ee_force.value.abs() <= 3).all()
 
 
+def test_constant_probe_replaces_a_privileged_term_and_keeps_the_layout():
+    # a teacher that "believes" in 1.8 kg whatever it carries: the ee_mass slot reads 1.8, the physics keeps
+    # its own payload, every other slot and the group's size are the measured ones
+    probe = ["env.observations.groups.privileged.ee_mass={func: constant, params: {value: [1.8]}}"]
+    env = make_env("anymal_d_arm", n=3, overrides=probe)
+    priv = env.obs["privileged"]
+    assert priv.shape == (3, sum(PRIVILEGED_DIMS))
+    torch.testing.assert_close(priv[:, PRIV["ee_mass"]], torch.full((3, 1), 1.8))
+    torch.testing.assert_close(priv[:, PRIV["base_mass"]][:, 0], env.randomizer.torso_mass_delta)
+    assert (env.randomizer.ee_mass <= 1.8).all() and (env.randomizer.ee_mass != 1.8).all()
+
+
 def test_time_outs_are_truncations():
     env = make_env("anymal_d_arm_fixed", n=3, overrides=["env.sim.episode_length_s=0.1"])
     assert env.max_episode_length == 5

@@ -272,7 +272,8 @@ env:
     foot_friction: [0.5, 1.2]
     foot_dynamic_friction: [0.3, 1.2]
     torso_mass_delta: [-10.0, 10.0]
-    ee_mass: [0.0, 1.8]
+    ee_mass: [0.0, 0.0]
+    ee_mass_zero_prob: 0.0
     torso_force: 50.0
     torso_torque: 20.0
     ee_force: 3.0
@@ -331,7 +332,7 @@ train:
   num_steps_per_env: 24
   max_iterations: 5988
   save_interval: 50
-  max_minutes: 70.0
+  max_minutes: 95.0
   seed: 0
   device: cpu
   torch_threads: 0
