@@ -145,11 +145,11 @@ def per_action_std(train_cfg: dict, num_actions: int) -> None:
 def weighted_loss(loss_fn, weights: torch.Tensor):
     """``loss_fn`` (rsl-rl's mse / huber, mean-reduced) weighted per action i, normalised by the mean weight:
         L = mean_{samples, i}(w_i l(a_i, a*_i)) / mean_i(w_i)
-    (uniform weights: ``loss_fn`` itself)."""
+    (uniform weights: ``loss_fn`` itself). ``weights`` on the actions' device."""
     w = weights / weights.mean()
 
     def loss(actions: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
-        return (w.to(actions.device) * loss_fn(actions, target, reduction="none")).mean()
+        return (w * loss_fn(actions, target, reduction="none")).mean()
 
     return loss
 
@@ -176,7 +176,8 @@ class Runner(OnPolicyRunner):
             if len(weights) != int(env.num_actions):
                 raise ValueError(f"train.distillation.loss_weights has {len(weights)} values, the env has "
                                  f"{int(env.num_actions)} actions (one per action, in the env's action order)")
-            self.alg.loss_fn = weighted_loss(self.alg.loss_fn, torch.tensor(weights, dtype=torch.float32))
+            self.alg.loss_fn = weighted_loss(self.alg.loss_fn, torch.tensor(weights, dtype=torch.float32,
+                                                                            device=self.device))
         self.iteration_callbacks.append(Runner._after_iteration)
         self.alg.update = self._update_on_threads(self.alg.update)
         self.logger.log = self._stop_after_log(self.logger.log)

@@ -147,9 +147,9 @@ def ee_mass(env: "LocoManipEnv") -> torch.Tensor:
 
 
 def constant(env: "LocoManipEnv", value: list[float]) -> torch.Tensor:
-    """(N, len(value)) of ``value`` for every env: a probe in place of a measured term of the same size, e.g.
-    ``env.observations.groups.privileged.ee_mass.func=constant ...params.value=[1.8]`` evaluates a teacher
-    that believes in a 1.8 kg payload whatever it carries."""
+    """(N, len(value)) of ``value`` for every env: a probe in place of a measured term of the same size, e.g. the
+    override ``"env.observations.groups.privileged.ee_mass={func: constant, params: {value: [1.8]}}"`` evaluates
+    a teacher that believes in a 1.8 kg payload whatever it carries."""
     return torch.tensor(value, dtype=torch.float32, device=env.device).expand(env.num_envs, len(value))
 
 
