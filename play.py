@@ -120,14 +120,14 @@ def resolve_checkpoint(args) -> str:
     return DEFAULT_CHECKPOINT
 
 
-def load_config(task: str, checkpoint_dir: str, overrides):
-    """The run's saved config when it sits next to the checkpoint (same networks; after a ``--resume``
-    the resumed one, ``multicritic_ppo.runs.run_config``), else the task's."""
+def load_config(task: str, checkpoint_dir: str, overrides, checkpoint: str | None = None):
+    """The run's saved config when it sits next to the checkpoint (same networks; that of the sitting that
+    trained ``checkpoint``, default the latest: ``multicritic_ppo.runs.run_config``), else the task's."""
     from cfg import TASKS
     from envs.tasks import load_task, task_from_dict
     from multicritic_ppo.runs import read_run_config
 
-    saved = read_run_config(checkpoint_dir)
+    saved = read_run_config(checkpoint_dir, checkpoint)
     if saved is None:
         return load_task(task, overrides)
     TASKS.get(task)  # a clear error for an unknown task
@@ -203,7 +203,7 @@ def load_checkpoint(args):
     if task is None:
         sys.exit(f"{checkpoint} names no task; pass --task")
     try:
-        task_cfg = load_config(task, os.path.dirname(os.path.abspath(checkpoint)), args.overrides)
+        task_cfg = load_config(task, os.path.dirname(os.path.abspath(checkpoint)), args.overrides, checkpoint)
     except (ConfigError, FileNotFoundError) as err:
         sys.exit(f"error: {err}")
     return checkpoint, task, task_cfg, load_policy(args, task, task_cfg, checkpoint, args.device)
@@ -239,9 +239,9 @@ def evaluate(args, policy, task_cfg, iteration: int, out_dir: str, video_cb=None
     return recs
 
 
-def robustness(args, policy, task_cfg, iteration: int, out_dir: str) -> list[dict]:
-    """The robustness table: ``envs.eval.perturb.ROBUSTNESS_SUITE`` under none and each of ``args.robustness_set``,
-    every condition from the same starts."""
+def robustness(args, policy, task_cfg, iteration: int, out_dir: str, perturbations=None) -> list[dict]:
+    """The robustness table: ``envs.eval.perturb.ROBUSTNESS_SUITE`` under none and each of ``perturbations``
+    (default ``args.robustness_set``), every condition from the same starts."""
     from envs.eval import records, with_starts
     from envs.eval.perturb import Perturbation, robustness_runs, robustness_table
     from cfg.files import write_text
@@ -249,7 +249,8 @@ def robustness(args, policy, task_cfg, iteration: int, out_dir: str) -> list[dic
 
     runs = with_starts(robustness_runs(states(args)), args.starts)
     recs = []
-    for perturbation in (Perturbation(), *args.robustness_set):  # written after each condition: a long
+    perturbations = args.robustness_set if perturbations is None else perturbations
+    for perturbation in (Perturbation(), *perturbations):  # written after each condition: a long
         for trace in traces(args, policy, task_cfg, iteration, runs, perturbation):  # table is never all lost
             recs += records(trace, extra={"perturbation": perturbation.name})
         table = robustness_table(recs)
@@ -273,11 +274,11 @@ def controller_policy(args, controller, policy, task_cfg, iteration: int):
         return task_cfg, iteration, lambda env: ControllerPolicy(env, WholeBodyIk)
     legs_task, legs_iteration, _ = checkpoint_info(args.legs)
     legs_dir = os.path.dirname(os.path.abspath(args.legs))
-    trained = load_config(legs_task, legs_dir, [])
+    trained = load_config(legs_task, legs_dir, [], args.legs)
     if not trained.env.actions.hold_arm:
         sys.exit(f"error: --legs {args.legs} (task {legs_task}) was not trained with env.actions.hold_arm: "
                  "the decoupled baseline needs a legs-only policy (e.g. the task anymal_d_arm_walk_cpu)")
-    legs_cfg = load_config(legs_task, legs_dir, ["env.actions.hold_arm=false"])  # the arm IK moves the arm
+    legs_cfg = load_config(legs_task, legs_dir, ["env.actions.hold_arm=false"], args.legs)  # the arm IK moves the arm
     legs, _, _ = load_policy(args, legs_task, legs_cfg, args.legs, args.device)
     print(f"decoupled baseline: legs {args.legs} (task {legs_task}, iteration {legs_iteration}) + DLS arm IK")
     return legs_cfg, legs_iteration, lambda env: ControllerPolicy(env, ArmIk, legs=legs)
@@ -321,12 +322,14 @@ def compare(args, policy, task_cfg, iteration: int, out_dir: str) -> list[dict]:
 
 def evaluate_targets(args, policy, runner, task_cfg, iteration: int, out_dir: str) -> str:
     """``--targets``: the target suites (standing and walking when the task walks), the robustness table, the
-    student (``--student``) on the same runs and starts, the deploy loop (the student's ONNX, else the policy's:
+    student (``--student``) on the same runs and starts (and, with the robustness table, under the targets'
+    perturbations: ``envs.eval.targets.TARGET_PERTURBATIONS``), the deploy loop (the student's ONNX, else the policy's:
     the deployment artefact) at 400 Hz and 1 kHz Newton on the lines at 0.05 m/s; then ``targets.md``
     (``envs.eval.targets``). Each step writes its own files as it ends, so a long evaluation is never all lost."""
     from cfg.files import write_text
     from deploy.sim_loop import Physics, sim_to_sim
-    from envs.eval.targets import Evidence, targets_table
+    from envs.eval.perturb import parse
+    from envs.eval.targets import TARGET_PERTURBATIONS, Evidence, targets_table
     from robots import ROBOTS
 
     walks = commands_base_velocity(task_cfg)
@@ -334,21 +337,26 @@ def evaluate_targets(args, policy, runner, task_cfg, iteration: int, out_dir: st
     args.states = args.states or ("standing,walking" if walks else "standing")
     recs = evaluate(args, policy, task_cfg, iteration, out_dir)
     robust = robustness(args, policy, task_cfg, iteration, out_dir) if args.run_robustness else []
-    student, deployed = [], runner
+    student, s_robust, deployed = [], [], runner
     if args.student:
         s_task = checkpoint_info(args.student)[0]
         same_starts = [f"env.sim.seed={task_cfg.env.sim.seed}"]  # the evaluation's starts are drawn from it
-        s_cfg = load_config(s_task or args.task, os.path.dirname(os.path.abspath(args.student)), same_starts)
+        s_cfg = load_config(s_task or args.task, os.path.dirname(os.path.abspath(args.student)), same_starts,
+                            args.student)
         s_policy, deployed, s_iteration = load_policy(args, s_task, s_cfg, args.student, args.device)
         print(f"student: {args.student} (task {s_task}, {iteration_text(deployed, s_iteration)})")
         student = evaluate(args, s_policy, s_cfg, s_iteration, os.path.join(out_dir, "student"))
+        if args.run_robustness:  # the push and latency targets hold for the deployed policy too
+            s_robust = robustness(args, s_policy, s_cfg, s_iteration, os.path.join(out_dir, "student"),
+                                  [parse(spec) for spec in TARGET_PERTURBATIONS])
     deploy_dir = os.path.join(out_dir, "deploy")
     onnx = deployed.export(deploy_dir, ["onnx"])["onnx"]  # the evaluated checkpoint's, not a run's latest export
     starts = min(args.starts, DEFAULT_DEPLOY_STARTS)  # it steps one MuJoCo model at a time
     print(f"deploy loop: {onnx} at 400 Hz and 1 kHz Newton, the lines at 0.05 m/s, {starts} starts each")
     results = sim_to_sim(onnx, ["linear"], (Physics(), Physics(timestep=0.001)), out_dir=deploy_dir, max_runs=3,
                          max_duration=args.max_duration, starts=starts)
-    table = targets_table(Evidence(recs, robust, results, student, ROBOTS[task_cfg.env.robot.name].nominal_base_height))
+    table = targets_table(Evidence(recs, robust, results, student, s_robust,
+                                   nominal_height=ROBOTS[task_cfg.env.robot.name].nominal_base_height))
     write_text(os.path.join(out_dir, "targets.md"), table)
     print(table)
     print(f"wrote {out_dir}/targets.md")

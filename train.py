@@ -32,7 +32,8 @@ import torch
 
 from cfg import ConfigError, dump_yaml
 from multicritic_ppo.runs import (LOG_ROOT, latest_checkpoint, new_run_dir, remove_unfinished_files,
-                                  report_resume_changes, resolve_run, resume_checkpoint, write_config)
+                                  report_resume_changes, resolve_run, resume_checkpoint, sitting_config_name,
+                                  write_config)
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -165,9 +166,11 @@ def main(argv=None) -> str | None:
     if main_rank:
         run_dir = os.path.dirname(resume) if resume else new_run_dir(args.log_root, args.task, args.run_name)
         if resume:
-            report_resume_changes(run_dir, task_cfg)
+            report_resume_changes(run_dir, task_cfg, resume)
             remove_unfinished_files(run_dir)
         write_config(run_dir, task_cfg, "config.yaml" if not resume else "config_resumed.yaml")
+        if resume:  # and as this sitting's own, which its checkpoints are evaluated and shipped with
+            write_config(run_dir, task_cfg, sitting_config_name(runner.completed_iterations))
         runner.logger.log_dir = run_dir  # the runner was built before its folder existed
     print(f"run folder: {run_dir}")
     with signals_interrupt():

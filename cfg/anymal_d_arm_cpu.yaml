@@ -203,7 +203,10 @@ train:
                      0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1]
     # the shipped student: 70 min with this file's randomization, then 25 more with no EE payload (`--resume <it>
     # --max_minutes 95 "env.randomization.ee_mass=[0.0, 0.0]"`): distilled with the payload it held the arm as for
-    # ~1.5 kg whatever it carried (1.63x the teacher's position error); without it 1.06x (README)
+    # ~1.5 kg whatever it carried (1.63x the teacher's position error); without it 1.06x, but 10/192 falls under
+    # 0.5 m/s pushes every 3 s; then with pushes twice as often (also "env.randomization.push_interval_range=[2.0,
+    # 4.0]", --max_minutes 130, and 20 more at train.distillation.learning_rate=0.0003, --max_minutes 150):
+    # 2/192 falls, 1.01x (README)
   # run v7, the shipped policy: iterations 0-5987 in 360 min of training wall time (train.py --max_minutes 360,
   # four sittings on this 2-core machine; README "Run v7"); this trains the same count, 5988 iterations
   max_iterations: 5988

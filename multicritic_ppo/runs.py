@@ -1,8 +1,9 @@
 """Run folders and checkpoints (SPEC 6): the one module that ``train.py``, ``play.py`` and ``scripts/`` use to
 find, create and read runs.
 
-A run folder ``<log_root>/<task>/<timestamp>[_<run_name>]/`` holds the resolved ``config.yaml`` (and
-``config_resumed.yaml`` after a ``--resume``), TensorBoard events, checkpoints ``model_<it>.pt`` and
+A run folder ``<log_root>/<task>/<timestamp>[_<run_name>]/`` holds the resolved ``config.yaml`` of its first
+sitting (and per ``--resume`` its sitting's ``config_resumed_<s>.yaml``, s the first iteration it trains, and the
+latest of them again as ``config_resumed.yaml``), TensorBoard events, checkpoints ``model_<it>.pt`` and
 ``exports/``. Every file in it is written whole (``cfg.files``), so a killed run leaves only hidden
 ``.<name>.tmp`` files, which ``remove_unfinished_files`` clears on resume.
 """
@@ -83,18 +84,43 @@ def new_run_dir(log_root: str, task: str, run_name: str) -> str:
     raise FileExistsError(f"no free run folder name after 1000 tries at {base}")
 
 
-def run_config(run_dir: str) -> str:
-    """The config a run's latest checkpoints trained with: the one written by its last ``--resume``
-    (``config_resumed.yaml``, which may carry new overrides) if any, else ``config.yaml``."""
+def checkpoint_number(path: str) -> int | None:
+    """k of a ``model_<k>.pt`` file name (the index of its last iteration); None for another name."""
+    found = re.search(r"model_(\d+)\.pt$", os.path.basename(path))
+    return int(found.group(1)) if found else None
+
+
+def sitting_config_name(start: int) -> str:
+    """The config file of the sitting (a ``--resume``) whose first iteration is ``start``."""
+    return f"config_resumed_{start}.yaml"
+
+
+def sitting_starts(run_dir: str) -> list[int]:
+    """The first iterations of the run's resumed sittings that wrote their own config, ascending."""
+    names = (re.fullmatch(r"config_resumed_(\d+)\.yaml", f) for f in os.listdir(run_dir)) \
+        if os.path.isdir(run_dir) else ()
+    return sorted(int(m.group(1)) for m in names if m)
+
+
+def run_config(run_dir: str, checkpoint: str | None = None) -> str:
+    """The config a run's checkpoint ``model_<k>.pt`` (default, or another file name: its latest) trained with:
+    that of the last sitting starting at or before k (``config_resumed_<s>.yaml``, s <= k), ``config.yaml`` if k
+    is before every resume. The latest is the last ``--resume``'s (``config_resumed.yaml``: folders from before
+    the per-sitting files have only that one, which then stands for every checkpoint), else ``config.yaml``."""
+    k = checkpoint_number(checkpoint) if checkpoint else None
+    starts = sitting_starts(run_dir)
+    if k is not None and starts:
+        before = [s for s in starts if s <= k]
+        return os.path.join(run_dir, sitting_config_name(before[-1]) if before else "config.yaml")
     resumed = os.path.join(run_dir, "config_resumed.yaml")
     return resumed if os.path.exists(resumed) else os.path.join(run_dir, "config.yaml")
 
 
-def report_resume_changes(run_dir: str, task_cfg) -> list[str]:
-    """Print how the config of this invocation differs from the one the run's checkpoints trained with.
-    A resumed run takes its settings from the task file and this command line, not from the run folder,
+def report_resume_changes(run_dir: str, task_cfg, checkpoint: str | None = None) -> list[str]:
+    """Print how the config of this invocation differs from the one the resumed ``checkpoint`` (default the run's
+    latest) trained with. A resumed run takes its settings from the task file and this command line, not from the run folder,
     so a dropped override shows up here instead of silently changing the run."""
-    path = run_config(run_dir)
+    path = run_config(run_dir, checkpoint)
     if not os.path.exists(path):
         print(f"warning: {run_dir} has no config.yaml; cannot compare the resumed settings")
         return []
@@ -127,9 +153,10 @@ def write_config(run_dir: str, task_cfg, name: str = "config.yaml") -> None:
     write_text(os.path.join(run_dir, name), dump_yaml(task_cfg))
 
 
-def read_run_config(run_dir: str) -> dict | None:
-    """The plain config (``run_config``) a run's latest checkpoints trained with; None if the folder has none."""
-    path = run_config(run_dir)
+def read_run_config(run_dir: str, checkpoint: str | None = None) -> dict | None:
+    """The plain config (``run_config``) a run's checkpoint (default its latest) trained with; None if the folder
+    has none."""
+    path = run_config(run_dir, checkpoint)
     if not os.path.exists(path):
         return None
     with open(path) as f:

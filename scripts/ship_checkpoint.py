@@ -4,8 +4,8 @@
     python scripts/ship_checkpoint.py logs/anymal_d_arm_stand_cpu/<run>/model_650.pt checkpoints/...
 
 Writes ``DEST/model.pt`` (the given checkpoint, or the run's latest, without optimizer state: actor,
-critics, normalisers, iteration, metadata), ``DEST/config.yaml`` (the run's resolved config; after a
-``--resume`` the resumed one) and ``DEST/exports/policy.{onnx,pt}`` (checked against torch, with the
+critics, normalisers, iteration, metadata), ``DEST/config.yaml`` (the resolved config of the sitting that
+trained it: ``multicritic_ppo.runs.run_config``) and ``DEST/exports/policy.{onnx,pt}`` (checked against torch, with the
 deployment card).
 """
 
@@ -36,7 +36,7 @@ def main(argv=None) -> None:
     tmp = os.path.join(args.dest, "model.pt.tmp")
     torch.save(small, tmp)
     os.replace(tmp, os.path.join(args.dest, "model.pt"))
-    shutil.copy(run_config(run_dir), os.path.join(args.dest, "config.yaml"))
+    shutil.copy(run_config(run_dir, src), os.path.join(args.dest, "config.yaml"))  # the config of src's sitting
     import play
     from multicritic_ppo import completed_iterations
 

@@ -260,10 +260,16 @@ def test_targets_evaluates_the_policy_its_student_and_the_deploy_loop(tmp_path):
                                                                   "env.observations.clean_copy=true"], distill=True)
     out = tmp_path / "eval"
     play.main(["--run", str(teacher), "--targets", "--student", str(student), "--eval", "linear",  # its latest
-               "--states", "standing", "--no-robustness", "--starts", "1", "--max-duration", "7.04",
+               "--states", "standing", "--robustness", "latency=1", "--starts", "1", "--max-duration", "7.04",
                "--out", str(out), "--no-progress"])  # 2 control steps scored after the approach and settle
     assert len(json.load(open(out / "metrics.json"))) == len(json.load(open(out / "student" / "metrics.json"))) == 6
-    assert not (out / "robustness.json").exists()  # (the robustness table's own test: test_robustness_...)
+    # the robustness table as asked for the policy; the student under the targets' push and latency, from the
+    # same starts (the robustness suite's 3 standing lines x 1 start per condition)
+    robust = json.load(open(out / "robustness.json"))
+    assert sorted({r["perturbation"] for r in robust}) == ["latency=1", "none"] and len(robust) == 6
+    s_robust = json.load(open(out / "student" / "robustness.json"))
+    assert sorted({r["perturbation"] for r in s_robust}) == ["latency=1", "none", "push=0.5,every=3"]
+    assert len(s_robust) == 9 and {r["start"] for r in s_robust} == {r["start"] for r in robust}
     deploy = json.load(open(out / "deploy" / "sim_to_sim.json"))
     # the reference physics, the fast one and, since the recipe trains at 200 Hz PGS, its own training physics
     assert set(deploy) == {"400 Hz newton", "1000 Hz newton", "200 Hz pgs it 10"}
@@ -271,8 +277,11 @@ def test_targets_evaluates_the_policy_its_student_and_the_deploy_loop(tmp_path):
     rows = {line.split(" | ")[0].lstrip("| "): line for line in open(out / "targets.md").read().splitlines()
             if line.startswith("| ")}
     assert rows["walking, linear dr / dtheta"].endswith("| not measured |")
-    assert rows["20 ms latency (1 control step): dr / unperturbed dr"].endswith("| not measured |")
+    assert rows["pushes of 0.5 m/s every 3 s: falls (worst suite)"].endswith("| not measured |")  # not asked
     for measured in ("standing, linear dr / dtheta", "torso height while tracking (worst suite)",
+                     "20 ms latency (1 control step): dr / unperturbed dr",
+                     "distilled student: pushes of 0.5 m/s every 3 s: falls (worst suite)",
+                     "distilled student: 20 ms latency (1 control step): dr / unperturbed dr",
                      "torch-free deploy loop at 1 kHz vs 400 Hz: change of mean dr / dtheta",
                      "distilled student: dr / dtheta vs the teacher"):
         assert not rows[measured].endswith("| not measured |"), rows[measured]

@@ -86,6 +86,10 @@ def test_train_resume_and_distill(tmp_path, capsys):
 
     assert runs.run_config(run) == os.path.join(run, "config_resumed.yaml")
     assert play.load_config("anymal_d_arm_fixed", run, []).env.terminations.min_base_height == 0.3
+    # ... and is kept as that sitting's own (it trained iteration 2 on); the first sitting's checkpoints keep theirs
+    assert open(os.path.join(run, "config_resumed_2.yaml")).read() == open(runs.run_config(run)).read()
+    first = play.load_config("anymal_d_arm_fixed", run, [], os.path.join(run, "model_1.pt"))
+    assert first.env.terminations.min_base_height == 0.25
     # the student's curricula go on from the teacher's 3 iterations: with the frame switch at 3, its one iteration
     # is at iteration 4 (control frame) and its ONNX says so; counted from 0 it would be at 1 (base frame)
     student = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),

@@ -282,7 +282,7 @@ env:
     push_lin_vel: 0.5
     push_ang_vel: 0.3
     push_lin_speed: null
-    push_interval_range: [4.0, 8.0]
+    push_interval_range: [2.0, 4.0]
     latency_steps: [0, 1]
   terrain: {type: plane, num_levels: 5, num_tiles: 6, tile_size: 8.0, resolution: 0.1, max_bump_height: 0.05, max_slope: 0.12,
     curriculum: false, init_max_level: 0, promote_error: 0.1, demote_error: 0.2}
@@ -332,7 +332,7 @@ train:
   num_steps_per_env: 24
   max_iterations: 5988
   save_interval: 50
-  max_minutes: 95.0
+  max_minutes: 150.0
   seed: 0
   device: cpu
   torch_threads: 0
@@ -363,7 +363,7 @@ train:
     init_noise_std: [0.08, 0.145, 0.159, 0.08, 0.137, 0.08, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5,
       0.5]
   distillation:
-    learning_rate: 0.001
+    learning_rate: 0.0003
     num_learning_epochs: 8
     gradient_length: 16
     loss_type: mse

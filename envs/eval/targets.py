@@ -2,12 +2,13 @@
 measured, the target, the paper's simulation figure and whether it is met (``None``: not measured).
 
     ev = Evidence(recs=metrics, robustness=robust, sim_to_sim=deploy_results, student=student_metrics,
-                  nominal_height=0.538)
+                  student_robustness=student_robust, nominal_height=0.538)
     print(targets_table(ev))
 
 Inputs are the records of ``envs.eval.report.records`` (``metrics.json``: the policy's suites), of the
 robustness table (``robustness.json``: records with a ``perturbation``), the deploy loop's
-``sim_to_sim.json`` (physics label -> records) and the student's ``metrics.json``. Every number is a mean over
+``sim_to_sim.json`` (physics label -> records), the student's ``metrics.json`` and the student's robustness
+records (``TARGET_PERTURBATIONS`` and none: the push and latency targets hold for the deployed policy too). Every number is a mean over
 runs and starts of the records it names; "worst" rows take the worst (suite, state) group or run.
 """
 
@@ -19,6 +20,7 @@ from dataclasses import dataclass, field
 
 PUSH = "push=0.5,every=3"  # the perturbation of the push target (in the standard robustness set)
 LATENCY = "latency=1"  # one control step, 20 ms at 50 Hz
+TARGET_PERTURBATIONS = (PUSH, LATENCY)  # the perturbations the targets name (the student is run under these)
 DEPLOY_REFERENCE, DEPLOY_FAST = "400 Hz newton", "1000 Hz newton"  # deploy.sim_loop.Physics labels
 PROTOCOL_STARTS = 32  # the evaluation protocol's random starts per path: fewer, and the table says so
 
@@ -29,6 +31,7 @@ class Evidence:
     robustness: list[dict] = field(default_factory=list)
     sim_to_sim: dict[str, list[dict]] | None = None
     student: list[dict] = field(default_factory=list)
+    student_robustness: list[dict] = field(default_factory=list)  # the student's robustness records
     nominal_height: float | None = None  # the robot description's nominal torso height [m]
 
 
@@ -122,12 +125,18 @@ def falls_row(name: str, recs: list[dict], limit: float, target: str | None = No
 
 
 def robustness_rows(ev: Evidence) -> list[Row]:
-    push = _where(ev.robustness, perturbation=PUSH)
-    base, late = _where(ev.robustness, perturbation="none"), _where(ev.robustness, perturbation=LATENCY)
-    name = "pushes of 0.5 m/s every 3 s: falls (worst suite)"
+    return perturbation_rows(ev.robustness)
+
+
+def perturbation_rows(recs: list[dict], who: str = "") -> list[Row]:
+    """The push row (falls under ``PUSH``) and the latency row (mean dr under ``LATENCY`` / unperturbed) of the
+    robustness records ``recs``; ``who`` prefixes the names (e.g. "distilled student: ")."""
+    push = _where(recs, perturbation=PUSH)
+    base, late = _where(recs, perturbation="none"), _where(recs, perturbation=LATENCY)
+    name = f"{who}pushes of 0.5 m/s every 3 s: falls (worst suite)"
     rows = [falls_row(name, push, 0.05) if push else Row(name, "<= 5% of starts", "-", "-", None)]
     dr0, dr1 = _mean(base, "dr"), _mean(late, "dr")
-    name = "20 ms latency (1 control step): dr / unperturbed dr"
+    name = f"{who}20 ms latency (1 control step): dr / unperturbed dr"
     rows.append(Row(name, "<= 1.5x", "-", f"{dr1 / dr0:.2f}x ({dr1:.4f} / {dr0:.4f} m)", dr1 / dr0 <= 1.5)
                 if dr0 and dr1 is not None else Row(name, "<= 1.5x", "-", "-", None))
     return rows
@@ -151,19 +160,21 @@ def deploy_row(ev: Evidence) -> Row:
 
 
 def student_rows(ev: Evidence) -> list[Row]:
-    """The student against the teacher on the (suite, state) groups both were evaluated on."""
+    """The student against the teacher on the (suite, state) groups both were evaluated on, its falls, and the
+    push and latency targets under the student's own robustness records."""
     name = "distilled student: dr / dtheta vs the teacher"
     shared = set(_groups(ev.student, "suite", "state")) & set(_groups(ev.recs, "suite", "state"))
     pick = lambda recs: [r for r in recs if (r["suite"], r["state"]) in shared]  # noqa: E731
     student, teacher = pick(ev.student), pick(ev.recs)
     ratios = {k: _mean(student, k) / _mean(teacher, k) for k in ("dr", "dtheta")
               if student and _mean(teacher, k) and _mean(student, k) is not None}
+    robust = perturbation_rows(ev.student_robustness, "distilled student: ")
     if len(ratios) < 2:
         return [Row(name, "<= 1.25x each", "-", "-", None),
-                Row("distilled student: falls (worst suite)", "<= 1% of starts", "-", "-", None)]
+                Row("distilled student: falls (worst suite)", "<= 1% of starts", "-", "-", None), *robust]
     return [Row(name, "<= 1.25x each", "-", f"{ratios['dr']:.2f}x / {ratios['dtheta']:.2f}x",
                 max(ratios.values()) <= 1.25),
-            falls_row("distilled student: falls (worst suite)", ev.student, 0.01)]
+            falls_row("distilled student: falls (worst suite)", ev.student, 0.01), *robust]
 
 
 ROW_BUILDERS: tuple[Callable[[Evidence], list[Row]], ...] = (

@@ -46,7 +46,13 @@ def test_robustness_deploy_and_student_rows():
               "1000 Hz newton": [rec("linear", "standing", dr=0.023, dtheta=2.6)]}
     student = [rec("linear", "standing", dr=0.024, dtheta=2.6), rec("circle", "standing", dr=0.048, dtheta=5.2),
                rec("semicircle", "standing", dr=1.0, dtheta=50.0)]  # no teacher record: not compared
-    rows = rows_by_name(Evidence(recs=teacher, robustness=robust, sim_to_sim=deploy, student=student))
+    s_robust = [rec("linear", "standing", dr=0.02), rec("linear", "walking", dr=0.04),  # mean 0.03
+                rec("linear", "standing", dr=0.05, perturbation="latency=1"),
+                rec("linear", "walking", dr=0.034, perturbation="latency=1"),  # mean 0.042 = 1.4 x 0.03
+                *[rec("linear", state, start=k, perturbation="push=0.5,every=3", falls=int(k < falls))
+                  for state, falls in (("standing", 2), ("walking", 1)) for k in range(32)]]
+    rows = rows_by_name(Evidence(recs=teacher, robustness=robust, sim_to_sim=deploy, student=student,
+                                 student_robustness=s_robust))
     assert rows["pushes of 0.5 m/s every 3 s: falls (worst suite)"].met  # 1/32 = 3.1 % <= 5 %
     late = rows["20 ms latency (1 control step): dr / unperturbed dr"]
     assert late.measured.startswith("1.45x") and late.met
@@ -55,12 +61,18 @@ def test_robustness_deploy_and_student_rows():
     stu = rows["distilled student: dr / dtheta vs the teacher"]
     assert stu.measured == "1.20x / 1.30x" and stu.met is False  # 0.036 / 0.03; 3.9 / 3.0
     assert rows["distilled student: falls (worst suite)"].met
+    s_push = rows["distilled student: pushes of 0.5 m/s every 3 s: falls (worst suite)"]
+    assert s_push.measured == "2/32 (linear standing); 3/64 in all" and s_push.met is False  # 6.25 % > 5 %
+    s_late = rows["distilled student: 20 ms latency (1 control step): dr / unperturbed dr"]
+    assert s_late.measured == "1.40x (0.0420 / 0.0300 m)" and s_late.met
+    no_student = rows_by_name(Evidence(recs=teacher, robustness=robust))
+    assert no_student["distilled student: pushes of 0.5 m/s every 3 s: falls (worst suite)"].met is None
 
 
 def test_the_table_counts_met_missed_and_unmeasured():
     table = targets_table(Evidence(recs=[rec("linear", "standing", dr=0.01, dtheta=1.0)], nominal_height=0.538))
     assert "| standing, linear dr / dtheta | <= 0.02 m / <= 6 deg | 0.0100 / 1.00 | 0.0095 m / 1.61 deg | yes |" in table
-    assert table.strip().endswith("3 of 14 targets met, 0 missed, 11 not measured")
+    assert table.strip().endswith("3 of 16 targets met, 0 missed, 13 not measured")
     assert table.startswith("**Not the protocol: 1 random start(s) per path, it needs >= 32")
     with pytest.raises(KeyError):  # records without their keys are a bug of the caller, not a silent row
         target_rows(Evidence(recs=[{"suite": "linear"}]))
