@@ -278,7 +278,7 @@ def controller_policy(args, controller, policy, task_cfg, iteration: int):
     if not trained.env.actions.hold_arm:
         sys.exit(f"error: --legs {args.legs} (task {legs_task}) was not trained with env.actions.hold_arm: "
                  "the decoupled baseline needs a legs-only policy (e.g. the task anymal_d_arm_walk_cpu)")
-    legs_cfg = load_config(legs_task, legs_dir, ["env.actions.hold_arm=false"], args.legs)  # the arm IK moves the arm
+    legs_cfg = load_config(legs_task, legs_dir, ["env.actions.hold_arm=false"], args.legs)  # the arm IK moves it
     legs, _, _ = load_policy(args, legs_task, legs_cfg, args.legs, args.device)
     print(f"decoupled baseline: legs {args.legs} (task {legs_task}, iteration {legs_iteration}) + DLS arm IK")
     return legs_cfg, legs_iteration, lambda env: ControllerPolicy(env, ArmIk, legs=legs)
@@ -323,8 +323,8 @@ def compare(args, policy, task_cfg, iteration: int, out_dir: str) -> list[dict]:
 def evaluate_targets(args, policy, runner, task_cfg, iteration: int, out_dir: str) -> str:
     """``--targets``: the target suites (standing and walking when the task walks), the robustness table, the
     student (``--student``) on the same runs and starts (and, with the robustness table, under the targets'
-    perturbations: ``envs.eval.targets.TARGET_PERTURBATIONS``), the deploy loop (the student's ONNX, else the policy's:
-    the deployment artefact) at 400 Hz and 1 kHz Newton on the lines at 0.05 m/s; then ``targets.md``
+    perturbations: ``envs.eval.targets.TARGET_PERTURBATIONS``), the deploy loop (the student's ONNX, else the
+    policy's: the deployment artefact) at 400 Hz and 1 kHz Newton on the lines at 0.05 m/s; then ``targets.md``
     (``envs.eval.targets``). Each step writes its own files as it ends, so a long evaluation is never all lost."""
     from cfg.files import write_text
     from deploy.sim_loop import Physics, sim_to_sim

@@ -118,8 +118,8 @@ def run_config(run_dir: str, checkpoint: str | None = None) -> str:
 
 def report_resume_changes(run_dir: str, task_cfg, checkpoint: str | None = None) -> list[str]:
     """Print how the config of this invocation differs from the one the resumed ``checkpoint`` (default the run's
-    latest) trained with. A resumed run takes its settings from the task file and this command line, not from the run folder,
-    so a dropped override shows up here instead of silently changing the run."""
+    latest) trained with. A resumed run takes its settings from the task file and this command line, not from
+    the run folder, so a dropped override shows up here instead of silently changing the run."""
     path = run_config(run_dir, checkpoint)
     if not os.path.exists(path):
         print(f"warning: {run_dir} has no config.yaml; cannot compare the resumed settings")

@@ -5,8 +5,8 @@
 
 Writes ``DEST/model.pt`` (the given checkpoint, or the run's latest, without optimizer state: actor,
 critics, normalisers, iteration, metadata), ``DEST/config.yaml`` (the resolved config of the sitting that
-trained it: ``multicritic_ppo.runs.run_config``) and ``DEST/exports/policy.{onnx,pt}`` (checked against torch, with the
-deployment card).
+trained it: ``multicritic_ppo.runs.run_config``) and ``DEST/exports/policy.{onnx,pt}`` (checked against torch,
+with the deployment card).
 """
 
 from __future__ import annotations

@@ -8,8 +8,9 @@ measured, the target, the paper's simulation figure and whether it is met (``Non
 Inputs are the records of ``envs.eval.report.records`` (``metrics.json``: the policy's suites), of the
 robustness table (``robustness.json``: records with a ``perturbation``), the deploy loop's
 ``sim_to_sim.json`` (physics label -> records), the student's ``metrics.json`` and the student's robustness
-records (``TARGET_PERTURBATIONS`` and none: the push and latency targets hold for the deployed policy too). Every number is a mean over
-runs and starts of the records it names; "worst" rows take the worst (suite, state) group or run.
+records (``TARGET_PERTURBATIONS`` and none: the push and latency targets hold for the deployed policy too).
+Every number is a mean over runs and starts of the records it names; "worst" rows take the worst (suite, state)
+group or run.
 """
 
 from __future__ import annotations
