@@ -30,7 +30,7 @@ def checkpoints_newest_first(path: str) -> list[str]:
     found = glob.glob(os.path.join(path, "model_*.pt"))
     if not found:
         raise FileNotFoundError(f"no checkpoint model_<it>.pt in '{path}'")
-    return sorted(found, key=lambda f: int(re.search(r"model_(\d+)\.pt$", f).group(1)), reverse=True)
+    return sorted(found, key=checkpoint_number, reverse=True)
 
 
 def latest_checkpoint(path: str) -> str:
