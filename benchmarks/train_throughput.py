@@ -37,12 +37,15 @@ SETTINGS = {"collect 1 / learn all": (1, 0), "collect all / learn all": (0, 0)}
 # issue 20's candidate CPU settings (not adopted: README "Performance"): 200 Hz x 4 PGS 10 physics, actor
 # [256, 128], critics [128, 128], 5 epochs
 CPU_PHYSICS = ["env.sim.timestep=0.005", "env.sim.decimation=4", "env.sim.solver=pgs", "env.sim.iterations=10"]
+CPU_PHYSICS_NEWTON = ["env.sim.timestep=0.005", "env.sim.decimation=4", "env.sim.solver=newton",
+                      "env.sim.tolerance=1.0e-5"]  # the same rate, Newton to tolerance 1e-5
 CPU_UPDATE = ["train.actor.hidden_dims=[256, 128]", "train.critic.hidden_dims=[128, 128]",
               "train.algorithm.num_learning_epochs=5"]
 CPU_SETTINGS = CPU_PHYSICS + CPU_UPDATE
 # the settings the tasks' shipped or documented runs trained with, as overrides of the task configs (today
 # equal to the tasks' defaults; they keep --compare's baseline fixed if the defaults change)
-PAPER_PHYSICS = ["env.sim.timestep=null", "env.sim.decimation=8", "env.sim.solver=null", "env.sim.iterations=null"]
+PAPER_PHYSICS = ["env.sim.timestep=null", "env.sim.decimation=8", "env.sim.solver=null", "env.sim.iterations=null",
+                 "env.sim.tolerance=null"]
 PREVIOUS = {
     "anymal_d_arm": [*PAPER_PHYSICS, "train.actor.hidden_dims=[512, 256, 128]",
                      "train.critic.hidden_dims=[512, 256, 128]", "train.algorithm.num_learning_epochs=8"],

@@ -38,9 +38,9 @@ from envs.tasks import load_task  # noqa: E402
 from multicritic_ppo import Runner, to_rsl_rl  # noqa: E402
 
 from benchmarks.train_throughput import CPU_PHYSICS as PHYSICS_PGS  # noqa: E402
+from benchmarks.train_throughput import CPU_PHYSICS_NEWTON as PHYSICS_NEWTON  # noqa: E402
 from benchmarks.train_throughput import CPU_UPDATE as UPDATE  # noqa: E402
 
-PHYSICS_NEWTON = ["env.sim.timestep=0.005", "env.sim.decimation=4", "env.sim.tolerance=1.0e-5"]
 SETTINGS = {
     "defaults": [],  # the paper's 400 Hz x 8 Newton
     "physics_pgs": PHYSICS_PGS,  # 200 Hz x 4, PGS 10 iterations

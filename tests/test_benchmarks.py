@@ -13,7 +13,7 @@ import train_throughput  # noqa: E402
 
 
 def _settings(sim: dict, train: dict) -> tuple:
-    return ({k: sim.get(k) for k in ("timestep", "decimation", "solver", "iterations")},
+    return ({k: sim.get(k) for k in ("timestep", "decimation", "solver", "iterations", "tolerance")},
             list(train["actor"]["hidden_dims"]), list(train["critic"]["hidden_dims"]),
             train["algorithm"]["num_learning_epochs"], train["algorithm"]["num_mini_batches"])
 
@@ -26,7 +26,15 @@ def test_previous_settings_are_the_shipped_recipes_and_the_new_ones_the_cpu_cand
     old = to_dict(load_task("anymal_d_arm", train_throughput.PREVIOUS["anymal_d_arm"]))
     assert _settings(old["env"]["sim"], old["train"]) == _settings(task["env"]["sim"], task["train"])
     assert _settings(task["env"]["sim"], task["train"])[0] == {"timestep": None, "decimation": 8, "solver": None,
-                                                               "iterations": None}
+                                                               "iterations": None, "tolerance": None}
     new = to_dict(load_task("anymal_d_arm", train_throughput.CPU_SETTINGS))
     assert _settings(new["env"]["sim"], new["train"]) == (
-        {"timestep": 0.005, "decimation": 4, "solver": "pgs", "iterations": 10}, [256, 128], [128, 128], 5, 4)
+        {"timestep": 0.005, "decimation": 4, "solver": "pgs", "iterations": 10, "tolerance": None}, [256, 128],
+        [128, 128], 5, 4)
+    # the Newton variant of the same rate, and the paper's physics restored over a run saved with it
+    newton = to_dict(load_task("anymal_d_arm_stand_cpu", train_throughput.CPU_PHYSICS_NEWTON))["env"]["sim"]
+    back = to_dict(load_task("anymal_d_arm_stand_cpu", [*train_throughput.CPU_PHYSICS_NEWTON,
+                                                        *train_throughput.PAPER_PHYSICS]))["env"]["sim"]
+    assert _settings(newton, new["train"])[0] == {"timestep": 0.005, "decimation": 4, "solver": "newton",
+                                                  "iterations": None, "tolerance": 1e-5}
+    assert _settings(back, new["train"])[0] == _settings(task["env"]["sim"], task["train"])[0]

@@ -1,8 +1,10 @@
 """The scripts in scripts/: plot_runs turns TensorBoard logs into curves, ship_checkpoint, diagnose_policy,
-reachability."""
+reachability, reward_audit."""
 
 import os
 import sys
+
+import pytest
 
 from ppo_fixtures import zero_last_layer
 from torch.utils.tensorboard import SummaryWriter
@@ -11,6 +13,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 import diagnose_policy  # noqa: E402
 import plot_runs  # noqa: E402
 import reachability  # noqa: E402
+import reward_audit  # noqa: E402
 import ship_checkpoint  # noqa: E402
 
 
@@ -81,8 +84,6 @@ def test_plot_runs_against_wall_time_cuts_at_equal_minutes(tmp_path, capsys):
     writer = SummaryWriter(str(bare))
     writer.add_scalar("metrics/ee_pos_error", 1.0, 0)
     writer.close()
-    import pytest
-
     with pytest.raises(ValueError, match="cannot plot against wall time"):
         plot_runs.main([str(bare), "--x", "wall", "--out", str(tmp_path / "b.png")])
 
@@ -152,8 +153,6 @@ def test_diagnose_policy_samples_every_run_and_the_training_commands(tmp_path):
 
 
 def test_diagnose_policy_runs_only_the_parts_asked_for(tmp_path):
-    import pytest
-
     run = random_run(tmp_path / "run")
     lines = diagnose_policy.main(["--run", str(run), "--parts", "2", "--train-envs", "2", "--train-seconds", "0.1"])
     assert lines[0] == "iteration 0" and lines[1] == "training commands (2 envs, 0.1 s)"
@@ -314,3 +313,23 @@ def test_reachability_goal_orientations_are_the_commands_frames():
     down = np.array([0.0, 0.0, -1.0]) + z[:, 2:3] * z  # (-e_z) - ((-e_z) . z) z = -e_z + z_z z
     np.testing.assert_allclose(rot[:, :, 0], down / np.linalg.norm(down, axis=-1, keepdims=True), atol=1e-5)
     np.testing.assert_allclose(np.linalg.det(rot), 1.0, atol=1e-6)
+
+
+def test_reward_audit_rates_are_per_second_of_an_env(tmp_path, capsys):
+    # a zero-action policy from the spawn: nobody falls in 0.3 s, so is_alive (1 per control step, times
+    # weight x group scale x dt) earns exactly weight x scale per second under either physics, and a term of
+    # zero weight earns nothing
+    from envs.tasks import load_task
+
+    run = random_run(tmp_path / "run", task="anymal_d_arm_stand_cpu", zero_actions=True)
+    columns = reward_audit.main(["--checkpoint", str(run / "model_7.pt"), "--physics", "paper", "cpu_pgs",
+                                 "--envs", "2", "--seconds", "0.3"])
+    loco = load_task("anymal_d_arm_stand_cpu").env.rewards["loco"]
+    names = [f"{g}/{t}" for g, group in load_task("anymal_d_arm_stand_cpu").env.rewards.items() for t in group.terms]
+    assert list(columns) == ["run/model_7.pt @ paper", "run/model_7.pt @ cpu_pgs"]
+    for rates, falls in columns.values():
+        assert falls == 0.0 and len(rates) == len(names)
+        assert float(rates[names.index("loco/is_alive")]) == pytest.approx(loco.terms["is_alive"].weight * loco.scale)
+        assert float(rates[names.index("mani/ee_orient_coarse")]) == 0.0  # weight 0 until iteration 500
+    out = capsys.readouterr().out
+    assert "| loco/is_alive |" in out and "| terminations per env-minute | 0.000 | 0.000 |" in out
