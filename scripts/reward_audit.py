@@ -26,6 +26,8 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
+import diagnose_policy  # noqa: E402  (its ``load``: a checkpoint as play.py loads it)
+
 from benchmarks.train_throughput import CPU_PHYSICS, CPU_PHYSICS_NEWTON, PAPER_PHYSICS  # noqa: E402
 
 PHYSICS = {"paper": PAPER_PHYSICS, "cpu_pgs": CPU_PHYSICS, "cpu_newton": CPU_PHYSICS_NEWTON}
@@ -42,15 +44,6 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("overrides", nargs="*", help="dotted overrides of every checkpoint's config")
     return p.parse_args(argv)
-
-
-def load(checkpoint: str, overrides):
-    """(policy, task config, iteration) of ``checkpoint``, as play.py loads them."""
-    import play
-
-    _, _, cfg, (policy, _, iteration) = play.load_checkpoint(play.parse_args(["--checkpoint", checkpoint,
-                                                                               *overrides]))
-    return policy, cfg, iteration
 
 
 def reward_rates(policy, cfg, iteration: int, physics, num_envs: int, seconds: float, noise: float = 0.0,
@@ -101,7 +94,8 @@ def main(argv=None) -> dict[str, tuple]:
     args = parse_args(argv)
     columns, names = {}, None
     for checkpoint in args.checkpoint:
-        policy, cfg, iteration = load(checkpoint, args.overrides)
+        policy, cfg, iteration = diagnose_policy.load(argparse.Namespace(checkpoint=checkpoint, run=None,
+                                                                         overrides=args.overrides))
         label = os.path.basename(os.path.dirname(os.path.abspath(checkpoint))) + "/" + os.path.basename(checkpoint)
         for physics in args.physics:
             torch.manual_seed(args.seed)
