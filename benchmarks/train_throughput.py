@@ -6,14 +6,14 @@ reported. The thread settings compare torch's thread count while collecting (the
 and while learning; MuJoCo always uses every CPU.
 
     python benchmarks/train_throughput.py --task anymal_d_arm --num-envs 256 1024
-    python benchmarks/train_throughput.py --compare                      # issue 20: the defaults vs CPU_SETTINGS
+    python benchmarks/train_throughput.py --compare                      # issue 20: PREVIOUS vs NEW, per task
     python benchmarks/train_throughput.py --compare --tasks anymal_d_arm --new train.algorithm.num_mini_batches=2
 
 ``--compare`` builds, per task (default anymal_d_arm and anymal_d_arm_stand_cpu, N = 512), one runner with
 the task's settings as the shipped recipe trained ("previous": the task's config + ``PREVIOUS``, today the
 task's own defaults: the paper's 400 Hz x 8 Newton physics, 8 epochs) and one with the ``--new`` overrides
-added (default ``CPU_SETTINGS``, issue 20's candidate), runs them interleaved --repeats times (--iterations
-each, collect and learn on every CPU) in this one process, and prints the medians and, last, one line
+added (default ``NEW``, per task: the full task's CPU recipe settings, the stand task's candidate), runs
+them interleaved --repeats times (--iterations each, collect and learn on every CPU) in this one process, and prints the medians and, last, one line
 ``speedup: <ratio>x (<task>)`` per task (env steps per second, new / previous); each runner uses its own
 config's torch thread settings.
 """
@@ -42,6 +42,12 @@ CPU_PHYSICS_NEWTON = ["env.sim.timestep=0.005", "env.sim.decimation=4", "env.sim
 CPU_UPDATE = ["train.actor.hidden_dims=[256, 128]", "train.critic.hidden_dims=[128, 128]",
               "train.algorithm.num_learning_epochs=5"]
 CPU_SETTINGS = CPU_PHYSICS + CPU_UPDATE
+# the physics and update the full task's CPU recipe trains with (cfg/anymal_d_arm_cpu.yaml, the shipped v7:
+# the physics part of the candidate, CPU-sized [256, 128] networks, 8 epochs), as overrides of anymal_d_arm
+CPU_RECIPE = [*CPU_PHYSICS, "train.actor.hidden_dims=[256, 128]", "train.critic.hidden_dims=[256, 128]",
+              "train.algorithm.num_learning_epochs=8"]
+# --compare's "new" per task: anymal_d_arm as its CPU recipe trains it; the stand task with the candidate
+NEW = {"anymal_d_arm": CPU_RECIPE, "anymal_d_arm_stand_cpu": CPU_SETTINGS}
 # the settings the tasks' shipped or documented runs trained with, as overrides of the task configs (today
 # equal to the tasks' defaults; they keep --compare's baseline fixed if the defaults change)
 PAPER_PHYSICS = ["env.sim.timestep=null", "env.sim.decimation=8", "env.sim.solver=null", "env.sim.iterations=null",
@@ -86,12 +92,15 @@ def compare(args) -> None:
     if unknown:
         raise SystemExit(f"error: no previous defaults recorded for {unknown}; --compare knows {sorted(PREVIOUS)}")
     print(f"# {os.cpu_count()} CPUs, N = {args.num_envs[0]}, {args.iterations} iterations x {args.repeats} "
-          f"interleaved repeats, medians; new = defaults + {' '.join(args.new) or '(nothing)'}")
+          "interleaved repeats, medians")
     print(f"{'task':>24} {'setting':>9} {'collect [s]':>12} {'learn [s]':>10} {'env steps/s':>12}")
     speedups = {}
     for task in args.tasks:
+        new = NEW[task] if args.new is None else args.new
+        print(f"# {task}: previous = defaults + {' '.join(PREVIOUS[task])}; "
+              f"new = defaults + {' '.join(new) or '(nothing)'}")
         runners = {name: make_runner(task, args.num_envs[0], o) for name, o in (("previous", PREVIOUS[task]),
-                                                                                ("new", args.new))}
+                                                                                ("new", new))}
         results = {name: [] for name in runners}
         threads = {name: (r.cfg["collect_torch_threads"], r.cfg["torch_threads"]) for name, (r, _) in runners.items()}
         for name, (runner, _) in runners.items():
@@ -117,8 +126,8 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--compare", action="store_true", help="previous defaults vs --new, per --tasks")
     parser.add_argument("--tasks", nargs="+", default=["anymal_d_arm", "anymal_d_arm_stand_cpu"])
-    parser.add_argument("--new", nargs="*", default=CPU_SETTINGS,
-                        help="--compare: the overrides of the new settings (default: CPU_SETTINGS)")
+    parser.add_argument("--new", nargs="*", default=None,
+                        help="--compare: the overrides of the new settings, for every task (default: NEW, per task)")
     args = parser.parse_args()
     args.num_envs = args.num_envs or ([512] if args.compare else [256, 1024])
     if args.compare:
