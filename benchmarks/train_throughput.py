@@ -13,9 +13,9 @@ and while learning; MuJoCo always uses every CPU.
 the task's settings as the shipped recipe trained ("previous": the task's config + ``PREVIOUS``, today the
 task's own defaults: the paper's 400 Hz x 8 Newton physics, 8 epochs) and one with the ``--new`` overrides
 added (default ``NEW``, per task: the full task's CPU recipe settings, the stand task's candidate), runs
-them interleaved --repeats times (--iterations each, collect and learn on every CPU) in this one process, and prints the medians and, last, one line
-``speedup: <ratio>x (<task>)`` per task (env steps per second, new / previous); each runner uses its own
-config's torch thread settings.
+them interleaved --repeats times (--iterations each, collect and learn on every CPU) in this one process,
+and prints the medians and, last, one line ``speedup: <ratio>x (<task>)`` per task (env steps per second,
+new / previous); each runner uses its own config's torch thread settings.
 """
 
 from __future__ import annotations
