@@ -42,10 +42,12 @@ def test_previous_settings_are_the_shipped_recipes_and_the_new_ones_the_cpu_cand
 
 def test_new_settings_of_the_full_task_are_its_cpu_recipes():
     """--compare's anymal_d_arm "new" runner trains with the physics, networks and epochs of the CPU recipe
-    (cfg/anymal_d_arm_cpu.yaml, the shipped v7), so the speed-up it prints is that recipe's."""
+    (cfg/anymal_d_arm_cpu.yaml) and of the shipped v7 it trained, so the speed-up it prints is that recipe's."""
     recipe = to_dict(load_task("anymal_d_arm_cpu"))
+    shipped = read_run_config(os.path.join(ROOT, "checkpoints", "anymal_d_arm_cpu"))
     new = to_dict(load_task("anymal_d_arm", train_throughput.NEW["anymal_d_arm"]))
     assert _settings(new["env"]["sim"], new["train"]) == _settings(recipe["env"]["sim"], recipe["train"])
+    assert _settings(new["env"]["sim"], new["train"]) == _settings(shipped["env"]["sim"], shipped["train"])
     assert _settings(new["env"]["sim"], new["train"]) == (
         {"timestep": 0.005, "decimation": 4, "solver": "pgs", "iterations": 10, "tolerance": None}, [256, 128],
         [256, 128], 8, 4)
