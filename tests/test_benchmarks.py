@@ -46,9 +46,10 @@ def test_new_settings_of_the_full_task_are_its_cpu_recipes():
     recipe = to_dict(load_task("anymal_d_arm_cpu"))
     shipped = read_run_config(os.path.join(ROOT, "checkpoints", "anymal_d_arm_cpu"))
     new = to_dict(load_task("anymal_d_arm", train_throughput.NEW["anymal_d_arm"]))
-    assert _settings(new["env"]["sim"], new["train"]) == _settings(recipe["env"]["sim"], recipe["train"])
-    assert _settings(new["env"]["sim"], new["train"]) == _settings(shipped["env"]["sim"], shipped["train"])
-    assert _settings(new["env"]["sim"], new["train"]) == (
+    got = _settings(new["env"]["sim"], new["train"])
+    assert got == _settings(recipe["env"]["sim"], recipe["train"])
+    assert got == _settings(shipped["env"]["sim"], shipped["train"])
+    assert got == (
         {"timestep": 0.005, "decimation": 4, "solver": "pgs", "iterations": 10, "tolerance": None}, [256, 128],
         [256, 128], 8, 4)
     assert set(train_throughput.NEW) == set(train_throughput.PREVIOUS)
