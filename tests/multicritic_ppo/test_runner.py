@@ -195,3 +195,31 @@ def test_one_initial_std_per_action(tmp_path):
         make_runner(tmp_path, extra=["train.algorithm.init_noise_std=[0.1, 0.2, 0.3]"], log=False)
     with pytest.raises(ValueError, match="must be > 0"):
         load_task("anymal_d_arm_fixed", ["train.algorithm.init_noise_std=[0.1, -0.2]"])
+
+
+def test_the_rollout_pairs_each_observation_with_the_distribution_that_acted_on_it(tmp_path):
+    """The PPO update's ratio and KL compare the stored distribution with the actor re-evaluated on the stored
+    observation: both must be those of the step the action was taken at. An env that refilled its observation
+    tensors in place would store s_t+1 beside a_t (rsl-rl keeps a reference until the step is recorded)."""
+    torch.manual_seed(0)
+    runner = make_runner(tmp_path, task="anymal_d_arm_stand_cpu", extra=["train.num_steps_per_env=30"], log=False)
+    alg, env = runner.alg, runner.env
+    obs = env.get_observations()
+    seen, resets = [], 0
+    with torch.inference_mode():
+        for _ in range(alg.storage.num_transitions_per_env):
+            seen.append(obs.clone())
+            actions = alg.act(obs)
+            obs, rewards, dones, extras = env.step(actions)
+            resets += int(dones.sum())
+            alg.process_env_step(obs, rewards, dones, extras)
+    assert resets > 0  # untrained robots fall within 30 steps: the check spans resets too
+    st = alg.storage
+    for t, acted_on in enumerate(seen):
+        for key in acted_on.keys():
+            torch.testing.assert_close(st.observations[t][key], acted_on[key], rtol=0.0, atol=0.0)
+    with torch.no_grad():
+        alg.actor(st.observations.flatten(0, 1), stochastic_output=True)
+        kl = alg.actor.get_kl_divergence(tuple(p.flatten(0, 1) for p in st.distribution_params),
+                                         alg.actor.output_distribution_params)
+    assert float(kl.abs().max()) == 0.0
