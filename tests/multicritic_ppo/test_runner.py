@@ -1,4 +1,4 @@
-"""The runner: save/load/resume round trip, atomic checkpoints, mismatch errors, exports."""
+"""The runner: save/load/resume round trip, atomic checkpoints, mismatch errors, exports; the rollout it stores."""
 
 import os
 
