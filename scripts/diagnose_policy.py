@@ -27,7 +27,10 @@
    it [Hz]. A large offset with a small variation is a static error (a steady state off the target); a large
    variation at the gait's footfall frequency with a high torso rate is the torso shaking the arm.
 
-``--parts`` runs a subset (e.g. ``--parts 2``). The config is the run's (``multicritic_ppo.runs.run_config``,
+``--stochastic`` acts with samples of the policy's Gaussian (its learned std, as in training; seeded by
+``--seed``) instead of its mean, the deterministic action every evaluation uses: a policy whose torso stands
+only under its training noise sinks in 1 and 2 without it and stands with it (README, issue 20). ``--parts``
+runs a subset (e.g. ``--parts 2``). The config is the run's (``multicritic_ppo.runs.run_config``,
 overrides on top) and the checkpoint's iteration sets the curricula, as in ``play.py``.
 """
 
@@ -59,18 +62,34 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--anatomy-suites", default="rotation,linear", help="part 4: the evaluation suites it runs")
     p.add_argument("--anatomy-starts", type=int, default=4, help="part 4: random starts per run")
     p.add_argument("--parts", default="1,2,3,4", help="the parts to run, e.g. 2 or 2,4")
+    p.add_argument("--stochastic", action="store_true",
+                   help="act with samples of the policy's distribution (its training noise), not its mean")
+    p.add_argument("--seed", type=int, default=0, help="torch's seed for --stochastic's samples")
     p.add_argument("overrides", nargs="*", help="dotted overrides of the run's config")
     return p.parse_args(argv)
 
 
 def load(args):
-    """(policy, task config, iteration) of the checkpoint, as play.py loads them."""
+    """(policy, task config, iteration) of the checkpoint, as play.py loads them; with ``args.stochastic`` the
+    policy samples its actions (``sampling_policy``)."""
     import play
 
     ns = play.parse_args(["--checkpoint" if args.checkpoint else "--run", args.checkpoint or args.run,
                           *args.overrides])
-    _, _, cfg, (policy, _, iteration) = play.load_checkpoint(ns)
+    _, _, cfg, (policy, runner, iteration) = play.load_checkpoint(ns)
+    if getattr(args, "stochastic", False):  # reward_audit passes a namespace without it
+        torch.manual_seed(args.seed)
+        policy = sampling_policy(runner)
     return policy, cfg, iteration
+
+
+def sampling_policy(runner):
+    """obs -> a ~ N(mu(obs), sigma^2): the actor's own training-time sampling (rsl-rl's stochastic output)."""
+    actor = runner.alg.get_policy()
+
+    def act(obs):
+        return actor(obs, stochastic_output=True)
+    return act
 
 
 def posture(robot, b: int, arm_ids) -> str:

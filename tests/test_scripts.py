@@ -130,6 +130,28 @@ def test_ship_checkpoint_drops_the_optimizer_and_exports(tmp_path):
     assert (tmp_path / "eval" / "metrics.json").exists()
 
 
+def test_diagnose_policy_stochastic_samples_the_policys_gaussian(tmp_path):
+    import torch
+    from tensordict import TensorDict
+
+    import envs
+
+    run = random_run(tmp_path / "run")
+    args = diagnose_policy.parse_args(["--run", str(run), "--stochastic", "--seed", "3"])
+    sample, cfg, _ = diagnose_policy.load(args)
+    mean, _, _ = diagnose_policy.load(diagnose_policy.parse_args(["--run", str(run)]))
+    env = envs.LocoManipEnv(cfg.env)
+    env.reset()
+    obs = env.refresh_commands()
+    obs = TensorDict({k: v[:1].expand(4000, -1) for k, v in obs.items()}, batch_size=[4000])  # one obs, 4000 draws
+    with torch.inference_mode():
+        a, mu = sample(obs), mean(obs)
+    # the actions of a fresh policy: N(mu, sigma^2), sigma = the task's initial std on every action (0.5)
+    sigma = float(cfg.train.algorithm.init_noise_std)
+    assert torch.allclose(a.mean(dim=0), mu[0], atol=4 * sigma / 4000 ** 0.5)
+    assert torch.allclose(a.std(dim=0), torch.full_like(mu[0], sigma), rtol=0.06)
+
+
 def test_diagnose_policy_samples_every_run_and_the_training_commands(tmp_path):
     run = random_run(tmp_path / "run")
     lines = diagnose_policy.main(["--run", str(run), "--every", "0.1", "--max-duration", "0.5",

@@ -48,6 +48,13 @@ def base_height_exp(env: "LocoManipEnv", s: float = 0.1, target: float | None = 
     return phi_scalar(h_hat - env.robot.base_height, s)
 
 
+def base_height_deficit_l2(env: "LocoManipEnv", target: float) -> torch.Tensor:
+    """max(0, h_min - h)^2 [m^2]: the torso's depth below ``target`` = h_min, unbounded where Phi(h_hat - h)
+    saturates (with s = 0.02 a 0.2 m crouch keeps 0.14 of the kernel's pay and a 0.3 m one 0.01: once low,
+    lower costs almost nothing). Zero at and above h_min; weigh it negative."""
+    return torch.clamp(target - env.robot.base_height, min=0.0) ** 2
+
+
 def base_roll_pitch_exp(env: "LocoManipEnv", s: float = 0.1) -> torch.Tensor:
     """Phi(theta_xy): torso roll and pitch angles [rad]."""
     return phi(lie.roll_pitch(env.robot.base_quat_w), s)

@@ -67,6 +67,8 @@ E = math.exp
     ("base_lin_vel_xy_exp", {"s": 0.1}, [E(-0.05 / 0.1), 1.0]),
     ("base_ang_vel_z_exp", {"s": 0.05}, [E(-(0.3 - 0.5) ** 2 / 0.05), 1.0]),
     ("base_height_exp", {"s": 0.1}, [E(-0.01 / 0.1), 1.0]),
+    # torso at 0.438 and 0.538 m: 0.062 m below 0.5, and above it
+    ("base_height_deficit_l2", {"target": 0.5}, [0.062 ** 2, 0.0]),
     ("base_roll_pitch_exp", {"s": 0.1}, [E(-(0.01 + 0.04) / 0.1), 1.0]),
     ("base_lin_vel_z_exp", {"s": 0.2}, [E(-0.09 / 0.2), 1.0]),
     ("base_ang_vel_xy_exp", {"s": 0.2}, [E(-(0.04 + 0.01) / 0.2), 1.0]),
