@@ -146,7 +146,7 @@ def test_diagnose_policy_stochastic_samples_the_policys_gaussian(tmp_path):
     obs = TensorDict({k: v[:1].expand(4000, -1) for k, v in obs.items()}, batch_size=[4000])  # one obs, 4000 draws
     with torch.inference_mode():
         a, mu = sample(obs), mean(obs)
-    # the actions of a fresh policy: N(mu, sigma^2), sigma = the task's initial std on every action (0.5)
+    # the actions of a fresh policy: N(mu, sigma^2), sigma = the task's initial std on every action (1.0)
     sigma = float(cfg.train.algorithm.init_noise_std)
     assert torch.allclose(a.mean(dim=0), mu[0], atol=4 * sigma / 4000 ** 0.5)
     assert torch.allclose(a.std(dim=0), torch.full_like(mu[0], sigma), rtol=0.06)
