@@ -37,6 +37,7 @@ overrides on top) and the checkpoint's iteration sets the curricula, as in ``pla
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import os
 import sys
@@ -77,7 +78,7 @@ def load(args):
     ns = play.parse_args(["--checkpoint" if args.checkpoint else "--run", args.checkpoint or args.run,
                           *args.overrides])
     _, _, cfg, (policy, runner, iteration) = play.load_checkpoint(ns)
-    if getattr(args, "stochastic", False):  # reward_audit passes a namespace without it
+    if args.stochastic:
         torch.manual_seed(args.seed)
         policy = sampling_policy(runner)
     return policy, cfg, iteration
@@ -85,11 +86,7 @@ def load(args):
 
 def sampling_policy(runner):
     """obs -> a ~ N(mu(obs), sigma^2): the actor's own training-time sampling (rsl-rl's stochastic output)."""
-    actor = runner.alg.get_policy()
-
-    def act(obs):
-        return actor(obs, stochastic_output=True)
-    return act
+    return functools.partial(runner.alg.get_policy(), stochastic_output=True)
 
 
 def posture(robot, b: int, arm_ids) -> str:
