@@ -17,7 +17,7 @@ What is overridden, and why (the rest -- ``act``, ``update``, the adaptive learn
 gradient clipping and all-reduce, ``save`` / ``load``, ``construct_algorithm`` -- is rsl-rl's own code):
   * ``process_env_step``: records the (N, G) group rewards and bootstraps each group with its own critic;
   * ``compute_returns``: per-group GAE and the summed per-group normalised advantage;
-  * ``update``: calls ``PPO.update`` unchanged. Its value term is the mean of the clipped squared error over
+  * ``update``: calls ``PPO.update`` unchanged (and reports the KL the whole update moved the policy by). Its value term is the mean of the clipped squared error over
     the (B, G) values, i.e. (1/G) sum_g L_g, so the coefficient it uses is ``value_loss_coef * G``, which
     makes the term value_loss_coef * L_V. Each critic's own L_g is recorded for logging by a forward hook
     on the critic during the update (the values of the very forward pass the loss is computed from) and the
@@ -127,7 +127,18 @@ class MultiCriticPPO(PPO):
             self.storage.current_batch = None
         losses["value"] = float(per_critic.sum())
         losses.update({f"value_{name}": float(per_critic[g]) for g, name in enumerate(self.group_names)})
-        return losses, {**upstream_stats, **stats}
+        return losses, {**upstream_stats, **stats, "Policy/update_kl": self.update_kl()}
+
+    @torch.no_grad()
+    def update_kl(self) -> float:
+        """The policy's change over one iteration: mean over the stored rollout of KL(pi_old(.|o) || pi_new(.|o)),
+        pi_old the policy that collected it, pi_new the updated one (its observation normaliser included). The
+        adaptive learning rate holds the KL of each mini-batch step near ``desired_kl`` but never goes below
+        rsl-rl's floor of 1e-5; this reports what an iteration's update actually moved."""
+        st = self.storage
+        old = tuple(p.flatten(0, 1) for p in st.distribution_params)
+        self.actor(st.observations.flatten(0, 1), stochastic_output=True)  # sets the distribution's params
+        return self.actor.get_kl_divergence(old, self.actor.output_distribution_params).mean().item()
 
     def group_stats(self) -> dict[str, float]:
         """Mean step reward, return and advantage std of every reward group over the stored rollout."""

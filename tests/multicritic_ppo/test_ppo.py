@@ -151,6 +151,25 @@ def test_value_term_is_coef_times_the_sum_of_the_critics_losses(synthetic):
     assert stats["Optimizer/learning_rate"] == lr  # rsl-rl's own stats come through
 
 
+def test_update_kl_is_the_closed_form_gaussian_kl_from_the_collecting_policy(synthetic):
+    """Policy/update_kl = mean over the rollout of sum_i [log(s1_i/s0_i) + (s0_i^2 + (m0_i - m1_i)^2) / (2 s1_i^2)
+    - 1/2], (m0, s0) the policy that acted (a copy taken before the update), (m1, s1) the updated one, both
+    evaluated here from their deterministic outputs and std parameters. KL(new || old) differs: the std moves."""
+    alg = make_mc(learning_rate=3e-2, schedule="fixed")
+    before = copy.deepcopy(alg.actor)
+    last = fill(alg, synthetic)
+    alg.compute_returns(last)
+    obs = alg.storage.observations.flatten(0, 1).clone()
+    _, stats = alg.update()
+    with torch.no_grad():
+        m0, m1 = before(obs), alg.actor(obs)
+        s0, s1 = before.distribution.std_param, alg.actor.distribution.std_param
+    kl = (torch.log(s1 / s0) + (s0**2 + (m0 - m1) ** 2) / (2 * s1**2) - 0.5).sum(dim=-1).mean().item()
+    reverse = (torch.log(s0 / s1) + (s1**2 + (m0 - m1) ** 2) / (2 * s0**2) - 0.5).sum(dim=-1).mean().item()
+    assert kl > 1e-4 and abs(reverse - kl) > 0.01 * kl  # the update moved the policy, the direction matters
+    assert stats["Policy/update_kl"] == pytest.approx(kl, rel=1e-4)
+
+
 def test_per_critic_losses_average_the_mini_batches(synthetic):
     """Two epochs x two mini-batches: the recorded per-critic losses are the means over the 4 steps; each is
     checked against the loss of the same mini-batch recomputed from the critic before that step."""
