@@ -7,7 +7,7 @@ group g, with d_t = 1 if the episode ended at t:
     GAE                  A_t,g = delta_t,g + gamma lambda (1 - d_t) A_t+1,g
     return (target)      R_t,g = A_t,g + V_g(s_t)
     normalisation        A~_t,g = (A_t,g - mean(A_g)) / (std(A_g) + 1e-8)    over the whole batch
-    total advantage      A_t = sum_g A~_t,g                                  (no weights)
+    total advantage      A_t = sum_g w_g A~_t,g       w_g = 1: the paper's plain sum (``group_weights`` by name)
 Policy loss: the clipped surrogate on A_t. Value loss: the SUM over critics of each critic's clipped value
 loss, L_V = sum_g mean_b max((V_g - R_g)^2, (V_g,old + clip(V_g - V_g,old, +-eps) - R_g)^2).
 Loss = L_surrogate + value_loss_coef * L_V - entropy_coef * entropy. With one group this is exactly
@@ -16,7 +16,7 @@ rsl-rl's PPO (tests/multicritic_ppo/test_ppo.py checks the losses and parameters
 What is overridden, and why (the rest -- ``act``, ``update``, the adaptive learning rate, mixed precision,
 gradient clipping and all-reduce, ``save`` / ``load``, ``construct_algorithm`` -- is rsl-rl's own code):
   * ``process_env_step``: records the (N, G) group rewards and bootstraps each group with its own critic;
-  * ``compute_returns``: per-group GAE and the summed per-group normalised advantage;
+  * ``compute_returns``: per-group GAE and the (weighted) sum of the per-group normalised advantages;
   * ``update``: calls ``PPO.update`` unchanged (and reports the KL the whole update moved the policy by). Its value term is the mean of the clipped squared error over
     the (B, G) values, i.e. (1/G) sum_g L_g, so the coefficient it uses is ``value_loss_coef * G``, which
     makes the term value_loss_coef * L_V. Each critic's own L_g is recorded for logging by a forward hook
@@ -28,6 +28,8 @@ gradient clipping and all-reduce, ``save`` / ``load``, ``construct_algorithm`` -
 """
 
 from __future__ import annotations
+
+import difflib
 
 import torch
 from rsl_rl.algorithms import PPO
@@ -45,7 +47,8 @@ class MultiCriticPPO(PPO):
     storage: MultiCriticRolloutStorage
 
     def __init__(self, actor: MLPModel, critic: MultiCriticModel, storage: RolloutStorage,
-                 group_names: tuple[str, ...] | list[str] = (), value_loss_coef: float = 1.0, **kwargs) -> None:
+                 group_names: tuple[str, ...] | list[str] = (), value_loss_coef: float = 1.0,
+                 group_weights: dict[str, float] | None = None, **kwargs) -> None:
         for unsupported in ("rnd_cfg", "symmetry_cfg"):
             if kwargs.get(unsupported):
                 raise ValueError(f"MultiCriticPPO does not support '{unsupported}'")
@@ -66,6 +69,7 @@ class MultiCriticPPO(PPO):
         self.group_names = list(group_names) or [f"group_{g}" for g in range(self.num_groups)]
         if len(self.group_names) != self.num_groups:
             raise ValueError(f"{len(self.group_names)} group names for {self.num_groups} critics")
+        self.group_weights = self._weights(group_weights or {})  # (G,)
         self._value_loss_sums: torch.Tensor | None = None  # (G,) while update() runs
 
     def process_env_step(self, obs: TensorDict, rewards: torch.Tensor, dones: torch.Tensor,
@@ -94,7 +98,7 @@ class MultiCriticPPO(PPO):
         return step_dict
 
     def compute_returns(self, obs: TensorDict) -> None:
-        """Per-group GAE, per-group normalisation over the batch, summed advantage."""
+        """Per-group GAE, per-group normalisation over the batch, (weighted) summed advantage."""
         st = self.storage
         last_values = self.critic(obs).detach()  # (N, G)
         advantage = torch.zeros_like(last_values)
@@ -110,7 +114,16 @@ class MultiCriticPPO(PPO):
         st.returns = st.group_advantages + st.values
         flat = st.group_advantages.flatten(0, 1)  # (T N, G)
         normalised = (st.group_advantages - flat.mean(dim=0)) / (flat.std(dim=0) + 1e-8)
-        st.advantages = normalised.sum(dim=-1, keepdim=True)  # A_t = sum_g A~_t,g
+        st.advantages = (normalised * self.group_weights).sum(dim=-1, keepdim=True)  # A_t = sum_g w_g A~_t,g
+
+    def _weights(self, by_name: dict[str, float]) -> torch.Tensor:
+        """The (G,) advantage weights in group order; a group not named weighs 1, an unknown name is an error."""
+        unknown = [n for n in by_name if n not in self.group_names]
+        if unknown:
+            near = {n: difflib.get_close_matches(n, self.group_names, n=1, cutoff=0.0) for n in unknown}
+            raise ValueError("group_weights: unknown reward group(s) " + ", ".join(
+                f"'{n}' (did you mean '{near[n][0]}'?)" for n in unknown) + f"; the groups are {self.group_names}")
+        return torch.tensor([float(by_name.get(n, 1.0)) for n in self.group_names], device=self.device)
 
     def update(self) -> tuple[dict[str, float], dict[str, float]]:
         """rsl-rl's PPO update; the losses add each critic's value loss and report L_V = sum_g L_g, the stats

@@ -6,7 +6,8 @@ read it still work):
     values        (T, N, G)   V_g(s_t)
     returns       (T, N, G)   GAE returns per group, the targets of critic g
     group_advantages (T, N, G) per-group GAE advantages before normalisation
-    advantages    (T, N, 1)   A = sum_g (A_g - mean A_g) / (std A_g + eps): the surrogate's advantage
+    advantages    (T, N, 1)   A = sum_g w_g (A_g - mean A_g) / (std A_g + eps): the surrogate's advantage
+                              (w_g = 1, the paper's sum, unless ``group_weights`` names group g)
 The stock mini-batch generator then yields values and returns of shape (B, G) and advantages (B, 1);
 ``current_batch`` is the mini-batch it yielded last (read by ``MultiCriticPPO``'s per-critic loss record).
 """

@@ -37,8 +37,14 @@ class AlgorithmCfg:
     # initial std of the Gaussian policy: one value, or one per action in the env's action order (arm joints, then
     # legs); the exploration noise in joint space is this times the action scale of each joint
     init_noise_std: float | tuple[float, ...] = 1.0
+    # weight w_g of each reward group's normalised advantage in the surrogate's, A = sum_g w_g A~_g, by group
+    # name (a group left out weighs 1). Empty: the paper's plain sum (sec. 3.4 avoids weights on purpose); a
+    # weight below 1 keeps a group whose raw advantages barely spread from being amplified to unit variance
+    group_weights: dict[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        if not all(w >= 0 for w in self.group_weights.values()):
+            raise ValueError(f"train.algorithm.group_weights must be >= 0, got {dict(self.group_weights)}")
         stds = self.init_noise_std if isinstance(self.init_noise_std, tuple) else (self.init_noise_std,)
         if not stds or not all(x > 0 for x in stds):
             raise ValueError(f"train.algorithm.init_noise_std must be > 0 (one value or one per action), got "
@@ -125,6 +131,10 @@ def to_rsl_rl(cfg: TrainCfg, run_name: str = "") -> dict:
         "use_clipped_value_loss": a.use_clipped_value_loss, "num_learning_epochs": a.num_learning_epochs,
         "num_mini_batches": a.num_mini_batches, "gamma": a.gamma, "lam": a.lam, "max_grad_norm": a.max_grad_norm,
     }
+    if a.group_weights:
+        if not a.multi_critic:
+            raise ValueError("train.algorithm.group_weights weighs the critics' advantages: it needs multi_critic")
+        algorithm["group_weights"] = dict(a.group_weights)
     critic = (_model(cfg.critic, "multicritic_ppo.model:MultiCriticModel", batched=a.batched_critics)
               if a.multi_critic else _model(cfg.critic, "MLPModel"))
     return {

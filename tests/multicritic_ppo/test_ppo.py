@@ -63,7 +63,12 @@ def test_normalised_sum_by_hand_is_blind_to_a_groups_reward_scale():
     """gamma = 0, V = 0: A_t,g = r_t,g. Group 0 is +1 on the first 15 of the 30 samples and -1 on the others
     (mean 0, unbiased std sqrt(30/29)), so its normalised advantage is +-sqrt(29/30) = +-0.983192; group 1 is
     5 + 2 r_0 -- another scale and offset, the same normalised advantage -- so A_t = +-1.966384."""
-    alg = make_mc(num_groups=2)
+    advantages, sign = sign_rollout_advantages(make_mc(num_groups=2))
+    torch.testing.assert_close(advantages, 1.966384 * sign, rtol=0, atol=1e-5)
+
+
+def sign_rollout_advantages(alg):
+    """The surrogate's advantages (T, N) of the two-group rollout above (gamma = 0, V = 0), and its signs."""
     st = alg.storage
     sign = torch.where(torch.arange(T * N) < 15, 1.0, -1.0).view(T, N)
     st.group_rewards[..., 0], st.group_rewards[..., 1] = sign, 5.0 + 2.0 * sign
@@ -72,7 +77,16 @@ def test_normalised_sum_by_hand_is_blind_to_a_groups_reward_scale():
     alg.gamma = 0.0
     alg.critic = lambda obs: torch.zeros(N, 2)
     alg.compute_returns(obs_batch())
-    torch.testing.assert_close(st.advantages[..., 0], 1.966384 * sign, rtol=0, atol=1e-5)
+    return st.advantages[..., 0], sign
+
+
+def test_group_weights_scale_each_normalised_advantage_by_name():
+    """The rewards of the test above with group_weights {g1: 0.25}: A_t = (1 + 0.25) (+-0.983192) = +-1.228990;
+    an unknown group name is refused with the closest one."""
+    advantages, sign = sign_rollout_advantages(make_mc(num_groups=2, group_weights={"g1": 0.25}))
+    torch.testing.assert_close(advantages, 1.228990 * sign, rtol=0, atol=1e-5)
+    with pytest.raises(ValueError, match=r"unknown reward group\(s\) 'g_1' \(did you mean 'g1'\?\)"):
+        make_mc(num_groups=2, group_weights={"g_1": 0.5})
 
 
 def test_time_out_bootstrap_only_for_timed_out_envs(synthetic):

@@ -197,6 +197,20 @@ def test_one_initial_std_per_action(tmp_path):
         load_task("anymal_d_arm_fixed", ["train.algorithm.init_noise_std=[0.1, -0.2]"])
 
 
+def test_group_weights_from_the_config_reach_the_algorithm_in_group_order(tmp_path):
+    """train.algorithm.group_weights by name -> the (G,) weights in the env's group order (loco, mani, cs);
+    the single-critic ablation and negative weights are refused."""
+    runner = make_runner(tmp_path, "anymal_d_arm_stand", ["train.algorithm.group_weights={cs: 0.2, loco: 0.5}"],
+                         log=False)
+    assert runner.alg.group_names == ["loco", "mani", "cs"]
+    torch.testing.assert_close(runner.alg.group_weights, torch.tensor([0.5, 1.0, 0.2]))
+    with pytest.raises(ValueError, match="needs multi_critic"):
+        to_rsl_rl(load_task("anymal_d_arm_fixed", ["train.algorithm.multi_critic=false",
+                                                   "train.algorithm.group_weights={cs: 0.2}"]).train)
+    with pytest.raises(ValueError, match="must be >= 0"):
+        load_task("anymal_d_arm_fixed", ["train.algorithm.group_weights={cs: -1.0}"])
+
+
 def test_the_rollout_pairs_each_observation_with_the_distribution_that_acted_on_it(tmp_path):
     """The PPO update's ratio and KL compare the stored distribution with the actor re-evaluated on the stored
     observation: both must be those of the step the action was taken at. An env that refilled its observation
