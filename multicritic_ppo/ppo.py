@@ -17,7 +17,8 @@ What is overridden, and why (the rest -- ``act``, ``update``, the adaptive learn
 gradient clipping and all-reduce, ``save`` / ``load``, ``construct_algorithm`` -- is rsl-rl's own code):
   * ``process_env_step``: records the (N, G) group rewards and bootstraps each group with its own critic;
   * ``compute_returns``: per-group GAE and the (weighted) sum of the per-group normalised advantages;
-  * ``update``: calls ``PPO.update`` unchanged (and reports the KL the whole update moved the policy by). Its value term is the mean of the clipped squared error over
+  * ``update``: calls ``PPO.update`` unchanged (and reports the KL the whole update moved the policy by,
+    ``update_kl``). Its value term is the mean of the clipped squared error over
     the (B, G) values, i.e. (1/G) sum_g L_g, so the coefficient it uses is ``value_loss_coef * G``, which
     makes the term value_loss_coef * L_V. Each critic's own L_g is recorded for logging by a forward hook
     on the critic during the update (the values of the very forward pass the loss is computed from) and the

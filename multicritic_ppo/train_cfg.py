@@ -45,6 +45,8 @@ class AlgorithmCfg:
     def __post_init__(self) -> None:
         if not all(w >= 0 for w in self.group_weights.values()):
             raise ValueError(f"train.algorithm.group_weights must be >= 0, got {dict(self.group_weights)}")
+        if self.group_weights and not self.multi_critic:
+            raise ValueError("train.algorithm.group_weights weighs the critics' advantages: it needs multi_critic")
         stds = self.init_noise_std if isinstance(self.init_noise_std, tuple) else (self.init_noise_std,)
         if not stds or not all(x > 0 for x in stds):
             raise ValueError(f"train.algorithm.init_noise_std must be > 0 (one value or one per action), got "
@@ -132,8 +134,6 @@ def to_rsl_rl(cfg: TrainCfg, run_name: str = "") -> dict:
         "num_mini_batches": a.num_mini_batches, "gamma": a.gamma, "lam": a.lam, "max_grad_norm": a.max_grad_norm,
     }
     if a.group_weights:
-        if not a.multi_critic:
-            raise ValueError("train.algorithm.group_weights weighs the critics' advantages: it needs multi_critic")
         algorithm["group_weights"] = dict(a.group_weights)
     critic = (_model(cfg.critic, "multicritic_ppo.model:MultiCriticModel", batched=a.batched_critics)
               if a.multi_critic else _model(cfg.critic, "MLPModel"))

@@ -205,8 +205,8 @@ def test_group_weights_from_the_config_reach_the_algorithm_in_group_order(tmp_pa
     assert runner.alg.group_names == ["loco", "mani", "cs"]
     torch.testing.assert_close(runner.alg.group_weights, torch.tensor([0.5, 1.0, 0.2]))
     with pytest.raises(ValueError, match="needs multi_critic"):
-        to_rsl_rl(load_task("anymal_d_arm_fixed", ["train.algorithm.multi_critic=false",
-                                                   "train.algorithm.group_weights={cs: 0.2}"]).train)
+        load_task("anymal_d_arm_fixed", ["train.algorithm.multi_critic=false",
+                                         "train.algorithm.group_weights={cs: 0.2}"])
     with pytest.raises(ValueError, match="must be >= 0"):
         load_task("anymal_d_arm_fixed", ["train.algorithm.group_weights={cs: -1.0}"])
 
