@@ -10,9 +10,10 @@ and while learning; MuJoCo always uses every CPU.
     python benchmarks/train_throughput.py --compare --tasks anymal_d_arm --new train.algorithm.num_mini_batches=2
 
 ``--compare`` builds, per task (default anymal_d_arm and anymal_d_arm_stand_cpu, N = 512), one runner with
-the task's settings as the shipped recipe trained ("previous": the task's config + ``PREVIOUS``, today the
-task's own defaults: the paper's 400 Hz x 8 Newton physics, 8 epochs) and one with the ``--new`` overrides
-added (default ``NEW``, per task: the full task's CPU recipe settings, the stand task's candidate), runs
+the settings the task's previous shipped recipe trained with ("previous": the task's config + ``PREVIOUS``:
+the paper's 400 Hz x 8 Newton physics, 8 epochs; for the stand task its version 7) and one with the
+``--new`` overrides added (default ``NEW``, per task: the full task's CPU recipe settings, the stand task's
+own defaults, its version 9), runs
 them interleaved --repeats times (--iterations each, collect and learn on every CPU) in this one process,
 and prints the medians and, last, one line ``speedup: <ratio>x (<task>)`` per task (env steps per second,
 new / previous); each runner uses its own config's torch thread settings.
@@ -34,11 +35,11 @@ from envs.tasks import load_task  # noqa: E402
 from multicritic_ppo import Runner, to_rsl_rl  # noqa: E402
 
 SETTINGS = {"collect 1 / learn all": (1, 0), "collect all / learn all": (0, 0)}
-# issue 20's candidate CPU settings (not adopted: README "Performance"): 200 Hz x 4 PGS 10 physics, actor
-# [256, 128], critics [128, 128], 5 epochs
+# issue 20's first candidate CPU settings (README "Performance"; the stand recipe's v9 took its physics and
+# critics of [64, 64] with 6 epochs): 200 Hz x 4 PGS 10 physics, actor [256, 128], critics [128, 128], 5 epochs
 CPU_PHYSICS = ["env.sim.timestep=0.005", "env.sim.decimation=4", "env.sim.solver=pgs", "env.sim.iterations=10"]
 CPU_PHYSICS_NEWTON = ["env.sim.timestep=0.005", "env.sim.decimation=4", "env.sim.solver=newton",
-                      "env.sim.tolerance=1.0e-5"]  # the same rate, Newton to tolerance 1e-5
+                      "env.sim.iterations=null", "env.sim.tolerance=1.0e-5"]  # the same rate, Newton to tolerance 1e-5
 CPU_UPDATE = ["train.actor.hidden_dims=[256, 128]", "train.critic.hidden_dims=[128, 128]",
               "train.algorithm.num_learning_epochs=5"]
 CPU_SETTINGS = CPU_PHYSICS + CPU_UPDATE
@@ -46,17 +47,23 @@ CPU_SETTINGS = CPU_PHYSICS + CPU_UPDATE
 # the physics part of the candidate, CPU-sized [256, 128] networks, 8 epochs), as overrides of anymal_d_arm
 CPU_RECIPE = [*CPU_PHYSICS, "train.actor.hidden_dims=[256, 128]", "train.critic.hidden_dims=[256, 128]",
               "train.algorithm.num_learning_epochs=8"]
-# --compare's "new" per task: anymal_d_arm as its CPU recipe trains it; the stand task with the candidate
-NEW = {"anymal_d_arm": CPU_RECIPE, "anymal_d_arm_stand_cpu": CPU_SETTINGS}
-# the settings the tasks' shipped or documented runs trained with, as overrides of the task configs (today
-# equal to the tasks' defaults; they keep --compare's baseline fixed if the defaults change)
+# --compare's "new" per task: anymal_d_arm as its CPU recipe trains it; the stand task as its recipe (version
+# 9: 200 Hz x 4 PGS 10, critics [64, 64], 6 epochs; checkpoints/anymal_d_arm_stand_cpu) trains it
+NEW = {"anymal_d_arm": CPU_RECIPE, "anymal_d_arm_stand_cpu": []}
+# the settings the tasks' previous shipped or documented runs trained with, as overrides of the task configs:
+# anymal_d_arm's own defaults (the paper's), and the stand recipe's version 7 (checkpoints/anymal_d_arm_stand_cpu_v7:
+# the paper's physics, [256, 128] critics, 8 epochs, and its learning settings)
 PAPER_PHYSICS = ["env.sim.timestep=null", "env.sim.decimation=8", "env.sim.solver=null", "env.sim.iterations=null",
                  "env.sim.tolerance=null"]
 PREVIOUS = {
     "anymal_d_arm": [*PAPER_PHYSICS, "train.actor.hidden_dims=[512, 256, 128]",
                      "train.critic.hidden_dims=[512, 256, 128]", "train.algorithm.num_learning_epochs=8"],
     "anymal_d_arm_stand_cpu": [*PAPER_PHYSICS, "train.actor.hidden_dims=[256, 128]",
-                               "train.critic.hidden_dims=[256, 128]", "train.algorithm.num_learning_epochs=8"],
+                               "train.critic.hidden_dims=[256, 128]", "train.algorithm.num_learning_epochs=8",
+                               "train.algorithm.init_noise_std=0.5", "train.algorithm.group_weights={}",
+                               "env.curriculum.min_base_height_iterations=[500, 850]",
+                               "env.rewards.mani.terms.ee_orient_exp={weight: 4.0, params: {s: 0.01}}",
+                               "train.max_iterations=651"],
 }
 
 

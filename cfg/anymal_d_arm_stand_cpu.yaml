@@ -17,13 +17,26 @@
 #   * (version 7) from iteration 500 the torso-height termination rises from 0.25 m to 0.40 m (by
 #     iteration 850), the fine orientation kernel widens (s 0.01 -> 0.05) next to a coarse one (s 0.5), and
 #     the torso-height term weighs 4.0: schedules of the curriculum manager, so one command trains it;
-#   * 651 iterations (0..650, 55.5 minutes here): the evaluation of v7's checkpoints is best there; from
-#     iteration ~800 on the arm starts to swing (the history file has the checkpoint-by-checkpoint table).
+#   * (version 9, issue 20: README "Performance") the CPU physics of the full task's recipe (200 Hz x 4
+#     substeps, PGS 10 iterations; the paper's 400 Hz x 8 Newton is env.sim.*), critics of [64, 64] and 6
+#     epochs: 2.1-2.2x the env steps per second of version 7 (benchmarks/train_throughput.py --compare);
+#     with that physics and update version 7's stance sank under the mean action, so: the torso-height
+#     termination ramps over iterations 200-500 (v7: 500-850); 0.3 of initial noise on the legs (the arm's
+#     0.5; with offset actions leg noise is a random walk of the joint target the policy learns to stand
+#     on); the locomotion and contact-schedule advantages weighted 0.5 and 0.25 in the sum (the paper's
+#     plain sum gives the contact schedule's small spread the arm's unit weight once the stance is quiet);
+#     the fine orientation kernel at weight 8.0 (v7: 4.0; at 4.0 the arm's orientation error grows as the
+#     episodes lengthen, 7 deg in the lines at seed 0);
+#   * 751 iterations (0..750, 14.9 minutes here): v9's checkpoints improve to 750 (the README's table).
 task: {gym_id: AnymalDArmStandCpu-v0, description: "the CPU training recipe of the standing task (arm gravity compensation, nearer goals)"}
 base: anymal_d_arm_stand.yaml
 env:
   sim:
     num_envs: 512
+    timestep: 0.005
+    decimation: 4
+    solver: pgs
+    iterations: 10
   robot:
     arm_gravity_compensation: 1.0
     default_arm_pos: [0.0, -0.7, 1.4, 0.0, -1.0, 0.0]
@@ -37,12 +50,13 @@ env:
         base_height_exp: {weight: 2.0, params: {s: 0.02}}
     mani:
       terms:
+        ee_orient_exp: {weight: 8.0, params: {s: 0.01}}  # s 0.05 from iteration 500
         ee_orient_coarse: {func: ee_orient_exp, weight: 0.0, params: {s: 0.5}}  # weight 2.0 from iteration 500
   terminations:
     min_base_height: 0.40
   curriculum:
     min_base_height_start: 0.25
-    min_base_height_iterations: [500, 850]
+    min_base_height_iterations: [200, 500]
     reward_changes:
       - {iteration: 500, term: mani/ee_orient_exp, params: {s: 0.05}}
       - {iteration: 500, term: mani/ee_orient_coarse, weight: 2.0}
@@ -51,8 +65,11 @@ train:
   actor:
     hidden_dims: [256, 128]
   critic:
-    hidden_dims: [256, 128]
+    hidden_dims: [64, 64]
   algorithm:
-    init_noise_std: 0.5
-  max_iterations: 651  # iterations 0..650: the shipped model_650.pt
+    num_learning_epochs: 6
+    init_noise_std: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5,  # the arm's six, then the twelve legs'
+                     0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3]
+    group_weights: {loco: 0.5, cs: 0.25}  # the paper's plain sum: {}
+  max_iterations: 751  # iterations 0..750: the shipped model_750.pt
   save_interval: 50

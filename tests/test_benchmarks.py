@@ -1,4 +1,4 @@
-"""benchmarks/train_throughput.py --compare: the shipped recipe's settings against issue 20's CPU candidate."""
+"""benchmarks/train_throughput.py --compare: the previous shipped recipes' settings against the new ones."""
 
 import os
 import sys
@@ -18,10 +18,29 @@ def _settings(sim: dict, train: dict) -> tuple:
             train["algorithm"]["num_learning_epochs"], train["algorithm"]["num_mini_batches"])
 
 
-def test_previous_settings_are_the_shipped_recipes_and_the_new_ones_the_cpu_candidate():
-    shipped = read_run_config(os.path.join(ROOT, "checkpoints", "anymal_d_arm_stand_cpu"))
+def _learning(cfg: dict) -> tuple:
+    """What the stand recipe's versions 7 and 9 learn with besides the physics and the update: the torso-height
+    termination's ramp, the initial action noise, the group weights and the fine orientation kernel's weight."""
+    a = cfg["train"]["algorithm"]
+    return (list(cfg["env"]["curriculum"]["min_base_height_iterations"]), a["init_noise_std"],
+            a.get("group_weights", {}), cfg["env"]["rewards"]["mani"]["terms"]["ee_orient_exp"]["weight"])
+
+
+def test_previous_settings_are_the_previous_shipped_recipes_and_the_stand_tasks_new_ones_its_recipe():
+    """--compare's stand "previous" is version 7 of the stand recipe (its config kept beside the shipped v9),
+    its "new" the task's own defaults, which the shipped v9 trained with; anymal_d_arm's previous is the paper's."""
+    v7 = read_run_config(os.path.join(ROOT, "checkpoints", "anymal_d_arm_stand_cpu_v7"))
     previous = to_dict(load_task("anymal_d_arm_stand_cpu", train_throughput.PREVIOUS["anymal_d_arm_stand_cpu"]))
-    assert _settings(previous["env"]["sim"], previous["train"]) == _settings(shipped["env"]["sim"], shipped["train"])
+    assert _settings(previous["env"]["sim"], previous["train"]) == _settings(v7["env"]["sim"], v7["train"])
+    assert _learning(previous) == _learning(v7) == ([500, 850], 0.5, {}, 4.0)
+    shipped = read_run_config(os.path.join(ROOT, "checkpoints", "anymal_d_arm_stand_cpu"))
+    stand = to_dict(load_task("anymal_d_arm_stand_cpu", train_throughput.NEW["anymal_d_arm_stand_cpu"]))
+    assert _settings(stand["env"]["sim"], stand["train"]) == _settings(shipped["env"]["sim"], shipped["train"]) == (
+        {"timestep": 0.005, "decimation": 4, "solver": "pgs", "iterations": 10, "tolerance": None}, [256, 128],
+        [64, 64], 6, 4)
+    assert _learning(stand) == _learning(shipped) == ([200, 500], [0.5] * 6 + [0.3] * 12, {"loco": 0.5, "cs": 0.25},
+                                                      8.0)
+    assert stand["train"]["max_iterations"] == shipped["train"]["max_iterations"] == 751  # model_750: 751 iterations
     task = to_dict(load_task("anymal_d_arm"))  # the paper's settings are anymal_d_arm's defaults
     old = to_dict(load_task("anymal_d_arm", train_throughput.PREVIOUS["anymal_d_arm"]))
     assert _settings(old["env"]["sim"], old["train"]) == _settings(task["env"]["sim"], task["train"])

@@ -62,7 +62,7 @@ def test_controller_reads_the_fall_off_a_mujoco_state():
 
 
 def test_evaluation_env_terminations_are_the_fall_definition():
-    """The CPU recipe ramps its torso-height termination to 0.31 m at iteration 650; the evaluation env
+    """The CPU recipe ramps its torso-height termination to 0.40 m by iteration 500; the evaluation env
     uses the fixed 0.25 m (and the definition's tilt and contact limits) instead."""
     cfg = load_task("anymal_d_arm_stand_cpu", [])
     train_env = play.make_env(cfg, 1, "cpu", 651)
