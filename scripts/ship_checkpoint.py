@@ -1,7 +1,7 @@
 """Make a trained run the shipped default of ``play.py``: a small checkpoint, its config and its exports.
 
     python scripts/ship_checkpoint.py logs/anymal_d_arm_stand_cpu/<run> checkpoints/anymal_d_arm_stand_cpu
-    python scripts/ship_checkpoint.py logs/anymal_d_arm_stand_cpu/<run>/model_650.pt checkpoints/...
+    python scripts/ship_checkpoint.py logs/anymal_d_arm_stand_cpu/<run>/model_750.pt checkpoints/...
 
 Writes ``DEST/model.pt`` (the given checkpoint, or the run's latest, without optimizer state: actor,
 critics, normalisers, iteration, metadata), ``DEST/config.yaml`` (the resolved config of the sitting that
