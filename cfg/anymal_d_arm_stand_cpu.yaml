@@ -19,7 +19,7 @@
 #     the torso-height term weighs 4.0: schedules of the curriculum manager, so one command trains it;
 #   * (version 9, issue 20: README "Performance") the CPU physics of the full task's recipe (200 Hz x 4
 #     substeps, PGS 10 iterations; the paper's 400 Hz x 8 Newton is env.sim.*), critics of [64, 64] and 6
-#     epochs: 2.1-2.2x the env steps per second of version 7 (benchmarks/train_throughput.py --compare);
+#     epochs: 2.0-2.2x the env steps per second of version 7 (benchmarks/train_throughput.py --compare);
 #     with that physics and update version 7's stance sank under the mean action, so: the torso-height
 #     termination ramps over iterations 200-500 (v7: 500-850); 0.3 of initial noise on the legs (the arm's
 #     0.5; with offset actions leg noise is a random walk of the joint target the policy learns to stand
