@@ -184,12 +184,23 @@ def feet_contact_schedule(env: "LocoManipEnv", s_force: float = 1.0, s_height: f
     slipping. F [N], h [m], v [m/s].
     """
     desired = env.commands.gait.desired_contact  # C_f (N, F)
-    force = env.robot.foot_force_w
-    height_error = env.commands.gait.swing_height - env.robot.foot_height
-    swing = (1 - desired) * phi(force, s_force) * phi_scalar(height_error, s_height)
-    loaded = (force[..., 2] > threshold).float()
+    loaded = (env.robot.foot_force_w[..., 2] > threshold).float()
     stance = desired * loaded * phi(env.robot.foot_vel_w[..., :2], s_slip)
-    return (swing + stance).sum(dim=-1)
+    return _swing_per_foot(env, s_force, s_height).sum(dim=-1) + stance.sum(dim=-1)
+
+
+def feet_swing_height_exp(env: "LocoManipEnv", s_height: float, s_force: float = 1.0) -> torch.Tensor:
+    """sum_f (1 - C_f) Phi(F_f, s_force) Phi(h_hat_f - h_f, s_height): the swing part of the contact schedule
+    alone, for a kernel sharper than the schedule's (Phi(0.065 m, 0.05) = 0.92: a foot that shuffles 1.5 cm
+    high under an 8 cm command keeps 92 % of the schedule's swing reward; with s_height 0.002, 12 %)."""
+    return _swing_per_foot(env, s_force, s_height).sum(dim=-1)
+
+
+def _swing_per_foot(env: "LocoManipEnv", s_force: float, s_height: float) -> torch.Tensor:
+    """(N, F) (1 - C_f) Phi(F_f, s_force) Phi(h_hat_f - h_f, s_height)."""
+    height_error = env.commands.gait.swing_height - env.robot.foot_height
+    force = phi(env.robot.foot_force_w, s_force)
+    return (1 - env.commands.gait.desired_contact) * force * phi_scalar(height_error, s_height)
 
 
 def feet_air_time_variance(env: "LocoManipEnv", max_time: float = 0.5) -> torch.Tensor:

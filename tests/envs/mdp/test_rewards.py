@@ -118,6 +118,21 @@ def test_feet_contact_schedule():
     torch.testing.assert_close(value[0], torch.tensor(E(-9.0) + E(-1.0) + 1.0))
 
 
+def test_feet_swing_height_exp_scores_the_swing_feet_alone():
+    """Env 0: LF swings 0.02 m high under a 0.08 m command with no force -> exp(-0.0036 / 0.002) = exp(-1.8);
+    RF swings at the command but carries 2 N -> exp(-4 / 1) exp(0) = exp(-4); LH, RH stand (C = 1) -> 0 whatever
+    they do. Env 1: all feet stand -> 0."""
+    env = make_env()
+    env.commands.gait.desired_contact = torch.tensor([[0.0, 0.0, 1.0, 1.0], [1.0] * 4])
+    env.commands.gait.swing_height = torch.tensor([[0.08, 0.08, 0.0, 0.0], [0.0] * 4])
+    env.robot.foot_height = torch.tensor([[0.02, 0.08, 0.3, 0.0], [0.0] * 4])
+    env.robot.foot_force_w = torch.zeros(2, 4, 3)
+    env.robot.foot_force_w[0, 1, 2] = 2.0
+    env.robot.foot_force_w[0, 3, 2] = 50.0
+    value = R.feet_swing_height_exp(env, s_height=0.002, s_force=1.0)
+    torch.testing.assert_close(value, torch.tensor([E(-1.8) + E(-4.0), 0.0]))
+
+
 def groups_cfg(loco_scale=1.0, mani_scale=1.0):
     return {
         "loco": RewardGroupCfg(terms={"is_alive": RewardTermCfg(weight=0.5),
