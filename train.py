@@ -123,14 +123,52 @@ def build_runner(args, task_cfg, run_dir: str | None):
     return Runner(env, make_cfg(task_cfg.train, args.run_name), log_dir=run_dir, device=device, meta=meta)
 
 
+def learn_stages(args, overrides: list[str], task_cfg, runner, run_dir: str | None):
+    """``train.max_iterations`` iterations (or up to the wall-time budget), stage by stage: at a stage's first
+    iteration the env and runner are rebuilt with that stage's settings and resume from the checkpoint the last
+    stage ended with (its sitting config written as a resume's is). Returns the runner of the last stage."""
+    from envs.tasks import current_stage, load_task, next_stage_start
+
+    left = task_cfg.train.max_iterations
+    while True:
+        done = runner.completed_iterations
+        end = next_stage_start(task_cfg.stages, done)
+        part = left if end is None else min(left, end - done)
+        runner.learn(part, init_at_random_ep_len=True)
+        left -= runner.completed_iterations - done
+        if end is None or runner.completed_iterations != end or left <= 0:
+            return runner
+        if int(os.environ.get("WORLD_SIZE", "1")) > 1:  # the ranks would rebuild apart; a --resume starts the stage
+            print(f"stage boundary at iteration {end}: under torchrun, resume the run to go on with the next stage")
+            return runner
+        task_cfg = load_task(args.task, overrides, iteration=end)
+        checkpoint = latest_checkpoint(run_dir) if run_dir else None
+        print(f"stage '{current_stage(task_cfg.stages, end)}' from iteration {end}: rebuilding the env"
+              + (f", resuming {checkpoint}" if checkpoint else ""))
+        writer = runner.logger.writer
+        if writer is not None and hasattr(writer, "close"):
+            writer.close()
+        runner = build_runner(args, task_cfg, None)
+        if run_dir is not None:
+            runner.load(checkpoint)
+            report_resume_changes(run_dir, task_cfg, checkpoint)
+            write_config(run_dir, task_cfg, "config_resumed.yaml")
+            write_config(run_dir, task_cfg, sitting_config_name(runner.completed_iterations))
+            runner.logger.log_dir = run_dir
+
+
 def main(argv=None) -> str | None:
     args = parse_args(argv)
     if args.distill and not args.teacher:
         sys.exit("--distill needs --teacher <run folder or checkpoint>")
     from envs.tasks import load_task
+    from multicritic_ppo.runner import completed_iterations, read_checkpoint
 
+    overrides = [*args.overrides, *flag_overrides(args), *distributed_overrides(args)]
+    resume = resume_checkpoint(resolve_run(args.resume, args.log_root, args.task)) if args.resume else None
+    start = completed_iterations(read_checkpoint(resume)) if resume else 0  # the task's stage at this iteration
     try:
-        task_cfg = load_task(args.task, [*args.overrides, *flag_overrides(args), *distributed_overrides(args)])
+        task_cfg = load_task(args.task, overrides, iteration=start)
     except (ConfigError, FileNotFoundError) as err:
         sys.exit(f"error: {err}")
     if args.print_config:
@@ -145,7 +183,6 @@ def main(argv=None) -> str | None:
     seed = task_cfg.train.seed
     torch.manual_seed(seed)
     np.random.seed(seed)
-    resume = resume_checkpoint(resolve_run(args.resume, args.log_root, args.task)) if args.resume else None
     main_rank = int(os.environ.get("RANK", "0")) == 0  # under torchrun only rank 0 writes the run folder
     # everything the run depends on (task, config, device, checkpoint, teacher) is checked before anything is
     # written: a failed start creates no folder, a failed resume leaves its folder as it was
@@ -174,7 +211,7 @@ def main(argv=None) -> str | None:
         runner.logger.log_dir = run_dir  # the runner was built before its folder existed
     print(f"run folder: {run_dir}")
     with signals_interrupt():
-        runner.learn(task_cfg.train.max_iterations, init_at_random_ep_len=True)
+        runner = learn_stages(args, overrides, task_cfg, runner, run_dir)
     if run_dir is not None:
         paths = runner.export(os.path.join(run_dir, "exports"))
         print("exported: " + ", ".join(paths.values()))

@@ -257,10 +257,10 @@ def dict_diff(old: Mapping, new: Mapping, prefix: str = "") -> list[tuple[str, A
 
 def config_diff(old: Mapping, new: Mapping) -> list[str]:
     """``dict_diff`` of two plain configs as ``"dotted.key: old -> new"`` lines (values as one-line YAML)."""
-    return [f"{path}: {_flow(a)} -> {_flow(b)}" for path, a, b in dict_diff(old, new)]
+    return [f"{path}: {one_line_yaml(a)} -> {one_line_yaml(b)}" for path, a, b in dict_diff(old, new)]
 
 
-def _flow(value: Any) -> str:
+def one_line_yaml(value: Any) -> str:
     """One-line YAML of a config value (``<absent>`` for a missing key)."""
     if value is ABSENT:
         return "<absent>"

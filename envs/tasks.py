@@ -4,15 +4,24 @@ A task file (``cfg/<name>.yaml``, registered by ``cfg.TASKS``) has an ``env`` se
 and a ``train`` section (``multicritic_ppo.train_cfg.TrainCfg``).
 
     cfg = load_task("anymal_d_arm_stand", ["env.sim.num_envs=64"])
+    cfg = load_task("anymal_d_arm_cpu", iteration=5988)   # the settings of the stage that runs from 5988
     cfg = task_from_dict(yaml_load(open("logs/.../config.yaml")), ["train.max_iterations=10"])
+
+A task may list ``stages``: from its ``start_iteration`` on, a stage's ``overrides`` (dotted paths, as on the
+command line) apply over the file; a stage goes on until the next one starts. Settings that cannot change in a
+running env (the plant, the terrain) change this way, between two iterations of one run: ``train.py`` ends a
+stage with a checkpoint, rebuilds the env and runner with the next stage's settings and resumes from it. The
+order is file, then every stage started at ``iteration``, then the command line's overrides.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 from cfg import TASKS, apply_overrides, from_dict, to_dict
+from cfg.loader import one_line_yaml
 from cfg.registry import HEADER_KEY, qualify
 from multicritic_ppo.train_cfg import TrainCfg
 
@@ -20,14 +29,59 @@ from .env_cfg import EnvCfg
 
 
 @dataclass(frozen=True)
+class StageCfg:
+    """From learning iteration ``start_iteration`` on, ``overrides`` ({dotted.path: value}) apply."""
+
+    name: str
+    start_iteration: int
+    overrides: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.start_iteration < 1:
+            raise ValueError(f"stage '{self.name}': start_iteration must be >= 1 (the file's settings are the "
+                             f"first stage), got {self.start_iteration}")
+
+
+@dataclass(frozen=True)
 class TaskCfg:
     env: EnvCfg
     train: TrainCfg = TrainCfg()
+    stages: tuple[StageCfg, ...] = ()
+
+    def __post_init__(self) -> None:
+        starts = [s.start_iteration for s in self.stages]
+        if starts != sorted(set(starts)):
+            raise ValueError(f"stages must start at increasing iterations, got {starts}")
 
 
-def load_task(name: str, overrides: Sequence[str] = ()) -> TaskCfg:
-    """The frozen typed config of a registered task with dotted overrides (shorthands qualified)."""
-    return TASKS.load(name, TaskCfg, overrides)
+def load_task(name: str, overrides: Sequence[str] = (), iteration: int = 0) -> TaskCfg:
+    """The frozen typed config of a registered task at learning iteration ``iteration`` (its stages that
+    started by then applied), with dotted overrides (shorthands qualified) over it."""
+    if not iteration:
+        return TASKS.load(name, TaskCfg, overrides)
+    stages = TASKS.load(name, TaskCfg, overrides).stages
+    return TASKS.load(name, TaskCfg, [*stage_overrides(stages, iteration), *overrides])
+
+
+def stage_overrides(stages: Sequence[StageCfg], iteration: int) -> list[str]:
+    """The ``path=value`` overrides of every stage started at ``iteration``, in order."""
+    out = []
+    for stage in stages:
+        if stage.start_iteration <= iteration:
+            out += [f"{path}={one_line_yaml(value)}" for path, value in stage.overrides.items()]
+    return out
+
+
+def current_stage(stages: Sequence[StageCfg], iteration: int) -> str | None:
+    """The name of the stage running at ``iteration`` (None: the file's own settings)."""
+    started = [s.name for s in stages if s.start_iteration <= iteration]
+    return started[-1] if started else None
+
+
+def next_stage_start(stages: Sequence[StageCfg], iteration: int) -> int | None:
+    """The first iteration of the next stage after ``iteration`` (None: no stage follows)."""
+    later = [s.start_iteration for s in stages if s.start_iteration > iteration]
+    return min(later) if later else None
 
 
 def task_from_dict(raw: Mapping, overrides: Sequence[str] = ()) -> TaskCfg:

@@ -21,7 +21,7 @@ TINY = ["--num_envs", "4", "train.actor.hidden_dims=[32, 32]", "train.critic.hid
 def test_print_config_applies_overrides(capsys):
     train.main(["--task", "anymal_d_arm", "--print-config", "--num_envs", "7", "rewards.loco.scale=5"])
     cfg = yaml.safe_load(capsys.readouterr().out)
-    assert cfg["env"]["sim"]["num_envs"] == 7 and cfg["env"]["rewards"]["loco"]["scale"] == 5.0
+    assert cfg["env"]["sim"]["num_envs"] == 7 and cfg["env"]["rewards"]["mani"]["scale"] == 5.0
     assert cfg["train"]["algorithm"]["learning_rate"] == 3e-4 and cfg["train"]["num_steps_per_env"] == 24
 
 
@@ -302,3 +302,44 @@ def test_init_warm_starts_another_tasks_run_and_refuses_other_networks(tmp_path,
     assert torch.all(runner.alg.actor.distribution.std_param == 0.7) and not torch.all(saved["distribution.std_param"] == 0.7)
     with pytest.raises(ValueError, match="init_action_std must be > 0"):
         runner.warm_start(os.path.join(stand, "model_0.pt"), action_std=0.0)
+
+
+STAGES = "stages=[{name: louder, start_iteration: 2, overrides: {env.rewards.mani.scale: 5.0}}]"
+
+
+def test_a_stage_rebuilds_the_run_with_its_settings_at_its_first_iteration(tmp_path, capsys):
+    """Iterations 0-1 train with the file's mani scale 1, 2-3 with the stage's 5, in one invocation; the stage's
+    sitting config is what the checkpoints from 2 on are read with; a command-line override still wins."""
+    import play
+
+    run = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "4", "--log_root", str(tmp_path), *TINY,
+                      STAGES])
+    assert "stage 'louder' from iteration 2: rebuilding the env, resuming" in capsys.readouterr().out
+    assert {"model_1.pt", "model_3.pt", "config_resumed_2.yaml"} <= set(os.listdir(run))
+    scale = lambda ckpt: play.load_config("anymal_d_arm_fixed", run, [], os.path.join(run, ckpt)).env.rewards["mani"].scale  # noqa: E731
+    assert (scale("model_1.pt"), scale("model_3.pt")) == (1.0, 5.0)
+    assert yaml.safe_load(open(os.path.join(run, "config.yaml")))["env"]["rewards"]["mani"]["scale"] == 1.0
+
+
+def test_a_resume_inside_a_stage_takes_its_settings_and_the_command_line_wins(tmp_path, capsys):
+    from envs.tasks import load_task
+
+    run = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "3", "--log_root", str(tmp_path), *TINY,
+                      STAGES, "train.save_interval=1"])
+    assert load_task("anymal_d_arm_fixed", [STAGES], iteration=1).env.rewards["mani"].scale == 1.0
+    assert load_task("anymal_d_arm_fixed", [STAGES], iteration=2).env.rewards["mani"].scale == 5.0
+    assert load_task("anymal_d_arm_fixed", [STAGES, "rewards.mani.scale=2"], iteration=9).env.rewards["mani"].scale == 2.0
+    os.remove(os.path.join(run, "model_2.pt"))  # back to the end of the first stage
+    capsys.readouterr()
+    train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
+                "--resume", run, *TINY, STAGES])
+    assert "env.rewards.mani.scale: 1.0 -> 5.0" in capsys.readouterr().out  # the stage, named in the resume report
+
+
+def test_stages_must_start_after_iteration_0_in_order():
+    with pytest.raises(SystemExit, match="start_iteration must be >= 1"):
+        train.main(["--task", "anymal_d_arm_fixed", "--print-config",
+                    "stages=[{name: a, start_iteration: 0, overrides: {}}]"])
+    with pytest.raises(SystemExit, match=r"stages must start at increasing iterations, got \[5, 3\]"):
+        train.main(["--task", "anymal_d_arm_fixed", "--print-config", "stages=[{name: a, start_iteration: 5}, "
+                    "{name: b, start_iteration: 3}]"])
