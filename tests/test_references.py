@@ -209,7 +209,7 @@ def test_the_citation_check_finds_each_kind_and_nothing_else(tmp_path):
     root = _tree(tmp_path, {
         "envs/a.py": f'"""Rewards ({design_doc} 4.6)."""\nx = 1  # fine: MjSpec, spec.compile(), a specification\n',
         "cfg/t.yaml": "# the CPU recipe (" + "Iss" + "ue 21)\nkey: 1\n",
-        "docs/n.md": "T" + "issue 5 and issues of style are fine; " + "iss" + "ues 20 and 21 are not.\n",
+        "docs/n.md": "T" + "iss" + "ue 5 and issues of style are fine; " + "iss" + "ues 20 and 21 are not.\n",
         ".ci/run": "# see " + "iss" + "ue #7\n",
         "data/x.csv": design_doc + " 1, " + "iss" + "ue 1\n",  # not a scanned suffix
     })
