@@ -1,7 +1,7 @@
 """Every reference in the repository points at something in the repository.
 
-Over the repository's text files (``*.py``, ``*.yaml``, ``*.md`` and the ``.ci/`` scripts, outside ``.git``,
-``.venv``, ``logs`` and build folders):
+Over the repository's text files (``*.py``, ``*.yaml``, ``*.md``, ``*.xml``, the other text configs and the
+``.ci/`` scripts; outside ``.git``, ``.venv``, ``logs`` and build folders):
   (a) no citation of a design document that is not in the repository (the upper-case word S-P-E-C, the way
       section numbers of an external design file were once cited) and no tracker number (the word issue or
       issues, any case, followed by a number, with or without '#'): code and docs say what a thing is, not
@@ -25,7 +25,7 @@ from pathlib import Path
 THIS_FILE = Path(__file__).resolve()
 ROOT = THIS_FILE.parents[1]
 SKIP_DIRS = {".git", ".venv", "logs", "__pycache__", ".pytest_cache", "build", "dist", "node_modules"}
-SUFFIXES = {".py", ".yaml", ".yml", ".md"}
+SUFFIXES = {".py", ".yaml", ".yml", ".md", ".xml", ".ini", ".txt", ".toml", ".cfg", ".sh"}
 PATH_PREFIXES = ("cfg/", "envs/", "docs/", "scripts/", "deploy/", "robots/", "multicritic_ppo/", "benchmarks/",
                  "tests/", "checkpoints/")
 
