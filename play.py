@@ -1,4 +1,5 @@
-"""Run a trained policy: the paper's evaluation suite, plots, video, viewer, export (SPEC 7).
+"""Run a trained policy: the paper's evaluation suite, plots, video, viewer, export
+(docs/design.md, "Evaluation protocol").
 
     python play.py                        # the shipped policy: the targets suites, robustness, deploy loop, targets.md
     python play.py --run logs/anymal_d_arm_stand/<run> --eval linear,circle --out eval/
@@ -42,7 +43,7 @@ if not os.environ.get("DISPLAY"):
 from cfg import ConfigError
 
 DEFAULT_CHECKPOINT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "checkpoints", "anymal_d_arm_cpu",
-                                  "model.pt")  # the walk-and-reach teacher (issue 21)
+                                  "model.pt")  # the walk-and-reach teacher
 EVAL_OVERRIDES = ["env.randomization.enabled=false", "env.terrain.type=plane", "env.sim.episode_length_s=1000.0"]
 DEFAULT_LEGS = os.path.join(os.path.dirname(os.path.dirname(DEFAULT_CHECKPOINT)), "anymal_d_arm_walk_cpu", "model.pt")
 DEFAULT_STUDENT = os.path.join(os.path.dirname(os.path.dirname(DEFAULT_CHECKPOINT)), "anymal_d_arm_cpu_student", "model.pt")
@@ -68,9 +69,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--starts", type=int,
                    help=f"random initial states per run (reset noise and yaw as in training; default {DEFAULT_STARTS}, "
                         f"with --onnx {DEFAULT_DEPLOY_STARTS})")
-    p.add_argument("--perturb", metavar="SPEC", help="evaluate under a perturbation, e.g. push=0.5,every=3 or "
+    p.add_argument("--perturb", metavar="PERTURBATION", help="evaluate under a perturbation, e.g. push=0.5,every=3 or "
                    "friction=0.4,latency=1 (keys: " + ", ".join(perturb_keys()) + "; envs.eval.perturb)")
-    p.add_argument("--robustness", nargs="?", const="standard", metavar="SPEC;SPEC",
+    p.add_argument("--robustness", nargs="?", const="standard", metavar="P1;P2",
                    help="the robustness table: the standard perturbations (or these, ';'-separated) against none")
     p.add_argument("--no-robustness", action="store_true", help="skip the robustness table of a plain `play.py`")
     p.add_argument("--compare", metavar="LIST", help="controllers on the same suites and starts, the paper's Table 3: "

@@ -1,4 +1,5 @@
-"""Train a policy: multi-critic PPO (or the single-critic ablation), or distil a student (SPEC 6).
+"""Train a policy: multi-critic PPO (or the single-critic ablation), or distil a student
+(docs/design.md, "Run folders and checkpoints").
 
     python train.py --task anymal_d_arm_stand --num_envs 64 --max_iterations 5
     python train.py --task anymal_d_arm rewards.loco.scale=5 algorithm.multi_critic=false

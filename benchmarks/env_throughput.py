@@ -1,4 +1,4 @@
-"""Full environment step vs raw physics, side by side in one run (SPEC 8).
+"""Full environment step vs raw physics, side by side in one run (docs/design.md, "Performance protocol").
 
 For each N: one env of the task, --steps full ``env.step`` calls (all MDP work: commands, observations,
 rewards, randomization, terrain, resets), with the time spent inside the physics backend's ``step``

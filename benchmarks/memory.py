@@ -1,4 +1,4 @@
-"""Resident memory over a long training run (SPEC 8): is it flat?
+"""Resident memory over a long training run (docs/design.md, "Performance protocol"): is it flat?
 
 Trains ``--task`` with the runner of ``train.py`` for ``--minutes`` of wall time and samples the process's
 resident set size (RSS, /proc/self/status) after every iteration. Prints the RSS after the first

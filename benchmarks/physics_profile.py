@@ -1,4 +1,4 @@
-"""Where the physics time goes (issue 20): MuJoCo's own stage timers (``mjData.timer``) for this robot, on the
+"""Where the physics time goes: MuJoCo's own stage timers (``mjData.timer``) for this robot, on the
 flat plane and the rough terrain of the training task, for standing robots (the training reset states,
 targets = default pose +- 0.15 rad, new every control step) and falling ones (the same states tipped over by
 90 deg about x, dropped from 0.4 m, targets +- 1.5 rad around the default pose: an untrained policy's robot
@@ -12,7 +12,7 @@ physics substep in each stage and its share, with the mean number of contacts an
     python benchmarks/physics_profile.py --robots 8 --seconds 2
     python benchmarks/physics_profile.py --candidates     # physics settings: cost per control step + stance
 
-``--candidates`` times candidate physics settings (issue 20) per 20 ms control step (substeps x mj_step) for
+``--candidates`` times candidate physics settings per 20 ms control step (substeps x mj_step) for
 standing robots on both terrains, interleaved over --repeats rounds (medians), with the stance check of
 ``tests/robots/test_model.py`` at each setting: a robot at the default pose under PD on the plane, 2 s to
 settle, then 5 s: torso height drift and foot slip [mm]. A setting is a candidate for the recipes only if

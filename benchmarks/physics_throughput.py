@@ -1,4 +1,4 @@
-"""Raw physics throughput of the CPU MuJoCo backend: robot-substeps per second (SPEC 8, the physical limit).
+"""Raw physics throughput of the CPU MuJoCo backend: robot-substeps per second (the physical limit).
 
 Each measurement resets N robots to the standing pose, then steps 8 substeps per control step with new
 random joint targets (default pose +- 0.15 rad) every control step, no MDP work. Reported: the median

@@ -1,4 +1,5 @@
-"""PPO update time: multi-critic (3 critics, separate and batched) vs single-critic, same batch (SPEC 8).
+"""PPO update time: multi-critic (3 critics, separate and batched) vs single-critic, same batch
+(docs/design.md, "Performance protocol").
 
 One update = compute_returns + 8 epochs x 4 mini-batches on a filled rollout of N envs x T steps with the
 task's observation sizes (155 + 32), 18 actions, [512, 256, 128] networks, ELU, observation normalisation.

@@ -1,4 +1,5 @@
-"""End-to-end training throughput: environment steps per second, collection vs learning time (SPEC 8).
+"""End-to-end training throughput: environment steps per second, collection vs learning time
+(docs/design.md, "Performance protocol").
 
 For each N, the runner of ``train.py`` (multi-critic PPO, the task's networks, 24 steps per env) runs
 --iterations iterations per thread setting; the settings are interleaved --repeats times and the medians
@@ -6,7 +7,7 @@ reported. The thread settings compare torch's thread count while collecting (the
 and while learning; MuJoCo always uses every CPU.
 
     python benchmarks/train_throughput.py --task anymal_d_arm --num-envs 256 1024
-    python benchmarks/train_throughput.py --compare                      # issue 20: PREVIOUS vs NEW, per task
+    python benchmarks/train_throughput.py --compare                      # PREVIOUS vs NEW, per task
     python benchmarks/train_throughput.py --compare --tasks anymal_d_arm --new train.algorithm.num_mini_batches=2
 
 ``--compare`` builds, per task (default anymal_d_arm and anymal_d_arm_stand_cpu, N = 512), one runner with
@@ -35,7 +36,7 @@ from envs.tasks import load_task  # noqa: E402
 from multicritic_ppo import Runner, to_rsl_rl  # noqa: E402
 
 SETTINGS = {"collect 1 / learn all": (1, 0), "collect all / learn all": (0, 0)}
-# issue 20's first candidate CPU settings (README "Performance"; the stand recipe's v9 took its physics and
+# the candidate CPU settings (docs/results/training_speed.md; the stand recipe's v9 took its physics and
 # critics of [64, 64] with 6 epochs): 200 Hz x 4 PGS 10 physics, actor [256, 128], critics [128, 128], 5 epochs
 CPU_PHYSICS = ["env.sim.timestep=0.005", "env.sim.decimation=4", "env.sim.solver=pgs", "env.sim.iterations=10"]
 CPU_PHYSICS_NEWTON = ["env.sim.timestep=0.005", "env.sim.decimation=4", "env.sim.solver=newton",

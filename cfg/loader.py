@@ -1,4 +1,4 @@
-"""YAML -> frozen typed dataclasses, with dotted command-line overrides (SPEC 6).
+"""YAML -> frozen typed dataclasses, with dotted command-line overrides (docs/design.md, "Configuration").
 
     raw = load_yaml("cfg/anymal_d_arm.yaml")            # follows `base:` chains, deep-merged
     raw = apply_overrides(raw, ["env.sim.num_envs=64"])  # values parsed as YAML

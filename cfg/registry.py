@@ -1,4 +1,4 @@
-"""The task registry: task name -> YAML file in ``cfg/`` (SPEC 6).
+"""The task registry: task name -> YAML file in ``cfg/`` (docs/design.md, "Configuration").
 
 A task is configuration only: one YAML file ``cfg/<name>.yaml`` (a short diff over ``base.yaml``) with a
 ``task:`` header (``gym_id``, ``description``), an ``env`` and a ``train`` section. Every such file in

@@ -6,8 +6,8 @@ loop (``play.py --onnx``) and the diagnostics (``scripts/diagnose_policy.py``).
 
 Fixed numbers, independent of the training curriculum (whose torso-height termination ramps), so the
 tables of two policies, or of the env and the deploy loop, count the same events. They equal the final
-training terminations of SPEC 4.7. The function works elementwise on numpy arrays, torch tensors and
-floats alike.
+training terminations (docs/design.md, "Terminations"). The function works elementwise on numpy arrays,
+torch tensors and floats alike.
 """
 
 from __future__ import annotations

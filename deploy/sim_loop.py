@@ -1,7 +1,7 @@
 """A plain MuJoCo loop around the ONNX controller, as a robot's onboard computer would run it, and a
 sim-to-sim check: the same runs at the policy's training physics (read from the ONNX card), at the paper's
 400 Hz Newton and at another setting (default 1 kHz Newton), with the paper's metrics for each and the change
-of the mean dr and dtheta against the training physics (issue 20's gate: within 20 %). numpy + mujoco +
+of the mean dr and dtheta against the training physics (the sim-to-sim check: within 20 %). numpy + mujoco +
 onnxruntime only.
 
     python play.py --onnx exports/policy.onnx --eval linear,circle [--timestep 0.001 --solver cg]
@@ -106,7 +106,7 @@ def initial_state(model: mujoco.MjModel, robot, robot_cfg: dict, seed: int, star
 def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base_command=(0.0, 0.0, 0.0),
              max_duration: float | None = None, start: int = 0, controller: str = "policy") -> dict:
     """One evaluation run from random start ``start`` in a fresh simulation (cut after ``max_duration`` s);
-    the record of SPEC 7 with the torso height. ``controller``: the ONNX policy, or a baseline
+    the evaluation protocol's record with the torso height. ``controller``: the ONNX policy, or a baseline
     (``deploy.baselines.loop``: decoupled -- the ONNX is its legs policy --, wbik -- the ONNX's card only)."""
     card = Card.from_session(ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"]))
     robot = robots.ROBOTS[card.env["robot"]["name"]]

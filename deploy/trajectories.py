@@ -1,4 +1,4 @@
-"""Evaluation paths of the EE in the task frame T (SPEC 7, paper sec. 4).
+"""Evaluation paths of the EE in the task frame T (docs/design.md, "Evaluation protocol"), paper sec. 4.
 
 A path is a dense polyline in T traversed at constant speed v: the desired position at time t is the
 point at arc length s = v t. The orientation along it is the paper's "pointing outwards along torso -> EE

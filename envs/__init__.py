@@ -1,4 +1,4 @@
-"""The batched loco-manipulation environment (SPEC 3-4) and its adapters.
+"""The batched loco-manipulation environment and its adapters (docs/design.md, "Data flow").
 
     import envs
     env = envs.make("anymal_d_arm_stand", num_envs=64)           # rsl-rl VecEnv

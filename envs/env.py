@@ -1,4 +1,5 @@
-"""The batched loco-manipulation environment (SPEC 1 and 4): a scene, a physics backend and MDP managers.
+"""The batched loco-manipulation environment: a scene, a physics backend and MDP managers
+(docs/design.md, "The environment step").
 
 ``LocoManipEnv.step`` runs one 50 Hz control step for all envs, in this order, each stage in one place:
   1. actions -> joint position targets; interval disturbances and pushes     (mdp.actions, mdp.randomization)

@@ -1,4 +1,4 @@
-"""Typed configuration of the loco-manipulation environment (SPEC 4). One frozen dataclass per section.
+"""Typed configuration of the loco-manipulation environment. One frozen dataclass per section.
 
 Every field has its unit and meaning beside it; defaults are those of the paper's teacher task
 (``cfg/base.yaml`` writes them out). YAML loads into these classes through ``cfg.loader``.
@@ -62,7 +62,7 @@ class RobotCfg:
 
 @dataclass(frozen=True)
 class ActionsCfg:
-    # q_target = q_ref + scale * clamp(a / sigma, -1, 1), clipped to the joint limits (SPEC 4.2)
+    # q_target = q_ref + scale * clamp(a / sigma, -1, 1), clipped to the joint limits (docs/design.md, "Actions")
     # q_ref per joint group: "current", the joint positions now (the paper's: a PD torque of kp * offset,
     # whatever the pose); "default", the default pose (the standard of legged_gym / Isaac Lab: a = 0 holds the
     # stance), which the decoupled baseline's legs policy uses (cfg/anymal_d_arm_walk_cpu.yaml) while its arm
@@ -78,7 +78,7 @@ class ActionsCfg:
     latency_steps: int = 0
     latency_substeps: int = 0  # < sim.decimation
     # the arm's PD targets are its default joint positions and its actions are ignored (observed as 0): the
-    # legs-only policy of the decoupled baseline (issue 22), whose arm a separate controller moves
+    # legs-only policy of the decoupled baseline, whose arm a separate controller moves
     hold_arm: bool = False
 
     def __post_init__(self) -> None:
@@ -92,7 +92,7 @@ class ActionsCfg:
 
 @dataclass(frozen=True)
 class EeCommandCfg:
-    """EE trajectories in the task frame T (SPEC 4.4)."""
+    """EE trajectories in the task frame T (docs/design.md, "EE trajectories")."""
 
     sphere_radius: float = 1.0  # [m] goals uniform in this ball around the shoulder
     reject_box_min: tuple[float, float, float] = (-0.6, -0.45, -0.45)  # [m] torso+hips cuboid in T
@@ -264,7 +264,8 @@ class TerminationsCfg:
 
 @dataclass(frozen=True)
 class RandomizationCfg:
-    """Domain randomization (SPEC 4.8); ranges are U(low, high), symmetric ones U(-x, x) per axis."""
+    """Domain randomization (docs/design.md, "Domain randomization"); ranges are U(low, high), symmetric ones
+    U(-x, x) per axis."""
 
     enabled: bool = True
     # static friction, per foot, at reset (MuJoCo's one sliding friction; the feet have contact priority, so it

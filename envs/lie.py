@@ -1,4 +1,4 @@
-"""Quaternions and the Lie group SO(3), batched in torch (SPEC 4.3).
+"""Quaternions and the Lie group SO(3), batched in torch (docs/design.md, "Frames").
 
 Conventions:
   * quaternions are (w, x, y, z), Hamilton product, active rotations: ``quat_apply(q, v) = R(q) v``;

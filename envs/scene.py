@@ -2,8 +2,8 @@
 
 ``Scene.read`` is stage 3 of the env step: it turns the backend's raw batched arrays (``PhysicsState``)
 into named, frame-resolved robot quantities (``RobotData``), all as torch tensors on the env device.
-Frames (SPEC 4.3): W world, B base (torso), C control (torso position, torso yaw only), T task (torso
-x, y and yaw, at a fixed height above the ground).
+Frames (docs/design.md, "Frames"): W world, B base (torso), C control (torso position, torso yaw only),
+T task (torso x, y and yaw, at a fixed height above the ground).
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""Tasks (SPEC 6): the typed schema of a task file and loading a registered task or a saved run's config.
+"""Tasks: the typed schema of a task file and loading a registered task or a saved run's config
+(docs/design.md, "Configuration").
 
 A task file (``cfg/<name>.yaml``, registered by ``cfg.TASKS``) has an ``env`` section (``envs.env_cfg.EnvCfg``)
 and a ``train`` section (``multicritic_ppo.train_cfg.TrainCfg``).

@@ -1,4 +1,4 @@
-"""rsl-rl adapter: the environment as an ``rsl_rl.env.VecEnv`` (SPEC 6).
+"""rsl-rl adapter: the environment as an ``rsl_rl.env.VecEnv`` (docs/design.md, "The environment step").
 
 step(actions) -> (observations TensorDict, reward (N,), dones (N,), extras) with
     extras["time_outs"]           (N,) truncations, bootstrapped by every critic

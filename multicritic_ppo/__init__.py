@@ -1,4 +1,5 @@
-"""Multi-critic PPO on rsl-rl (SPEC 5): model, storage, algorithm, runner, export, training config."""
+"""Multi-critic PPO on rsl-rl: model, storage, algorithm, runner, export, training config
+(docs/design.md, "Multi-critic PPO")."""
 
 from .model import BatchedMLP, MultiCriticModel
 from .ppo import MultiCriticPPO

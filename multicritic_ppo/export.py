@@ -1,4 +1,5 @@
-"""Export of a trained actor (with its observation normaliser) to ONNX and TorchScript (SPEC 5).
+"""Export of a trained actor (with its observation normaliser) to ONNX and TorchScript
+(docs/design.md, "Deployment card").
 
 Both files take one input ``obs`` (B, obs_dim) with a dynamic batch axis B and return the deterministic
 actions (B, num_actions). Every export is checked against torch on a random batch before it is kept: the

@@ -1,4 +1,4 @@
-"""The multi-critic model: one value MLP per reward group (SPEC 5).
+"""The multi-critic model: one value MLP per reward group (docs/design.md, "Multi-critic PPO").
 
 ``MultiCriticModel`` is an rsl-rl ``MLPModel`` (same observation groups, the same running observation
 normaliser) whose head is G separate MLPs; ``forward`` returns the values (N, G), column g estimating the
@@ -10,7 +10,7 @@ return of reward group g. Two layouts of the same function:
     (G, in, out) and ``critics.biases.<l>`` (G, 1, out).
 Both layouts initialise each critic like ``rsl_rl.modules.MLP`` (PyTorch's default Linear init).
 
-The design's ``MultiCriticActorCritic`` (SPEC 5) is, in rsl-rl 5/6 terms, two models: the actor, a stock
+The design's ``MultiCriticActorCritic`` is, in rsl-rl 5/6 terms, two models: the actor, a stock
 ``MLPModel`` with a Gaussian output distribution, and this critic model; ``MultiCriticPPO`` holds both.
 """
 

@@ -1,4 +1,5 @@
-"""Multi-critic PPO (SPEC 5, paper sec. 3.4) as a subclass of rsl-rl's ``PPO`` (rsl-rl-lib 6.1).
+"""Multi-critic PPO (docs/design.md, "Multi-critic PPO"), paper sec. 3.4, as a subclass of rsl-rl's ``PPO``
+(rsl-rl-lib 6.1).
 
 Rewards come in G groups (the env's ``extras["reward_groups"]``, (N, G)); critic g estimates V_g. Per
 group g, with d_t = 1 if the episode ended at t:

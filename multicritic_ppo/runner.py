@@ -1,5 +1,6 @@
 """The training runner: rsl-rl's ``OnPolicyRunner`` (rsl-rl-lib 6.1) with what this codebase needs on top
-(SPEC 5-6). ``learn`` is rsl-rl's own loop; this class adds, through its hooks:
+(docs/design.md, "Run folders and checkpoints"). ``learn`` is rsl-rl's own loop; this class adds, through its
+hooks:
 
   * the env is told the learning iteration before each iteration (``set_learning_iteration``: curricula),
     first in ``learn`` and then from an rsl-rl iteration callback; a distilled student's env goes on from its

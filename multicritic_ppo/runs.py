@@ -1,5 +1,5 @@
-"""Run folders and checkpoints (SPEC 6): the one module that ``train.py``, ``play.py`` and ``scripts/`` use to
-find, create and read runs.
+"""Run folders and checkpoints (docs/design.md, "Run folders and checkpoints"): the one module that
+``train.py``, ``play.py`` and ``scripts/`` use to find, create and read runs.
 
 A run folder ``<log_root>/<task>/<timestamp>[_<run_name>]/`` holds the resolved ``config.yaml`` of its first
 sitting (and per ``--resume`` its sitting's ``config_resumed_<s>.yaml``, s the first iteration it trains, and the

@@ -1,4 +1,4 @@
-"""Rollout storage with per-group rewards, values and returns (SPEC 5).
+"""Rollout storage with per-group rewards, values and returns (docs/design.md, "Multi-critic PPO").
 
 On top of rsl-rl's ``RolloutStorage`` (whose ``rewards`` keep the summed reward, so the stock pieces that
 read it still work):

@@ -1,4 +1,4 @@
-"""Typed configuration of training (SPEC 5-6): the ``train`` section of a task file.
+"""Typed configuration of training: the ``train`` section of a task file.
 
 Defaults are the paper's teacher hyperparameters (table 7) and student distillation (table 8).
 ``to_rsl_rl`` turns it into the nested ``class_name`` dict rsl-rl's runners expect (a fresh dict each call:

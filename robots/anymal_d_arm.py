@@ -36,7 +36,7 @@ _LEG_DEFAULT = {"LF": (0.0, 0.4, -0.8), "LH": (0.0, -0.4, 0.8), "RF": (0.0, 0.4,
 DEFAULT_LEG_POS = tuple(v for leg in FEET for v in _LEG_DEFAULT[leg])
 DEFAULT_JOINT_POS = DEFAULT_ARM_POS + DEFAULT_LEG_POS
 
-# Joint limits [rad] in actuator order (SPEC 2).
+# Joint limits [rad] in actuator order.
 _HAA_LIMITS = {"LF": (-0.785, 0.611), "LH": (-0.785, 0.611), "RF": (-0.611, 0.785), "RH": (-0.611, 0.785)}
 ARM_LIMITS = ((-4.31, 4.31), (-1.72, 1.72), (0.0, 3.09), (-4.71, 4.71), (-1.82, 1.82), (-1.57, 4.71))
 LEG_LIMITS = tuple(lim for leg in FEET for lim in (_HAA_LIMITS[leg], (-9.42, 9.42), (-9.42, 9.42)))
@@ -49,7 +49,7 @@ KP = (100.0,) * 6 + (80.0,) * 12  # [N m / rad]
 KD = (5.0,) * 6 + (2.0,) * 12  # [N m s / rad]
 ARMATURE = (0.02,) * 6 + (0.0,) * 12  # [kg m^2]; the light wrist is unstable at 400 Hz without it
 
-# Masses [kg] (SPEC 2).
+# Masses [kg].
 TORSO_MASS = 26.36
 LEG_LINK_MASSES = {"HIP": 0.366, "THIGH": 5.132, "SHANK": 0.796}
 ARM_LINK_MASSES = {

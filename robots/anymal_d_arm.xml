@@ -1,7 +1,7 @@
 <!--
   ANYmal-D-like quadruped with a DynaArm-like 6-DoF arm, written for this repository with primitive geoms.
 
-  Facts (positions, masses, limits, gains) follow SPEC section 2 (public ANYmal D URDF and Duatic DynaArm
+  Facts (positions, masses, limits, gains) follow the public ANYmal D URDF and Duatic DynaArm
   description); link inertias and centres of mass that the facts do not give are estimates from primitive
   shapes (solid cylinders / rods of the link's length) and are marked "estimate".
 
@@ -11,7 +11,8 @@
       the arm is the torso's first child so that qpos[7:] is in actuator (= action) order.
     * arm joints: shoulder_rotation z, shoulder_flexion y, elbow_flexion y, forearm_rotation z,
       wrist_flexion y, wrist_rotation z (axes of the parent frame at q = 0, arm pointing up).
-    * site "ee": the flange frame; z along the tool (outwards), x the EE "down" axis of SPEC 4.4.
+    * site "ee": the flange frame; z along the tool (outwards), x the EE "down" axis of the goal orientations
+      (docs/design.md, "EE trajectories").
   Contacts (contype / conaffinity bits): 1 = ground, 2 = arm.
     ground      contype 1 conaffinity 0
     torso, legs contype 0 conaffinity 3   (touch the ground and the arm)
@@ -111,7 +112,7 @@
                     <inertial pos="0 0 0.0045" mass="0.048" diaginertia="0.00002 0.00002 0.00004"/>
                     <geom class="visual" type="cylinder" size="0.04 0.0045" pos="0 0 0.0045" rgba="0.9 0.2 0.2 1"/>
                     <site name="ee" pos="0 0 0.009" size="0.01"/>
-                    <!-- EE payload for mass randomization (SPEC 4.8): 0 kg nominal, a point mass at the flange -->
+                    <!-- EE payload for mass randomization: 0 kg nominal, a point mass at the flange -->
                     <body name="ee_payload" pos="0 0 0.009">
                       <inertial pos="0 0 0" mass="0" diaginertia="0 0 0"/>
                     </body>

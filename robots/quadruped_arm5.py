@@ -1,7 +1,7 @@
 """Constants of a small quadruped with a 5-DoF arm (`quadruped_arm5.xml`): the second robot, which shows that
 a new robot is one MJCF file, one module like this one and a task YAML (``cfg/quadruped_arm5_stand.yaml``).
 
-Not a model of a real robot: every number differs from anymal_d_arm on purpose (issue 19), so that code
+Not a model of a real robot: every number differs from anymal_d_arm on purpose, so that code
 assuming 18 joints, a 6-DoF arm or ANYmal's heights fails its tests. Orders: actions / actuators /
 ``qpos[7:]``: arm (5) then legs LF, LH, RF, RH x (HAA, HFE, KFE); feet LF, LH, RF, RH.
 """

@@ -1,5 +1,5 @@
 <!--
-  A small quadruped with a 5-DoF arm: the second robot of this repository (issue 19), made to differ from
+  A small quadruped with a 5-DoF arm: the second robot of this repository, made to differ from
   anymal_d_arm in every number the MDP could silently assume (link lengths ~0.7x, ~27 kg instead of ~62 kg,
   an arm of five joints, other joint names, limits and gains). Primitive geoms; inertias are estimates from
   the shapes. Not a model of any real robot.

@@ -29,9 +29,10 @@
 
 ``--stochastic`` acts with samples of the policy's Gaussian (its learned std, as in training; seeded by
 ``--seed``) instead of its mean, the deterministic action every evaluation uses: a policy whose torso stands
-only under its training noise sinks in 1 and 2 without it and stands with it (README, issue 20). ``--parts``
-runs a subset (e.g. ``--parts 2``). The config is the run's (``multicritic_ppo.runs.run_config``,
-overrides on top) and the checkpoint's iteration sets the curricula, as in ``play.py``.
+only under its training noise sinks in 1 and 2 without it and stands with it
+(docs/experiments/stand_recipe_v9.md). ``--parts`` runs a subset (e.g. ``--parts 2``). The config is the run's
+(``multicritic_ppo.runs.run_config``, overrides on top) and the checkpoint's iteration sets the curricula, as
+in ``play.py``.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Issue 20's learning gate on a controlled run, several seeds per setting: does a settings change make the
+"""A learning gate on a controlled run, several seeds per setting: does a settings change make the
 policy learn worse per env step?
 
 Each run is the learning test's (tests/multicritic_ppo/test_learning.py): the fixed-base arm task, 256 envs x
@@ -15,10 +15,10 @@ one draw of a chaotic process, so compare settings only by these spreads.
 
 ``--recipe-arm`` sets the task up as the CPU recipes' first stage does (RECIPE_ARM): arm actions offset from
 the default pose by up to 1 rad (the paper's offsets from the current joints make an arm action a torque and
-the exploration noise a random walk of the joints, README "The walk-and-reach recipe"), goals within 0.5 m
+the exploration noise a random walk of the joints, docs/experiments/walk_reach_recipe.md), goals within 0.5 m
 of the EE, and the coarse EE position kernel Phi(e, 0.25) beside the paper's Phi(e, 0.005), which is ~0 at
-the untrained arm's 0.4-0.6 m. Without it whether a seed learns in 80 iterations is a draw (README
-"Performance", the gate over seeds).
+the untrained arm's 0.4-0.6 m. Without it whether a seed learns in 80 iterations is a draw
+(docs/results/training_speed.md, "The learning gate").
 """
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ SETTINGS = {
     "physics_pgs": PHYSICS_PGS,  # 200 Hz x 4, PGS 10 iterations
     "physics_newton": PHYSICS_NEWTON,  # 200 Hz x 4, Newton, tolerance 1e-5
     "update": UPDATE,  # [128, 128] critics, 5 epochs
-    "pgs_update": PHYSICS_PGS + UPDATE,  # issue 20's first candidate (README "Performance")
+    "pgs_update": PHYSICS_PGS + UPDATE,  # the first candidate CPU settings
     "newton_update": PHYSICS_NEWTON + UPDATE,
 }
 RECIPE_ARM = ["env.actions.arm_reference=default", "env.actions.arm_scale=1.0",

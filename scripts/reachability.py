@@ -1,4 +1,4 @@
-"""How many of a task's EE goals can the robot reach at all (issue 21)? Inverse kinematics (Pinocchio) over
+"""How many of a task's EE goals can the robot reach at all? Inverse kinematics (Pinocchio) over
 goals drawn exactly as the task's EE command draws them (``sample_goal_positions``, ``reference_orientation``,
 ``perturb_orientation``), before blaming a policy for the error left on them.
 

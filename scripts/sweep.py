@@ -1,4 +1,5 @@
-"""Run a grid of training runs, one per combination of override values (SPEC 6: reward-scaling sweeps).
+"""Run a grid of training runs, one per combination of override values (reward-scaling sweeps, single vs
+multi critic).
 
     python scripts/sweep.py --task anymal_d_arm rewards.loco.scale=1,5,10 algorithm.multi_critic=true,false \
         -- --num_envs 256 --max_iterations 500 --seed 1

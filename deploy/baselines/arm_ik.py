@@ -1,6 +1,5 @@
 """The decoupled baseline's arm controller: damped least-squares differential IK on the arm Jacobian, from
-the measured torso pose, at the policy's control rate (issue 22; the separate arm controllers of the paper's
-baselines).
+the measured torso pose, at the policy's control rate (the separate arm controllers of the paper's baselines).
 
 Per control step of dt, with the measured state (q, v) (Pinocchio's, ``kinematics.Kinematics``), the EE pose
 (p, R), its desired pose (p_d, R_d) and desired twist (v_d, w_d) in world axes:

@@ -1,4 +1,5 @@
-"""Pinocchio's model of a robot description's MJCF, and the MuJoCo -> Pinocchio state maps (SPEC 2).
+"""Pinocchio's model of a robot description's MJCF, and the MuJoCo -> Pinocchio state maps
+(docs/design.md, "Conventions").
 
 MuJoCo's free joint is (position, quaternion w x y z) with the linear velocity in the world frame and the
 angular velocity in the body frame; Pinocchio's free flyer is (position, quaternion x y z w) with both

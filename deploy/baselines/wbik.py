@@ -1,36 +1,28 @@
 """The model-based whole-body baseline (standing): whole-body differential IK on Pinocchio producing all
-joint targets at the control rate -- the simplest honest stand-in for the paper's whole-body MPC row.
+joint targets at the control rate -- the simplest honest stand-in for the paper's whole-body MPC row
+(docs/design.md, "Controller comparison"; what each part fixes: docs/experiments/whole_body_ik.md).
 
 Per control step of dt, from the measured state (q, v) with the velocity variables nu = Pinocchio's v (torso
 twist 6 + joints), four tasks in strict priority (each solved in the null space of those above it):
-  1. feet:    J_c nu = 0                                every foot stays where it stands (12 rows). No position
-                                                         feedback: on a floating base a foot error could only be
-                                                         "fixed" by moving the whole robot, which friction does
-                                                         not allow (measured: feedback on the reset positions
-                                                         kept the EE ~10 cm off a standing path)
-  2. balance: J_com,xy nu = K_c (c_feet - c)_xy           the centre of mass of the weight the feet carry over
-                                                         the feet's centroid (2 rows; without it the IK leans
-                                                         the torso to reach and the robot tips over: 16 of 16
-                                                         workspace-sweep approaches fell)
-  3. EE:      J_ee nu = [v_d; w_d] + K e_ee              twist feed-forward + clamped pose feedback (6 rows)
-  4. posture: nu = K_p [e_torso; q_default - q]          torso to the robot's nominal height and upright (heading
-                                                         free), joints to the default pose (a weak regulariser
-                                                         of what is left)
+  1. feet:    J_c nu = 0                          every foot stays where it stands (12 rows; no position
+                                                   feedback: friction does not let the robot correct a foot)
+  2. balance: J_com,xy nu = K_c (c_feet - c)_xy   the centre of mass of the weight the feet carry over the
+                                                   feet's centroid (2 rows)
+  3. EE:      J_ee nu = [v_d; w_d] + K e_ee        twist feed-forward + clamped pose feedback (6 rows)
+  4. posture: nu = K_p [e_torso; q_default - q]    torso to the robot's nominal height and upright (heading
+                                                   free), joints to the default pose (a weak regulariser of
+                                                   what is left)
 with the level solutions  nu_k = nu_k-1 + (J_k N_k-1)^+ (t_k - J_k nu_k-1),  N_k = N_k-1 - (J_k N_k-1)^+ J_k N_k-1,
 where below the feet A^+ = W^-1/2 (A W^-1/2)^# is the W-weighted pseudo-inverse (least nu^T W nu; # damped
 near singular poses), W = diag(body_weight on the torso twist and the leg joints, 1 on the arm joints): the arm
-does what it can and the body moves for the rest. (With W = I the least-norm solution moves the EE mostly by
-turning the torso -- its lever arm is long -- which the legs' PD drives realise slowly: measured, the EE
-stayed ~9 cm off a standing linear path.) A joint at a limit that nu would push beyond is held (its column
-zeroed, solved again). The joint part of nu is clipped to the velocity limits and integrated into the
+does what it can and the body moves for the rest. A joint at a limit that nu would push beyond is held (its
+column zeroed, solved again). The joint part of nu is clipped to the velocity limits and integrated into the
 commanded joints q_c, within max_lead of the measured ones for the arm (as ``arm_ik``) and the smaller
 max_leg_lead for the legs (closed chains through the ground: commands integrated open-loop there wind up into
-internal forces -- measured: leads of 0.3 rad on most leg joints with the arm's bound); the torso part of nu
-is what the legs' joint motion does to the torso while the feet stay. The position targets add the static
-torques of the measured pose through the drives' stiffness, q_target = q_c + tau_static / k_p
-(``Kinematics.static_torques``: gravity carried by least-norm foot forces): without it the PD drives only push
-once they lag, the torso sags and the integrated targets run ahead of the joints until the stance oscillates
-(measured: 4 of 4 standing runs fell within 4 s).
+internal forces); the torso part of nu is what the legs' joint motion does to the torso while the feet stay.
+The position targets add the static torques of the measured pose through the drives' stiffness,
+q_target = q_c + tau_static / k_p (``Kinematics.static_torques``: gravity carried by least-norm foot forces),
+so the drives carry the robot's weight without first lagging behind their targets.
 
 What it leaves out, said plainly: no dynamics beyond that static feed-forward (no inertia, no contact-force
 optimisation or friction cones, no balance beyond kinematics: the torso only moves as far as the stance
@@ -49,14 +41,12 @@ from .kinematics import Kinematics, clamp_norm, damped_pinv, pose_error
 
 @dataclass(frozen=True)
 class WbikCfg:
-    # gains, weights and leads chosen on the standing linear runs at 0.1 m/s (3 starts x 3 axes, dr mean):
-    # unweighted, gains 4 and leg lead 0.1: 6.3 cm; body weight 1000, gains 2, leg lead 0.05: 0.8 cm (issue 22 note)
+    # gains, weights and leads chosen on the standing linear runs at 0.1 m/s (docs/experiments/whole_body_ik.md)
     pos_gain: float = 2.0  # [1/s] EE position feedback
     rot_gain: float = 2.0  # [1/s] EE orientation feedback
     posture_gain: float = 1.0  # [1/s] torso and joints back to their reference
     com_gain: float | None = 2.0  # [1/s] the centre of mass over the feet (None: no balance task)
     com_margin: float = 0.02  # [m] how far from the feet's centroid the centre of mass may be before it is moved
-    #   (workspace sweep, 4 starts: margin 0.05: 2/4 falls, 8.4 cm; 0.02: 1/4, 5.4 cm; 0 (gain 4): 0/4, 11.6 cm)
     max_pos_error: float = 0.1  # [m]
     max_rot_error: float = 0.5  # [rad]
     damping: float = 0.05  # lambda at a singular pose

@@ -1,4 +1,5 @@
-"""The evaluation suite of SPEC 7: paths, runs, rollouts, metrics and reports (used by ``play.py``).
+"""The evaluation suite: paths, runs, rollouts, metrics and reports (used by ``play.py``)
+(docs/design.md, "Evaluation protocol").
 
 From Python, an own path through the same machinery as ``play.py --path``::
 

@@ -1,4 +1,4 @@
-"""Model-based controllers (``deploy.baselines``, torch-free) as policies of the evaluation env (issue 22).
+"""Model-based controllers (``deploy.baselines``, torch-free) as policies of the evaluation env.
 
 One controller drives the env's batch of robots; per control step it reads the env's measured state and the step's EE
 command -- the waypoint the env's twist command moves to (``commands.ee.waypoint_pos/quat``, task frame T)

@@ -1,4 +1,4 @@
-"""The paper's controller comparison (its Table 3, issue 22): the same suites, starts and metrics for each
+"""The paper's controller comparison (its Table 3): the same suites, starts and metrics for each
 controller, and a table shaped like the paper's with its numbers beside ours.
 
     policy     the evaluated whole-body policy (``--run`` / ``--checkpoint``)            paper row: Multi-critic (Ours)

@@ -1,4 +1,5 @@
-"""Tracking metrics of an evaluation run (SPEC 7), from sampled desired and measured EE poses.
+"""Tracking metrics of an evaluation run, from sampled desired and measured EE poses
+(docs/design.md, "Evaluation protocol").
 
 Over the valid steps k of a run (trajectory phase, before any fall), with poses in the task frame T:
     dr         mean |r_k - r_des,k|                  [m]

@@ -1,4 +1,4 @@
-"""Headless video of an evaluation run and the interactive viewer (SPEC 7).
+"""Headless video of an evaluation run and the interactive viewer.
 
 Offscreen rendering uses MuJoCo's ``Renderer``; choose the GL backend with ``MUJOCO_GL`` (``egl`` or
 ``osmesa``) before MuJoCo is imported (``play.py`` defaults to ``egl`` when there is no display). The

@@ -1,5 +1,6 @@
-"""Evaluation outputs (SPEC 7): ``metrics.json`` records, markdown tables shaped like the paper's tables 1
-and 3, and PNG plots (desired vs measured EE position and velocity, the 3D path, foot heights)."""
+"""Evaluation outputs (docs/design.md, "Evaluation protocol"): ``metrics.json`` records, markdown tables
+shaped like the paper's tables 1 and 3, and PNG plots (desired vs measured EE position and velocity, the 3D
+path, foot heights)."""
 
 from __future__ import annotations
 
@@ -28,8 +29,8 @@ PAPER_ROWS = (("linear", "Linear"), ("circle", "Circular"), ("semicircle", "Semi
 
 
 def records(trace: Trace, extra: dict | None = None) -> list[dict]:
-    """One record per run and start in SPEC 7's format, plus the name, the start, the RMSE of the velocities,
-    dr_max, the torso height (mean and minimum over the scored steps [m]), the base velocity error
+    """One record per run and start in the evaluation protocol's format, plus the name, the start, the RMSE of
+    the velocities, dr_max, the torso height (mean and minimum over the scored steps [m]), the base velocity error
     ``vel_error`` (mean |v_cmd,xy - v_xy| over the scored steps [m/s]: drift when standing) and whether a fall came during
     the approach (``approach_falls``; such a run has no scored steps and no errors); ``extra`` is added to
     every record (e.g. the perturbation)."""

@@ -1,4 +1,5 @@
-"""The evaluation suites of SPEC 7 as lists of runs, and the commander that drives them in the env.
+"""The evaluation suites as lists of runs, and the commander that drives them in the env
+(docs/design.md, "Evaluation protocol").
 
 Every run is one env of a batch; ``with_starts`` repeats each run from K initial states (``Run.start``),
 one env each. A run starts with an approach: the EE moves from its pose after the

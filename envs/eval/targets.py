@@ -1,5 +1,6 @@
-"""The walk-and-reach targets of issue 21, checked against evaluation outputs: one row per target with what was
-measured, the target, the paper's simulation figure and whether it is met (``None``: not measured).
+"""The walk-and-reach targets (docs/design.md, "Walk-and-reach targets"), checked against evaluation outputs:
+one row per target with what was measured, the target, the paper's simulation figure and whether it is met
+(``None``: not measured).
 
     ev = Evidence(recs=metrics, robustness=robust, sim_to_sim=deploy_results, student=student_metrics,
                   student_robustness=student_robust, nominal_height=0.538)

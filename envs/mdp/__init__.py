@@ -1,1 +1,1 @@
-"""The MDP of the loco-manipulation task: small managers and pure term functions (SPEC 4)."""
+"""The MDP of the loco-manipulation task: small managers and pure term functions."""

@@ -1,4 +1,4 @@
-"""Actions (SPEC 4.2): joint position offsets from the CURRENT joint positions.
+"""Actions (docs/design.md, "Actions"): joint position offsets from the CURRENT joint positions.
 
     a = one value per actuated joint                     (actuator order, the robot description's joint_names)
     q_target = clip(q_t + s * clamp(a / sigma_a, -1, 1), q_min, q_max)

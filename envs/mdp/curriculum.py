@@ -1,4 +1,5 @@
-"""The curriculum manager (SPEC 4.10): owns every schedule that depends on training progress.
+"""The curriculum manager (docs/design.md, "Curriculum"): owns every schedule that depends on training
+progress.
 
 Command frame of the EE commands, per env:
     base        always B

@@ -1,7 +1,8 @@
-"""Observations (SPEC 4.5, paper table 4): pure term functions ``f(env, **params) -> (N, d)`` listed per group in
-the config (``env.observations.groups``: group -> ordered terms with parameters, as reward terms); each term's
-size d is inferred from its output. The paper's groups (``cfg/base.yaml`` writes them out), sizes for ANYmal-D
-with its 6-DoF arm (J = 18 joints, F = 4 feet, H = 4 history steps):
+"""Observations (docs/design.md, "Observation groups"), paper table 4: pure term functions
+``f(env, **params) -> (N, d)`` listed per group in the config (``env.observations.groups``: group -> ordered
+terms with parameters, as reward terms); each term's size d is inferred from its output. The paper's groups
+(``cfg/base.yaml`` writes them out), sizes for ANYmal-D with its 6-DoF arm (J = 18 joints, F = 4 feet, H = 4
+history steps):
 
 policy (155)                                       privileged (32)
   joint_pos_history   H J  q_{t-1..t-H} - q_0         feet_contact        F  1 if in contact

@@ -1,6 +1,6 @@
-"""Domain randomization (SPEC 4.8, paper table 6): sampling functions, one per distribution, and the
-``Randomizer`` that applies them through the physics backend and keeps the applied values, which are what
-the privileged observations report.
+"""Domain randomization (docs/design.md, "Domain randomization"), paper table 6: sampling functions, one per
+distribution, and the ``Randomizer`` that applies them through the physics backend and keeps the applied
+values, which are what the privileged observations report.
 
 At reset, per env:
     foot static friction    mu_s,f ~ U(0.5, 1.2) per foot   (MuJoCo's sliding friction)

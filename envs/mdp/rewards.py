@@ -1,4 +1,5 @@
-"""Reward terms (SPEC 4.6, paper table 5): small pure functions ``f(env, **params) -> (N,)``.
+"""Reward terms (docs/design.md, "Reward groups"), paper table 5: small pure functions
+``f(env, **params) -> (N,)``.
 
 Kernel: Phi(v, s) = exp(-v.v / s) (the table's second argument is s = sigma^2). A term returns its raw
 value; the reward manager multiplies it by weight * group scale * dt in one place. Terms read the state

@@ -1,4 +1,4 @@
-"""Terminations and time-outs (SPEC 4.7).
+"""Terminations and time-outs (docs/design.md, "Terminations").
 
 terminated = torso-ground contact | |roll| or |pitch| > max_roll_pitch | torso height < h_min
              (h_min: the curriculum manager's, cfg.min_base_height unless a ramp is configured)

@@ -1,4 +1,4 @@
-"""Terrain (SPEC 4.9): a flat plane, or a grid of heightfield tiles of increasing difficulty.
+"""Terrain (docs/design.md, "Terrain"): a flat plane, or a grid of heightfield tiles of increasing difficulty.
 
 Rough terrain is one MuJoCo heightfield covering ``num_levels`` rows x ``num_tiles`` columns of square
 tiles. Level l has difficulty d = l / (num_levels - 1):

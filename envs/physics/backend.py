@@ -1,4 +1,4 @@
-"""The physics backend interface (SPEC 3).
+"""The physics backend interface (docs/design.md, "Physics backends").
 
 A backend steps ``num_envs`` copies of one MuJoCo model and exposes their state as batched torch tensors.
 It knows nothing of the MDP: the environment reads named slices of these arrays (``envs.scene``).

@@ -1,4 +1,4 @@
-"""CPU MuJoCo backend: ``mujoco.batch.Batch`` steps all envs on native threads (SPEC 3).
+"""CPU MuJoCo backend: ``mujoco.batch.Batch`` steps all envs on native threads.
 
 Each env is one row of the batch's integration state (qpos, qvel, warm start, ctrl, xfrc_applied, ...).
 One ``step`` is one call into MuJoCo for all envs and all substeps, with the GIL released; MuJoCo

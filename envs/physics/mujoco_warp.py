@@ -1,4 +1,4 @@
-"""MuJoCo Warp backend (SPEC 3): all envs as the worlds of one ``mujoco_warp`` model/data on a GPU
+"""MuJoCo Warp backend: all envs as the worlds of one ``mujoco_warp`` model/data on a GPU
 (or, slowly, on Warp's CPU device for tests).
 
 The state tensors of ``state`` ARE the Warp arrays (``wp.to_torch``, no copies): the MDP reads them in

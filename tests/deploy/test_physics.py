@@ -1,5 +1,5 @@
 """The deploy loop's physics settings: the training physics read from a card, the model they build, and the
-sim-to-sim change against it (issue 20's 20 % gate)."""
+sim-to-sim change against it (the sim-to-sim check's 20 %)."""
 
 import mujoco
 import pytest

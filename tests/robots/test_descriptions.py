@@ -71,7 +71,7 @@ def test_spawn_and_nominal_heights_are_measured_ones_and_the_ee_starts_in_front_
 
 
 def test_stands_at_the_cpu_candidate_physics(robot):
-    """The stance check at issue 20's candidate CPU physics (200 Hz, PGS 10 iterations: benchmarks/
+    """The stance check at the candidate CPU physics (200 Hz, PGS 10 iterations: benchmarks/
     train_throughput.py CPU_SETTINGS): 2 s to settle, 5 s standing, torso drift and foot slip < 5 mm, settled
     height within 5 mm of the one measured at the MJCF's 400 Hz Newton, no MuJoCo warning."""
     from robots.spec import apply_physics
@@ -114,7 +114,7 @@ def _arm_step_response(r, **physics) -> np.ndarray:
 
 
 def test_the_arm_pd_response_is_the_same_at_the_cpu_candidate_physics(robot):
-    """Issue 20: the arm's position servos (the light wrist included) respond to a step of their targets at
+    """The arm's position servos (the light wrist included) respond to a step of their targets at
     200 Hz PGS 10 and 250 Hz as at the MJCF's 400 Hz Newton -- within 2 % of the step at 20-300 ms (measured:
     within 1 %) -- so a coarser physics step does not change how the arm follows the policy's targets."""
     reference = _arm_step_response(robot[0])

@@ -1,4 +1,5 @@
-"""Commands (SPEC 4.4): EE trajectories and twist, base velocity, gait; composed by the command manager."""
+"""Commands: EE trajectories and twist, base velocity, gait; composed by the command manager
+(docs/design.md, "Commands")."""
 
 from .base_velocity import BaseVelocityCommand
 from .ee_trajectory import EeTrajectoryCommand

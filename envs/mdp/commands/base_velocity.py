@@ -1,4 +1,4 @@
-"""Base velocity command (v_x, v_y, w_z) in the base frame (SPEC 4.4).
+"""Base velocity command (v_x, v_y, w_z) in the base frame (docs/design.md, "Base velocity").
 
 Each component ~ U(range), resampled every U(resample_range) s; with probability ``zero_probability`` a
 resample is the zero command, so that the policy also learns to stand still.

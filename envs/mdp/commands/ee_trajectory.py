@@ -1,4 +1,5 @@
-"""End-effector trajectories and the twist command (SPEC 4.4, paper sec. 3.2). Everything in the task frame T.
+"""End-effector trajectories and the twist command (docs/design.md, "EE trajectories"), paper sec. 3.2.
+Everything in the task frame T.
 
 Goal T_g:
   position: uniform in the ball of radius R around the shoulder, rejecting points inside the torso/hip

@@ -1,4 +1,4 @@
-"""Gait phase, desired swing heights and desired contacts (SPEC 4.4).
+"""Gait phase, desired swing heights and desired contacts (docs/design.md, "Gait").
 
 A gait is (foot phase offsets, swing fraction d), from the configured gait table (``GaitCfg.gaits``, one
 per task; the deployment card carries it). With the gait phase phi advancing at ``frequency``,

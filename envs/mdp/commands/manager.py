@@ -1,5 +1,5 @@
-"""The command manager: base velocity, EE trajectory/twist, gait (SPEC 4.4), then any further command terms
-of the config (``commands.terms``). The policy observes them through the observation terms
+"""The command manager (docs/design.md, "Commands"): base velocity, EE trajectory/twist, gait, then any
+further command terms of the config (``commands.terms``). The policy observes them through the observation terms
 ``base_velocity_command`` (v_b, 3), ``ee_twist_command`` (v_EE, w_EE, 6), ``ee_goal_pose_command`` (goal
 position 3, quaternion w x y z 4), ``swing_height_command`` (one per foot) and ``command`` (a further term's).
 
