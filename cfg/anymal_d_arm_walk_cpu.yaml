@@ -1,18 +1,9 @@
-# The CPU recipe of the decoupled baseline's legs (issue 22): a locomotion-only policy. The arm is held at
-# its default pose by its PD targets (env.actions.hold_arm: its actions are ignored), the policy observes
-# neither the arm (its joint terms and last actions select the legs) nor an EE command, so a separate arm
-# controller can move the arm without feeding it inputs it never saw; only the locomotion and
-# contact-schedule groups reward it (two critics). In the evaluation a Pinocchio arm controller drives the
-# arm (deploy.baselines.arm_ik, `play.py --compare`). The robot is the one of the CPU stand recipe
-# (anymal_d_arm_stand_cpu): the arm's weight compensated (the gravity feed-forward an arm controller would
-# add; an EE payload keeps its weight), the wrist bent away from its singularity, the sharper torso-height
-# term and the torso-height termination rising from 0.25 m to 0.40 m, so that the comparison runs every
-# controller on the same robot.
-# What makes it walk on this machine (README "The decoupled baseline's legs"): the standard action space
-# (joint offsets from the default pose, not the paper's from the current joints: with those, three runs of
-# 215-1001 iterations stood still), a trot at 1.5 Hz (the paper's static walk is the full task's gait),
-# base commands of +-0.5 m/s and rad/s (at +-0.25 standing still keeps most of the tracking reward), a wider
-# velocity kernel with twice the weight, a smaller torso-rate term and legged_gym's entropy bonus 0.01.
+# The decoupled baseline's legs: a locomotion-only policy on the CPU stand recipe's robot (arm weight
+# compensated, wrist bent). Differs from its base (the paper's task): the arm held at its default pose by its PD
+# targets (env.actions.hold_arm) and unobserved, no EE command, loco and cs groups only (two critics), leg actions
+# offset from the default pose, a trot at 1.5 Hz on base commands of +-0.5 m/s and rad/s, flat ground, a wider
+# velocity kernel, [256, 128] networks and the stand recipe's torso-height terms.
+# Why each setting and its results: docs/results/controller_comparison.md.
 task: {gym_id: AnymalDArmWalkCpu-v0, description: "legs-only locomotion policy (arm held at its default pose), the decoupled baseline's legs"}
 base: base.yaml
 env:

@@ -1,8 +1,9 @@
-# The paper's teacher task (SPEC 4-5). Every env setting not written here takes its default from the
+# The paper's teacher task (docs/design.md). Every env setting not written here takes its default from the
 # typed schema (envs/env_cfg.py, one documented field each); `python train.py --task T --print-config`
 # prints the merged result. Task files are short diffs over this file (`base: base.yaml`).
 env:
-  # Reward groups, one critic each (SPEC 4.6, paper table 5). Step reward = weight * scale * value * dt.
+  # Reward groups, one critic each (docs/design.md, "Reward groups"; paper table 5).
+  # Step reward = weight * scale * value * dt.
   # Phi(v, s) = exp(-|v|^2 / s); `s` is the table's second argument.
   rewards:
     loco:
@@ -33,6 +34,6 @@ env:
       scale: 1.0
       terms:
         feet_contact_schedule:    {weight: 1.0, params: {s_force: 1.0, s_height: 0.05, s_slip: 0.01}}
-        # the paper prints +1.0; the term is a variance, i.e. a penalty [decision, SPEC 4.6]
+        # the paper prints +1.0; the term is a variance, i.e. a penalty (docs/design.md, "Reward groups")
         feet_air_time_variance:   {weight: -1.0, params: {max_time: 0.5}}
         feet_air_time:            {weight: 0.25}
