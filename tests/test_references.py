@@ -22,6 +22,8 @@ import os
 import re
 from pathlib import Path
 
+import pytest
+
 THIS_FILE = Path(__file__).resolve()
 ROOT = THIS_FILE.parents[1]
 SKIP_DIRS = {".git", ".venv", "logs", "__pycache__", ".pytest_cache", "build", "dist", "node_modules"}
@@ -67,6 +69,20 @@ def prose_lines(path: Path) -> list[tuple[int, str]]:
     return out
 
 
+def text_lines(root: Path):
+    """(path, line number, line) of every text file the checks read."""
+    for path in text_files(root):
+        for number, line in enumerate(path.read_text(encoding="utf-8", errors="replace").splitlines(), 1):
+            yield path, number, line
+
+
+def markdown_lines(root: Path):
+    """(path, line number, line) of README.md and docs/**/*.md outside fenced code blocks."""
+    for path in markdown_files(root):
+        for number, line in prose_lines(path):
+            yield path, number, line
+
+
 def slug(heading: str) -> str:
     """GitHub's anchor of a heading: lower case, punctuation dropped, spaces to hyphens."""
     return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
@@ -94,30 +110,27 @@ def rel(root: Path, path: Path, number: int) -> str:
 def forbidden_citations(root: Path) -> list[str]:
     """(a): external design-document citations and tracker numbers in code, configs and docs."""
     bad = []
-    for path in text_files(root):
-        for number, line in enumerate(path.read_text(encoding="utf-8", errors="replace").splitlines(), 1):
-            for pattern, what in ((EXTERNAL_DESIGN_DOC, "a citation of a design document not in the repository"),
-                                  (TRACKER_NUMBER, "a tracker number")):
-                m = pattern.search(line)
-                if m:
-                    bad.append(f"{rel(root, path, number)}: {what}: '{line.strip()[:100]}'")
+    for path, number, line in text_lines(root):
+        for pattern, what in ((EXTERNAL_DESIGN_DOC, "a citation of a design document not in the repository"),
+                              (TRACKER_NUMBER, "a tracker number")):
+            if pattern.search(line):
+                bad.append(f"{rel(root, path, number)}: {what}: '{line.strip()[:100]}'")
     return bad
 
 
 def dangling_links(root: Path) -> list[str]:
     """(b) and (c) for Markdown links: the file exists, and the anchor is one of its headings."""
     bad = []
-    for path in markdown_files(root):
-        for number, line in prose_lines(path):
-            for target in MD_LINK.findall(line):
-                if re.match(r"[a-z][a-z0-9+.-]*:", target):  # http:, https:, mailto:
-                    continue
-                file_part, _, anchor = target.partition("#")
-                linked = (path.parent / file_part).resolve() if file_part else path
-                if not linked.exists():
-                    bad.append(f"{rel(root, path, number)}: link to a missing file '{target}'")
-                elif anchor and linked.suffix == ".md" and anchor not in headings(linked)[1]:
-                    bad.append(f"{rel(root, path, number)}: link to a missing heading '{target}'")
+    for path, number, line in markdown_lines(root):
+        for target in MD_LINK.findall(line):
+            if re.match(r"[a-z][a-z0-9+.-]*:", target):  # http:, https:, mailto:
+                continue
+            file_part, _, anchor = target.partition("#")
+            linked = (path.parent / file_part).resolve() if file_part else path
+            if not linked.exists():
+                bad.append(f"{rel(root, path, number)}: link to a missing file '{target}'")
+            elif anchor and linked.suffix == ".md" and anchor not in headings(linked)[1]:
+                bad.append(f"{rel(root, path, number)}: link to a missing heading '{target}'")
     return bad
 
 
@@ -126,19 +139,16 @@ def dangling_pointers(root: Path) -> list[str]:
     bad = []
     readme = root / "README.md"
     readme_headings = headings(readme)[0] if readme.is_file() else set()
-    for path in text_files(root):
-        for number, line in enumerate(path.read_text(encoding="utf-8", errors="replace").splitlines(), 1):
-            for page, heading in DOCS_POINTER.findall(line):
-                if not (root / page).is_file():
-                    bad.append(f"{rel(root, path, number)}: pointer to a missing page '{page}'")
-                elif heading not in headings(root / page)[0]:
-                    bad.append(f"{rel(root, path, number)}: pointer to a missing heading '{page}, {heading}'")
-            for heading in README_POINTER.findall(line):
-                if heading not in readme_headings:
-                    bad.append(f"{rel(root, path, number)}: pointer to a missing README heading '{heading}'")
-            for mention in DOCS_MENTION.findall(line):
-                if not (root / mention).exists():
-                    bad.append(f"{rel(root, path, number)}: names a missing file '{mention}'")
+    for path, number, line in text_lines(root):
+        where = rel(root, path, number)
+        for page, heading in DOCS_POINTER.findall(line):
+            if not (root / page).is_file():
+                bad.append(f"{where}: pointer to a missing page '{page}'")
+            elif heading not in headings(root / page)[0]:
+                bad.append(f"{where}: pointer to a missing heading '{page}, {heading}'")
+        bad += [f"{where}: pointer to a missing README heading '{h}'"
+                for h in README_POINTER.findall(line) if h not in readme_headings]
+        bad += [f"{where}: names a missing file '{m}'" for m in DOCS_MENTION.findall(line) if not (root / m).exists()]
     return bad
 
 
@@ -155,14 +165,10 @@ def quoted_paths(span: str) -> list[str]:
 
 def dangling_paths(root: Path) -> list[str]:
     """(d): repository paths quoted in backticks in README.md and docs/ exist."""
-    bad = []
-    for path in markdown_files(root):
-        for number, line in prose_lines(path):
-            for span in INLINE_CODE.findall(line):
-                for quoted in quoted_paths(span):
-                    if not (root / quoted.rstrip("/")).exists():
-                        bad.append(f"{rel(root, path, number)}: quotes a missing path '{quoted}'")
-    return bad
+    return [f"{rel(root, path, number)}: quotes a missing path '{quoted}'"
+            for path, number, line in markdown_lines(root)
+            for span in INLINE_CODE.findall(line) for quoted in quoted_paths(span)
+            if not (root / quoted.rstrip("/")).exists()]
 
 
 CHECKS = (forbidden_citations, dangling_links, dangling_pointers, dangling_paths)
@@ -173,23 +179,11 @@ def _report(findings: list[str]) -> str:
 
 
 # ------------------------------------------------------------------------------------------ the repository
-def test_no_external_design_document_or_tracker_number_is_cited():
-    findings = forbidden_citations(ROOT)
-    assert not findings, _report(findings)
-
-
-def test_every_markdown_link_names_an_existing_file_and_heading():
-    findings = dangling_links(ROOT)
-    assert not findings, _report(findings)
-
-
-def test_every_pointer_names_an_existing_page_and_heading():
-    findings = dangling_pointers(ROOT)
-    assert not findings, _report(findings)
-
-
-def test_every_quoted_repository_path_exists():
-    findings = dangling_paths(ROOT)
+@pytest.mark.parametrize("check", CHECKS, ids=[c.__name__ for c in CHECKS])
+def test_the_repository_has_no_dangling_reference(check):
+    """No forbidden citation, no link to a missing file or heading, no pointer to a missing page, heading or
+    file, no quoted path that does not exist."""
+    findings = check(ROOT)
     assert not findings, _report(findings)
 
 
