@@ -5,6 +5,8 @@
 # [256, 128] networks, EE goals near the EE widening in stages, extra EE and torso kernels and reward schedules,
 # a critic-only observation group, harder pushes and an action latency, the control frame from iteration 2200.
 # Why each setting: docs/experiments/walk_reach_recipe.md; the shipped run: docs/results/walk_and_reach.md.
+# These are the settings of iterations 0-5987 (run v7); the stages below then move the policy onto the paper's
+# plant and ground: the arm's whole weight on the feet, rough terrain, pushes of up to 1 m/s per axis.
 task: {gym_id: AnymalDArmCpu-v0, description: "the CPU recipe of the paper's task: walk (static walk) and track EE twists"}
 base: base.yaml
 env:
@@ -114,3 +116,20 @@ train:
   # the shipped policy's count: iterations 0-5987, 360 min of training wall time on a 2-core machine
   max_iterations: 5988
   save_interval: 50
+stages:  # settings a running env cannot change (envs/tasks.py); each goes on until the next starts
+  - name: paper_plant  # the arm carried by the robot (no body gravcomp: 605 N on the feet), the terrain
+    #                   curriculum of cfg/base.yaml (flat to 5 cm bumps and 0.12 rad slopes), and a swing-height
+    #                   kernel with a slope where the hind feet shuffle (Phi(0.065 m, 0.05) = 0.92, s 0.002: 0.12)
+    start_iteration: 5988
+    overrides:
+      env.robot.arm_gravity_compensation: 0.0
+      env.terrain.type: rough
+      env.terrain.curriculum: true
+      env.rewards.cs.terms.feet_swing_height_fine: {func: feet_swing_height_exp, weight: 1.0, params: {s_height: 0.002}}
+      train.max_minutes: 480.0  # the recipe's budget: v7's 360 min and 120 more
+  - name: hard_pushes  # once the plant is learned: pushes of U(+-1 m/s) per axis every 3-6 s (the evaluation's
+    #                   hardest: 1 m/s every 3 s)
+    start_iteration: 6200
+    overrides:
+      env.randomization.push_lin_vel: 1.0
+      env.randomization.push_interval_range: [3.0, 6.0]
