@@ -15,7 +15,9 @@ hooks:
     every checkpoint (``wall_s``) and logged (``Perf/training_wall_min``); the run stops, saved, after the
     iteration that reaches the budget (equal-wall-time comparisons);
   * checkpoints are written atomically (temp file + rename) with metadata (task, observation sizes,
-    actions, reward groups, networks); loading a checkpoint that does not fit says what differs;
+    actions, reward groups, networks), tensors and plain data only, and read as data (``read_checkpoint``:
+    torch's weights-only unpickler, so a crafted file runs no code); loading a checkpoint that does not fit says
+    what differs;
     ``iterations`` in a checkpoint is the number of completed iterations (rsl-rl's ``iter`` is the last
     one's index), so a resumed run continues the count; checkpoints of the rsl-rl 5 runner still load;
   * exports the policy to ONNX and TorchScript with a dynamic batch axis (``multicritic_ppo.export``);
@@ -31,6 +33,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import time
 
 import torch
@@ -103,18 +106,34 @@ def check_device(name: str) -> str:
 
 
 def read_checkpoint(path: str, map_location: str = "cpu") -> dict:
-    """``torch.load`` of a checkpoint; a missing, truncated or foreign file is a ``CheckpointMismatch``
-    (``FileNotFoundError`` for a missing one) that says which."""
+    """A checkpoint read as data: ``torch.load(weights_only=True)`` rebuilds tensors and plain containers only, so
+    a crafted file cannot run code when it is unpickled. A missing, truncated or foreign file, or one holding other
+    objects, is a ``CheckpointMismatch`` (``FileNotFoundError`` for a missing one) that says which."""
     if not os.path.isfile(path):
         raise FileNotFoundError(f"no checkpoint file '{path}'")
     try:
-        loaded = torch.load(path, weights_only=False, map_location=map_location)
+        loaded = torch.load(path, weights_only=True, map_location=map_location)
     except Exception as err:  # torch raises RuntimeError / UnpicklingError / EOFError for a damaged file
+        found = re.search(r"Unsupported global: GLOBAL (\S+)", str(err))
+        if found:  # a pickled object: rebuilding it would call that function
+            raise CheckpointMismatch(f"{path} is not loaded: it holds a Python object ({found.group(1)}), not only "
+                                     "tensors and plain data, and rebuilding it could run code") from err
         raise CheckpointMismatch(f"{path} is not a readable checkpoint (truncated or not written by torch.save): "
-                                 f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}") from err
+                                 f"{_load_error(err)}") from err
     if not isinstance(loaded, dict):
         raise CheckpointMismatch(f"{path} holds a {type(loaded).__name__}, not a checkpoint dict")
     return loaded
+
+
+def _load_error(err: Exception) -> str:
+    """``<ErrorType>: <first line>`` of a failed ``torch.load``; of the weights-only unpickler its own reason (the
+    lines before it advise a load that could run code); what a TorchScript export is."""
+    text = str(err)
+    if "TorchScript archive" in text:
+        return "it is a TorchScript export (exports/policy.pt), not a checkpoint: give a model_<it>.pt"
+    own = re.search(r"WeightsUnpickler error:\s*(\S[^\n]*)", text)
+    line = own.group(1) if own else (text.splitlines()[0] if text else "")
+    return f"{type(err).__name__}: {line}"
 
 
 def describe_mismatch(saved: dict, current: dict) -> list[str]:

@@ -2,6 +2,8 @@
 is a message, not a traceback, exit status 2; ``--debug`` shows the traceback. Library code raises typed errors (``cfg.cli`` turns them into messages)."""
 
 import os
+import pathlib
+import pickle
 import subprocess
 import sys
 
@@ -85,6 +87,55 @@ def test_the_scripts_exit_2_with_one_message_from_the_shell(args, expected):
 def test_debug_shows_the_traceback(bad_files):
     result = run("play.py", "--checkpoint", str(bad_files / "model_3.pt"), "--debug")
     assert result.returncode != 0 and "Traceback" in result.stderr and "CheckpointMismatch" in result.stderr
+
+
+class CreatesAFile:
+    """A crafted checkpoint's payload: unpickling this object creates the file ``path``."""
+
+    def __init__(self, path) -> None:
+        self.path = pathlib.Path(path)
+
+    def __reduce__(self):
+        return pathlib.Path.touch, (self.path,)
+
+
+@pytest.mark.parametrize("args", [["play.py", "--checkpoint"], ["train.py", "--task", "anymal_d_arm_stand", "--resume"],
+                                  ["train.py", "--task", "anymal_d_arm_stand", "--init"],
+                                  ["train.py", "--task", "anymal_d_arm_stand", "--distill", "--teacher"]])
+def test_a_crafted_checkpoint_runs_no_code(args, tmp_path):
+    """A model.pt whose unpickling would run code (create a file) is refused as data: nothing runs, and the one
+    line of the error names the file and why."""
+    import torch
+
+    shipped = torch.load(SHIPPED, weights_only=True)
+    torch.save({**shipped, "infos": CreatesAFile(tmp_path / "control")}, tmp_path / "control.pt")
+    torch.load(tmp_path / "control.pt", weights_only=False)  # the payload works where pickle code may run
+    assert (tmp_path / "control").exists()
+    crafted, ran = tmp_path / "model_0.pt", tmp_path / "ran"
+    torch.save({**shipped, "infos": CreatesAFile(ran)}, crafted)
+    code, err = in_process(*args, str(crafted), "--out" if args[0] == "play.py" else "--log_root", str(tmp_path / "out"))
+    assert code == 2 and not ran.exists(), err[-2000:]
+    assert err.splitlines()[0] == (f"error: {crafted} is not loaded: it holds a Python object (getattr), not only "
+                                   "tensors and plain data, and rebuilding it could run code")
+
+
+def test_a_torchscript_export_unpickles_no_python_objects(tmp_path):
+    """``torch.jit.load`` (exports/policy.pt) reads the archive's pickles with TorchScript's own unpickler, which
+    resolves TorchScript types only: an export whose pickles name a Python function is refused, nothing runs."""
+    import zipfile
+
+    import torch
+
+    shipped, ran = os.path.join(ROOT, "checkpoints", "anymal_d_arm_stand_cpu", "exports", "policy.pt"), tmp_path / "ran"
+    assert torch.jit.load(shipped)(torch.zeros(1, 187)).shape == (1, 18)
+    crafted = tmp_path / "policy.pt"
+    with zipfile.ZipFile(shipped) as src, zipfile.ZipFile(crafted, "w") as out:
+        for name in src.namelist():
+            replace = name.endswith(("/data.pkl", "/constants.pkl"))
+            out.writestr(name, pickle.dumps(CreatesAFile(ran), protocol=2) if replace else src.read(name))
+    with pytest.raises(RuntimeError, match="Unknown type name"):
+        torch.jit.load(crafted)
+    assert not ran.exists()
 
 
 TINY = ["--num_envs", "4", "train.actor.hidden_dims=[32, 32]", "train.critic.hidden_dims=[32, 32]",

@@ -117,7 +117,7 @@ def test_wall_time_budget_stops_saves_and_counts_every_sitting(tmp_path, capsys)
     run = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "5", "--max_minutes", "1e-9",
                       "--log_root", str(tmp_path), *TINY])
     assert "wall-time budget of 0.0 min reached after 1 iterations" in capsys.readouterr().out
-    first = torch.load(os.path.join(run, "model_0.pt"), weights_only=False)
+    first = torch.load(os.path.join(run, "model_0.pt"), weights_only=True)
     assert first["iterations"] == 1 and first["wall_s"] > 0 and not os.path.exists(os.path.join(run, "model_1.pt"))
     assert os.path.exists(os.path.join(run, "exports", "policy.onnx"))
     # resumed with the budget spent: nothing trains, nothing new is saved
@@ -129,7 +129,7 @@ def test_wall_time_budget_stops_saves_and_counts_every_sitting(tmp_path, capsys)
     started = time.monotonic()
     train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
                 "--resume", run, *TINY])
-    second = torch.load(os.path.join(run, "model_1.pt"), weights_only=False)
+    second = torch.load(os.path.join(run, "model_1.pt"), weights_only=True)
     assert second["iterations"] == 2 and 1000.0 < second["wall_s"] < 1000.0 + (time.monotonic() - started)
 
 
@@ -181,7 +181,7 @@ def test_resume_skips_a_damaged_latest_checkpoint_and_says_so(tmp_path, capsys):
     assert "model_1.pt is not a readable checkpoint" in out and f"resumed {os.path.join(run, 'model_0.pt')}" in out
     import torch
 
-    assert torch.load(latest, weights_only=False)["iterations"] == 2  # iteration 1 trained again, saved whole
+    assert torch.load(latest, weights_only=True)["iterations"] == 2  # iteration 1 trained again, saved whole
 
 
 def test_bad_iterations_is_an_error_and_writes_nothing(tmp_path):
@@ -226,7 +226,7 @@ def test_sigterm_saves_the_last_iteration_and_the_exports(tmp_path):
     assert "interrupted: saved" in out
     import torch
 
-    last = torch.load(saved[-1], weights_only=False)  # the last completed iteration, loadable
+    last = torch.load(saved[-1], weights_only=True)  # the last completed iteration, loadable
     assert last["iterations"] == int(saved[-1].stem.split("_")[1]) + 1
     assert sorted(os.listdir(run / "exports")) == ["policy.onnx", "policy.pt"]
     assert not list(run.glob("*.tmp"))
@@ -297,7 +297,7 @@ def test_init_warm_starts_another_tasks_run_and_refuses_other_networks(tmp_path,
     cfg = load_task("anymal_d_arm", ["env.sim.num_envs=4", *TINY[2:]])
     runner = train.build_runner(train.parse_args(["--task", "anymal_d_arm"]), cfg, None)
     runner.warm_start(os.path.join(stand, "model_0.pt"), action_std=0.7)
-    saved = torch.load(os.path.join(stand, "model_0.pt"), weights_only=False)["actor_state_dict"]
+    saved = torch.load(os.path.join(stand, "model_0.pt"), weights_only=True)["actor_state_dict"]
     torch.testing.assert_close(runner.alg.actor.mlp[0].weight, saved["mlp.0.weight"])
     assert torch.all(runner.alg.actor.distribution.std_param == 0.7) and not torch.all(saved["distribution.std_param"] == 0.7)
     with pytest.raises(ValueError, match="init_action_std must be > 0"):

@@ -53,14 +53,14 @@ def test_save_load_resume_round_trip(tmp_path):
     other.learn(2)  # resume continues the count: the next checkpoints are model_2.pt and model_3.pt
     assert other.completed_iterations == 4 and os.path.exists(tmp_path / "other" / "model_3.pt")
     assert seen == [2, 3, 4]
-    assert torch.load(tmp_path / "other" / "model_3.pt", weights_only=False)["iterations"] == 4
+    assert torch.load(tmp_path / "other" / "model_3.pt", weights_only=True)["iterations"] == 4
 
 
 def test_checkpoint_of_the_rsl_rl_5_runner_loads_with_its_iteration_count(tmp_path):
     """The rsl-rl 5 runner stored the number of completed iterations in 'iter' and no 'iterations'."""
     runner = make_runner(tmp_path, log=False)
     runner.save(str(tmp_path / "new.pt"))
-    legacy = torch.load(tmp_path / "new.pt", weights_only=False)
+    legacy = torch.load(tmp_path / "new.pt", weights_only=True)
     del legacy["iterations"]
     legacy["iter"] = 651
     torch.save(legacy, tmp_path / "legacy.pt")
