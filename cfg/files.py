@@ -38,7 +38,8 @@ def cause(err: BaseException) -> str:
     return str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
 
 
-def _umask() -> int:
+def umask() -> int:
+    """This process's umask (read without changing it)."""
     mask = os.umask(0)
     os.umask(mask)
     return mask
@@ -62,7 +63,7 @@ def atomic_path(path: str):
         os.makedirs(folder, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{name}.", suffix=".tmp")  # unique: writers never share
         os.close(fd)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; the target gets what open() would give
+        os.chmod(tmp, 0o666 & ~umask())  # mkstemp makes it private; the target gets what open() would give
         yield tmp
         _fsync(tmp)  # the data is on disk before the rename makes it the file
         os.replace(tmp, path)

@@ -114,10 +114,10 @@ def test_ship_checkpoint_drops_the_optimizer_and_exports(tmp_path):
     import play
 
     run, dest = random_run(tmp_path / "run"), tmp_path / "shipped"
-    later = torch.load(run / "model_7.pt", weights_only=False)
+    later = torch.load(run / "model_7.pt", weights_only=True)
     torch.save({**later, "iter": 9, "iterations": 10}, run / "model_9.pt")  # the run's latest; a checkpoint given by name wins
     ship_checkpoint.main([str(run / "model_7.pt"), str(dest)])
-    full, small = torch.load(run / "model_7.pt", weights_only=False), torch.load(dest / "model.pt", weights_only=False)
+    full, small = torch.load(run / "model_7.pt", weights_only=True), torch.load(dest / "model.pt", weights_only=True)
     assert any("optimizer" in k for k in full) and not any("optimizer" in k for k in small)
     assert small["iterations"] == full["iterations"] == 0 and small["iter"] is None
     for key in ("actor_state_dict", "critic_state_dict"):
@@ -128,6 +128,69 @@ def test_ship_checkpoint_drops_the_optimizer_and_exports(tmp_path):
     play.main(["--checkpoint", str(dest / "model.pt"), "--eval", "linear", "--max-duration", "1.0", "--out",
                str(tmp_path / "eval"), "--no-progress"])  # a shipped checkpoint evaluates without its optimizer
     assert (tmp_path / "eval" / "metrics.json").exists()
+
+
+def tree(folder) -> dict[str, bytes]:
+    """Every file under ``folder`` (relative path -> bytes)."""
+    return {os.path.relpath(os.path.join(root, f), folder): open(os.path.join(root, f), "rb").read()
+            for root, _, files in os.walk(folder) for f in files}
+
+
+def test_shipping_onto_a_folder_needs_force_and_keeps_the_old_one(tmp_path, capsys):
+    """An empty DEST is simply filled; one with files is refused without --force and left as it was; with it, DEST
+    holds exactly the new shipment and the old folder, byte for byte, is kept as DEST.replaced-<timestamp>."""
+    import torch
+
+    from multicritic_ppo.runner import read_checkpoint
+
+    run, dest = random_run(tmp_path / "run"), tmp_path / "shipped"
+    dest.mkdir()
+    ship_checkpoint.main([str(run), str(dest)])
+    (dest / "run").mkdir()
+    (dest / "run" / "notes.txt").write_text("kept with the old shipment\n")
+    before = tree(dest)
+    with pytest.raises(SystemExit, match=f"error: {dest} exists .*pass --force"):
+        ship_checkpoint.main([str(run), str(dest)])
+    assert tree(dest) == before and sorted(os.listdir(tmp_path)) == ["run", "shipped"]
+    torch.save({**read_checkpoint(str(run / "model_7.pt")), "iter": 9, "iterations": 10}, run / "model_9.pt")
+    ship_checkpoint.main([str(run), str(dest), "--force"])
+    (old,) = [p for p in tmp_path.iterdir() if p.name.startswith("shipped.replaced-")]
+    assert tree(old) == before and sorted(os.listdir(tmp_path)) == sorted(["run", "shipped", old.name])
+    assert sorted(os.listdir(dest)) == ["config.yaml", "exports", "model.pt"]
+    assert read_checkpoint(str(dest / "model.pt"))["iterations"] == 10
+    assert f"the folder it replaced is kept as {old} (only there: run)" in capsys.readouterr().out
+
+
+def test_a_failed_shipment_leaves_the_old_folder_whole(tmp_path, monkeypatch):
+    """A failure while the new folder is built (the export), or in the rename that puts it in place (after the old
+    one was renamed aside): DEST is the old folder, byte for byte, and nothing is left beside it."""
+    import errno
+
+    import play
+
+    run, dest = random_run(tmp_path / "run"), tmp_path / "shipped"
+    ship_checkpoint.main([str(run), str(dest)])
+    before = tree(dest)
+
+    def export_fails(argv):
+        raise RuntimeError("the export failed")
+
+    with monkeypatch.context() as m:
+        m.setattr(play, "main", export_fails)
+        with pytest.raises(RuntimeError, match="the export failed"):
+            ship_checkpoint.main([str(run), str(dest), "--force"])
+    assert tree(dest) == before and sorted(os.listdir(tmp_path)) == ["run", "shipped"]
+    rename = os.rename
+
+    def into_place_fails(src, dst):
+        if os.path.basename(src).startswith(".shipped.shipping-"):
+            raise OSError(errno.EIO, "simulated I/O error")
+        rename(src, dst)
+
+    monkeypatch.setattr(os, "rename", into_place_fails)
+    with pytest.raises(OSError, match="simulated I/O error"):
+        ship_checkpoint.main([str(run), str(dest), "--force"])
+    assert tree(dest) == before and sorted(os.listdir(tmp_path)) == ["run", "shipped"]
 
 
 def test_diagnose_policy_stochastic_samples_the_policys_gaussian(tmp_path):
