@@ -63,10 +63,22 @@ def _unknown(kind: str, name: str, path: str, choices: Sequence[str]) -> ConfigE
 
 
 # ----------------------------------------------------------------------------------------- YAML files
+def read_yaml_file(path: str):
+    """The parsed contents of a YAML file; a syntax error is a one-line ``ConfigError`` naming the file and the
+    line (and column) where the parser stopped."""
+    with open(path) as f:
+        try:
+            return yaml_load(f)
+        except yaml.YAMLError as err:
+            mark = getattr(err, "problem_mark", None)
+            where = f", line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+            problem = getattr(err, "problem", None) or str(err).strip().splitlines()[0]
+            raise ConfigError(f"{path}{where}: not valid YAML ({problem})") from None
+
+
 def load_yaml(path: str) -> dict:
     """Load a YAML mapping, resolving ``base:`` (relative to the file) recursively and deep-merging."""
-    with open(path) as f:
-        data = yaml_load(f) or {}
+    data = read_yaml_file(path) or {}
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: the top level must be a mapping, got {type(data).__name__}")
     base = data.pop(BASE_KEY, None)

@@ -59,6 +59,28 @@ def test_second_robot_trains_exports_and_deploys(tmp_path):
     assert targets.shape == (17,) and np.isfinite(targets).all() and (targets >= lo).all() and (targets <= hi).all()
 
 
+def test_a_broken_task_file_breaks_only_its_own_task(tmp_path, monkeypatch, capsys):
+    """The task files with one that is not valid YAML beside them: every other task trains as before, the broken
+    one is a one-line error naming its file and line."""
+    import glob
+    import shutil
+
+    import envs.tasks
+    from cfg import CFG_DIR, TaskRegistry
+
+    for path in glob.glob(os.path.join(CFG_DIR, "*.yaml")):
+        shutil.copy(path, tmp_path)
+    (tmp_path / "broken.yaml").write_text("task: {gym_id: Broken-v0, description: x}\nbase: base.yaml\nenv:\n"
+                                          "  sim: {num_envs: 8\n")
+    monkeypatch.setattr(envs.tasks, "TASKS", TaskRegistry.discover(str(tmp_path)))
+    with pytest.raises(SystemExit) as err:
+        train.main(["--task", "broken", "--print-config"])
+    assert err.value.code.startswith(f"error: {tmp_path / 'broken.yaml'}, line 5, column 1: not valid YAML (")
+    assert "\n" not in err.value.code
+    train.main(["--task", "anymal_d_arm_stand", "--print-config", "--num_envs", "7"])
+    assert yaml.safe_load(capsys.readouterr().out)["env"]["sim"]["num_envs"] == 7
+
+
 def test_train_resume_and_distill(tmp_path, capsys):
     import onnxruntime as ort
 
