@@ -20,7 +20,8 @@ def describe(err: BaseException) -> str:
     """``<message>`` of a typed error, ``<ErrorType>: <message>`` of anything else (e.g. torch's or
     onnxruntime's)."""
     message = str(err).strip() or repr(err)
-    own = ("ConfigError", "CheckpointMismatch", "FileNotFoundError", "RunNotFound", "DeviceUnavailable", "WriteFailed")
+    own = ("ConfigError", "CheckpointMismatch", "FileNotFoundError", "RunNotFound", "DeviceUnavailable", "WriteFailed",
+           "RunLocked")
     return message if type(err).__name__ in own else f"{type(err).__name__}: {message}"
 
 

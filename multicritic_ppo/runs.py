@@ -5,15 +5,20 @@ A run folder ``<log_root>/<task>/<timestamp>[_<run_name>]/`` holds the resolved 
 sitting (and per ``--resume`` its sitting's ``config_resumed_<s>.yaml``, s the first iteration it trains, and the
 latest of them again as ``config_resumed.yaml``), TensorBoard events, checkpoints ``model_<it>.pt`` and
 ``exports/``. Every file in it is written whole (``cfg.files``), so a killed run leaves only hidden
-``.<name>.tmp`` files, which ``remove_unfinished_files`` clears on resume.
+``.<name>.tmp`` files, which ``remove_unfinished_files`` clears on resume. While ``train.py`` trains it, the folder
+holds ``.writer.lock`` (``run_lock``): one writer at a time.
 """
 
 from __future__ import annotations
 
+import contextlib
 import datetime
+import fcntl
 import glob
+import json
 import os
 import re
+import socket
 
 from cfg import config_diff, dump_yaml, to_dict
 from cfg.files import WriteFailed, cause, write_text
@@ -161,3 +166,59 @@ def read_run_config(run_dir: str, checkpoint: str | None = None) -> dict | None:
         return None
     with open(path) as f:
         return yaml_load(f) or {}
+
+
+LOCK_FILE = ".writer.lock"
+
+
+class RunLocked(RuntimeError):
+    """A run folder that another process is writing."""
+
+
+@contextlib.contextmanager
+def run_lock(run_dir: str):
+    """Hold the run folder's writer lock: ``<run_dir>/.writer.lock``, holding the writer's pid and host, locked
+    with ``flock`` for as long as the block runs. A folder locked by a live process is ``RunLocked`` naming it; the
+    file of a writer that died (kill -9, a crash: the kernel drops its ``flock``) is taken over with a warning. On
+    leaving the block (normally, by an exception, or by the ``SystemExit`` of a signal) the file is removed."""
+    path = os.path.join(run_dir, LOCK_FILE)
+    fd = _lock(path)
+    try:
+        previous = os.read(fd, 4096).decode(errors="replace").strip()
+        if previous:
+            print(f"warning: {path}: taking over the lock of {_holder(previous)}, which ended without releasing it")
+        me = json.dumps({"pid": os.getpid(), "host": socket.gethostname(),
+                         "since": datetime.datetime.now().isoformat(timespec="seconds")})
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, (me + "\n").encode(), 0)
+        yield path
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.remove(path)  # before the unlock: a process that opened this file retries on the new one
+        os.close(fd)
+
+
+def _lock(path: str) -> int:
+    """An open descriptor of ``path`` holding its exclusive ``flock``; ``RunLocked`` when another process has it."""
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.read(fd, 4096).decode(errors="replace").strip()
+            os.close(fd)
+            raise RunLocked(f"{os.path.dirname(path)} is being written by {_holder(holder)} (lock file {path}): a run "
+                            "folder has one writer; wait for it to end or stop it") from None
+        with contextlib.suppress(FileNotFoundError):
+            if os.path.samestat(os.fstat(fd), os.stat(path)):
+                return fd
+        os.close(fd)  # the holder removed the file between our open and lock: lock the one there now
+
+
+def _holder(text: str) -> str:
+    """'pid <pid> on <host> (since <time>)' of a lock file's contents."""
+    try:
+        who = json.loads(text)
+        return f"pid {who['pid']} on {who['host']} (since {who['since']})"
+    except (ValueError, KeyError, TypeError):
+        return f"another process (lock contents {text!r})" if text else "another process"

@@ -31,3 +31,46 @@ def test_folders_without_per_sitting_configs_keep_the_latest(tmp_path):
     assert os.path.basename(run_config(legacy, os.path.join(legacy, "model_3.pt"))) == "config.yaml"
     assert checkpoint_number("a/model_12.pt") == 12 and checkpoint_number("a/model.pt") is None
     assert checkpoint_number("a/model_12.pt.tmp") is None
+
+
+def test_a_run_folder_has_one_writer(tmp_path, capsys):
+    """The lock names its holder to a second writer (another open of the file: flock conflicts as between two
+    processes), is removed when the holder's block ends, also by an exception, and is free again after."""
+    import json
+    import socket
+
+    import pytest
+
+    from multicritic_ppo.runs import LOCK_FILE, RunLocked, run_lock
+
+    lock = tmp_path / LOCK_FILE
+    with run_lock(str(tmp_path)):
+        held = json.loads(lock.read_text())
+        assert (held["pid"], held["host"]) == (os.getpid(), socket.gethostname())
+        with pytest.raises(RunLocked, match=rf"{tmp_path} is being written by pid {os.getpid()} on "
+                                            rf"{socket.gethostname()} \(since {held['since']}\)"):
+            with run_lock(str(tmp_path)):
+                pass
+        assert json.loads(lock.read_text()) == held  # the refused writer changed nothing
+    assert not lock.exists()
+    with pytest.raises(RuntimeError, match="training failed"), run_lock(str(tmp_path)):
+        raise RuntimeError("training failed")
+    assert not lock.exists() and "warning" not in capsys.readouterr().out
+
+
+def test_the_lock_of_a_dead_writer_is_taken_over_with_a_warning(tmp_path, capsys):
+    """What a kill -9 leaves: the lock file with the dead writer's pid, its flock gone with the process."""
+    import json
+    import subprocess
+    import sys
+
+    from multicritic_ppo.runs import LOCK_FILE, run_lock
+
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    (tmp_path / LOCK_FILE).write_text(json.dumps({"pid": dead.pid, "host": "vm", "since": "2026-12-24T10:00:00"}))
+    with run_lock(str(tmp_path)):
+        assert json.loads((tmp_path / LOCK_FILE).read_text())["pid"] == os.getpid()
+    assert capsys.readouterr().out == (f"warning: {tmp_path / LOCK_FILE}: taking over the lock of pid {dead.pid} on vm "
+                                       "(since 2026-12-24T10:00:00), which ended without releasing it\n")
+    assert not (tmp_path / LOCK_FILE).exists()
