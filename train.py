@@ -18,6 +18,21 @@ a new run from another run's actor and critics (a staged curriculum). Every invo
 its fresh envs at random points of their episodes (rsl-rl's ``init_at_random_ep_len``): with all envs at step 0
 every episode a resumed run logged for its first 20 s of simulated time ended in a fall (metrics/terminated
 1.0), and all its envs timed out together.
+
+A flag and a dotted override of the same setting (``--num_envs 8 env.sim.num_envs=16``, ``--seed`` and
+``train.seed``, ...) are an error, as is ``--teacher`` without ``--distill``. A run folder has one writer: while
+training, the folder holds ``.writer.lock`` (pid and host); a second ``train.py`` on it (``--resume``) is refused,
+naming that process, and the lock of a process that died is taken over with a warning.
+
+Exit status:
+    0    done: the iterations (or the wall-time budget) trained, the last checkpoint and the exports written
+    2    error (bad flag, override, task file, checkpoint, device, a locked run folder, ...): one line
+         ``error: ...``; a failed start writes no run folder, a failed resume leaves its folder as it was
+    75   stopped by SIGTERM or SIGINT during training: the last completed iteration saved, the exports written;
+         ``--resume`` goes on (``EXIT_STOPPED``, sysexits' EX_TEMPFAIL)
+    128+N  stopped at once by signal N (130 SIGINT, 143 SIGTERM): a second signal, or one outside the training
+         iterations (set-up, a stage's rebuild, the export); every file written before is whole, no temporary
+         file is left, the lock is released; ``--resume`` goes on from the last checkpoint
 """
 
 from __future__ import annotations
@@ -33,8 +48,10 @@ import torch
 
 from cfg import ConfigError, dump_yaml
 from multicritic_ppo.runs import (LOG_ROOT, latest_checkpoint, new_run_dir, remove_unfinished_files,
-                                  report_resume_changes, resolve_run, resume_checkpoint, sitting_config_name,
+                                  report_resume_changes, resolve_run, resume_checkpoint, run_lock, sitting_config_name,
                                   write_config)
+
+EXIT_STOPPED = 75  # stopped by SIGTERM / SIGINT during training, saved (sysexits' EX_TEMPFAIL: run it again)
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -59,45 +76,82 @@ def parse_args(argv=None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
-def flag_overrides(args: argparse.Namespace) -> list[str]:
-    out = []
-    if args.num_envs is not None:
-        out.append(f"env.sim.num_envs={args.num_envs}")
-    if args.max_minutes is not None:
-        out.append(f"train.max_minutes={args.max_minutes}")
-    if args.max_iterations is not None:
-        out.append(f"train.max_iterations={args.max_iterations}")
-    if args.seed is not None:
-        out += [f"train.seed={args.seed}", f"env.sim.seed={args.seed}"]
-    if args.device is not None:
-        out.append(f"train.device={args.device}")
-    if args.init is not None:
-        out.append(f"train.init_checkpoint={args.init}")
-    if args.backend is not None:
-        out.append(f"env.sim.backend={args.backend}")
-    if args.distill:  # the student sees noisy policy observations, the teacher a clean copy
-        out += ["env.observations.noise=true", "env.observations.clean_copy=true"]
+FLAG_KEYS = {  # flag (its argparse dest): the dotted settings it sets to its value
+    "num_envs": ("env.sim.num_envs",),
+    "max_minutes": ("train.max_minutes",),
+    "max_iterations": ("train.max_iterations",),
+    "seed": ("train.seed", "env.sim.seed"),
+    "device": ("train.device",),
+    "init": ("train.init_checkpoint",),
+    "backend": ("env.sim.backend",),
+}
+DISTILL_KEYS = ("env.observations.noise", "env.observations.clean_copy")  # --distill: the student sees noisy
+# policy observations, the teacher a clean copy
+
+
+def flag_settings(args: argparse.Namespace) -> dict[str, tuple[str, object]]:
+    """{dotted setting: (the flag as given, the value it sets)} of the flags given."""
+    out = {key: (f"--{flag} {getattr(args, flag)}", getattr(args, flag))
+           for flag, keys in FLAG_KEYS.items() if getattr(args, flag) is not None for key in keys}
+    if args.distill:
+        out.update({key: ("--distill", "true") for key in DISTILL_KEYS})
     return out
 
 
-@contextlib.contextmanager
-def signals_interrupt():
-    """SIGTERM (a plain ``kill``, a scheduler's preemption) and SIGINT (Ctrl-C) both stop training the way
-    Ctrl-C does: the runner saves its last completed iteration and ``main`` writes the exports. A second
-    signal exits at once (status 128 + signal)."""
-    received = []
+def flag_overrides(args: argparse.Namespace) -> list[str]:
+    return [f"{key}={value}" for key, (_, value) in flag_settings(args).items()]
 
-    def handler(signum, frame):
-        if received:
-            os._exit(128 + signum)
-        received.append(signum)
-        raise KeyboardInterrupt(f"signal {signum}")
 
-    previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGTERM, signal.SIGINT)}
-    try:
-        yield
-    finally:
-        for sig, old in previous.items():
+def check_flags(args: argparse.Namespace) -> None:
+    """Flags that would be ignored, or would silently drop a dotted override of the same setting: an error."""
+    if args.distill and not args.teacher:
+        sys.exit("--distill needs --teacher <run folder or checkpoint>")
+    if args.teacher and not args.distill:
+        sys.exit("--teacher is the teacher of --distill: add --distill to distil a student from it, or leave it out")
+    flags = flag_settings(args)
+    for override in args.overrides:
+        key = override.split("=", 1)[0]
+        # a shorthand names its setting without the section (env. / train.): cfg.registry.qualify
+        for setting in (key, f"env.{key}", f"train.{key}"):
+            if setting in flags:
+                sys.exit(f"{flags[setting][0]} and the override {override} both set {setting}: give one of them")
+
+
+class SignalStop:
+    """SIGTERM (a plain ``kill``, a scheduler's preemption) and SIGINT (Ctrl-C) while ``train.py`` runs. The first
+    one during training stops it the way Ctrl-C does (a ``KeyboardInterrupt``: the runner saves its last completed
+    iteration, ``main`` writes the exports, then exits ``EXIT_STOPPED``). Any other -- a second one, or one outside
+    ``learning()`` (set-up, a stage's rebuild, the export) -- exits at once with status 128 + signal, as a
+    ``SystemExit`` through the ``finally``s on the way: the temporary file of a write in progress is removed, the
+    run folder's lock released, and every file written before stays whole."""
+
+    def __init__(self) -> None:
+        self.training = False  # True inside ``learning()``
+        self.received: int | None = None  # the signal that stopped training
+        self._previous: dict = {}
+
+    @contextlib.contextmanager
+    def learning(self):
+        """The block in which the runner learns (and saves on a ``KeyboardInterrupt``)."""
+        self.training = True
+        try:
+            yield
+        finally:
+            self.training = False
+
+    def _handle(self, signum, frame) -> None:
+        if self.training and self.received is None:
+            self.received = signum
+            raise KeyboardInterrupt(f"signal {signum}")
+        print(f"\n{signal.Signals(signum).name}: stopping now, exit status {128 + signum}", file=sys.stderr)
+        raise SystemExit(128 + signum)
+
+    def __enter__(self) -> "SignalStop":
+        self._previous = {sig: signal.signal(sig, self._handle) for sig in (signal.SIGTERM, signal.SIGINT)}
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for sig, old in self._previous.items():
             signal.signal(sig, old)
 
 
@@ -124,10 +178,11 @@ def build_runner(args, task_cfg, run_dir: str | None):
     return Runner(env, make_cfg(task_cfg.train, args.run_name), log_dir=run_dir, device=device, meta=meta)
 
 
-def learn_stages(args, overrides: list[str], task_cfg, runner, run_dir: str | None):
-    """``train.max_iterations`` iterations (or up to the wall-time budget), stage by stage: at a stage's first
-    iteration the env and runner are rebuilt with that stage's settings and resume from the checkpoint the last
-    stage ended with (its sitting config written as a resume's is). Returns the runner of the last stage."""
+def learn_stages(args, overrides: list[str], task_cfg, runner, run_dir: str | None, stop: SignalStop):
+    """``train.max_iterations`` iterations (or up to the wall-time budget, or a signal: ``stop``), stage by stage:
+    at a stage's first iteration the env and runner are rebuilt with that stage's settings and resume from the
+    checkpoint the last stage ended with (its sitting config written as a resume's is). Returns the runner of the
+    last stage."""
     from envs.tasks import current_stage, load_task, next_stage_start
 
     left = task_cfg.train.max_iterations
@@ -135,9 +190,10 @@ def learn_stages(args, overrides: list[str], task_cfg, runner, run_dir: str | No
         done = runner.completed_iterations
         end = next_stage_start(task_cfg.stages, done)
         part = left if end is None else min(left, end - done)
-        runner.learn(part, init_at_random_ep_len=True)
+        with stop.learning():
+            runner.learn(part, init_at_random_ep_len=True)
         left -= runner.completed_iterations - done
-        if end is None or runner.completed_iterations != end or left <= 0:
+        if end is None or runner.completed_iterations != end or left <= 0 or stop.received is not None:
             return runner
         if int(os.environ.get("WORLD_SIZE", "1")) > 1:  # the ranks would rebuild apart; a --resume starts the stage
             print(f"stage boundary at iteration {end}: under torchrun, resume the run to go on with the next stage")
@@ -158,35 +214,27 @@ def learn_stages(args, overrides: list[str], task_cfg, runner, run_dir: str | No
             runner.logger.log_dir = run_dir
 
 
-def main(argv=None) -> str | None:
-    args = parse_args(argv)
-    if args.distill and not args.teacher:
-        sys.exit("--distill needs --teacher <run folder or checkpoint>")
+def load_config(args, overrides: list[str], iteration: int):
+    """The task config of this invocation at ``iteration`` (its stage), checked: exits 2 on a bad one."""
     from envs.tasks import load_task
-    from multicritic_ppo.runner import completed_iterations, read_checkpoint
 
-    overrides = [*args.overrides, *flag_overrides(args), *distributed_overrides(args)]
-    resume = resume_checkpoint(resolve_run(args.resume, args.log_root, args.task)) if args.resume else None
-    start = completed_iterations(read_checkpoint(resume)) if resume else 0  # the task's stage at this iteration
     try:
-        task_cfg = load_task(args.task, overrides, iteration=start)
+        task_cfg = load_task(args.task, overrides, iteration=iteration)
     except (ConfigError, FileNotFoundError) as err:
         sys.exit(f"error: {err}")
     if args.print_config:
-        print(dump_yaml(task_cfg), end="")
-        return None
+        return task_cfg
     from multicritic_ppo import check_device
 
     check_device(task_cfg.train.device)
     if task_cfg.train.max_iterations < 0:
         sys.exit(f"error: max_iterations must be >= 0 (0: export the loaded policy only), got "
                  f"{task_cfg.train.max_iterations}")
-    seed = task_cfg.train.seed
-    torch.manual_seed(seed)
-    np.random.seed(seed)
-    main_rank = int(os.environ.get("RANK", "0")) == 0  # under torchrun only rank 0 writes the run folder
-    # everything the run depends on (task, config, device, checkpoint, teacher) is checked before anything is
-    # written: a failed start creates no folder, a failed resume leaves its folder as it was
+    return task_cfg
+
+
+def start_runner(args, task_cfg, resume: str | None):
+    """The runner with the resumed checkpoint, the warm start or the teacher loaded."""
     runner = build_runner(args, task_cfg, None)
     if resume:
         runner.load(resume)
@@ -200,22 +248,61 @@ def main(argv=None) -> str | None:
         teacher = latest_checkpoint(resolve_run(args.teacher, args.log_root, args.task))
         runner.load_teacher(teacher)
         print(f"teacher: {teacher}")
+    return runner
+
+
+def prepare_run_dir(args, task_cfg, runner, resume: str | None, hold) -> str:
+    """The run folder with this sitting's config files, the runner logging into it: a resumed run's (locked
+    before), or a new one, locked through ``hold`` (``ExitStack.enter_context``)."""
+    if resume:
+        run_dir = os.path.dirname(resume)
+        report_resume_changes(run_dir, task_cfg, resume)
+        remove_unfinished_files(run_dir)
+    else:
+        run_dir = new_run_dir(args.log_root, args.task, args.run_name)
+        hold(run_lock(run_dir))
+    write_config(run_dir, task_cfg, "config.yaml" if not resume else "config_resumed.yaml")
+    if resume:  # and as this sitting's own, which its checkpoints are evaluated and shipped with
+        write_config(run_dir, task_cfg, sitting_config_name(runner.completed_iterations))
+    runner.logger.log_dir = run_dir  # the runner was built before its folder existed
+    return run_dir
+
+
+def main(argv=None) -> str | None:
+    """Train; returns the run folder (None with ``--print-config``). Stopped by a signal, it raises
+    ``SystemExit(EXIT_STOPPED)`` once the save and the exports are written (``SignalStop``)."""
+    args = parse_args(argv)
+    check_flags(args)
+    from multicritic_ppo.runner import completed_iterations, read_checkpoint
+
+    overrides = [*args.overrides, *flag_overrides(args), *distributed_overrides(args)]
+    resume = resume_checkpoint(resolve_run(args.resume, args.log_root, args.task)) if args.resume else None
+    start = completed_iterations(read_checkpoint(resume)) if resume else 0  # the task's stage at this iteration
+    task_cfg = load_config(args, overrides, start)
+    if args.print_config:
+        print(dump_yaml(task_cfg), end="")
+        return None
+    seed = task_cfg.train.seed
+    torch.manual_seed(seed)
+    np.random.seed(seed)
+    main_rank = int(os.environ.get("RANK", "0")) == 0  # under torchrun only rank 0 writes the run folder
     run_dir = None
-    if main_rank:
-        run_dir = os.path.dirname(resume) if resume else new_run_dir(args.log_root, args.task, args.run_name)
-        if resume:
-            report_resume_changes(run_dir, task_cfg, resume)
-            remove_unfinished_files(run_dir)
-        write_config(run_dir, task_cfg, "config.yaml" if not resume else "config_resumed.yaml")
-        if resume:  # and as this sitting's own, which its checkpoints are evaluated and shipped with
-            write_config(run_dir, task_cfg, sitting_config_name(runner.completed_iterations))
-        runner.logger.log_dir = run_dir  # the runner was built before its folder existed
-    print(f"run folder: {run_dir}")
-    with signals_interrupt():
-        runner = learn_stages(args, overrides, task_cfg, runner, run_dir)
-    if run_dir is not None:
-        paths = runner.export(os.path.join(run_dir, "exports"))
-        print("exported: " + ", ".join(paths.values()))
+    with SignalStop() as stop, contextlib.ExitStack() as held:
+        if resume and main_rank:  # before anything is written there: a folder another process trains is refused
+            held.enter_context(run_lock(os.path.dirname(resume)))
+        # everything the run depends on (task, config, device, checkpoint, teacher) is checked before anything is
+        # written: a failed start creates no folder, a failed resume leaves its folder as it was
+        runner = start_runner(args, task_cfg, resume)
+        if main_rank:
+            run_dir = prepare_run_dir(args, task_cfg, runner, resume, held.enter_context)
+        print(f"run folder: {run_dir}")
+        runner = learn_stages(args, overrides, task_cfg, runner, run_dir, stop)
+        if run_dir is not None:
+            paths = runner.export(os.path.join(run_dir, "exports"))
+            print("exported: " + ", ".join(paths.values()))
+    if stop.received is not None:
+        print(f"stopped by {signal.Signals(stop.received).name}, saved: exit status {EXIT_STOPPED} (--resume goes on)")
+        raise SystemExit(EXIT_STOPPED)
     return run_dir
 
 

@@ -178,3 +178,17 @@ def test_a_failed_command_on_a_run_leaves_it_byte_identical(case, trained_run):
     code, err = in_process(*base, *args)
     assert code == 2 and expected in err and "Traceback" not in err, err[-2000:]
     assert _tree(run_dir) == before and len(os.listdir(tmp_path / "anymal_d_arm_fixed")) == 1
+
+
+def test_a_run_folder_being_trained_is_refused(trained_run):
+    """--resume of a folder whose lock another writer holds: status 2, one line naming the writer, before anything
+    there is read or written."""
+    from multicritic_ppo.runs import run_lock
+
+    root, run_dir = trained_run
+    before = _tree(run_dir)
+    with run_lock(str(run_dir)):
+        code, err = in_process("train.py", "--task", "anymal_d_arm_fixed", "--log_root", str(root), "--resume",
+                               str(run_dir), *TINY)
+    assert code == 2 and err.startswith(f"error: {run_dir} is being written by pid {os.getpid()} on "), err[-2000:]
+    assert _tree(run_dir) == before

@@ -165,6 +165,41 @@ def test_distill_without_teacher_is_an_error():
         train.main(["--task", "anymal_d_arm_fixed", "--distill"])
 
 
+def both(flag: str, override: str, setting: str) -> str:
+    return f"{flag} and the override {override} both set {setting}: give one of them"
+
+
+@pytest.mark.parametrize("args, expected", [
+    (["--teacher", "run"], "--teacher is the teacher of --distill: add --distill to distil a student from it, or "
+                           "leave it out"),
+    (["--num_envs", "8", "env.sim.num_envs=16"], both("--num_envs 8", "env.sim.num_envs=16", "env.sim.num_envs")),
+    (["--num_envs", "8", "sim.num_envs=8"], both("--num_envs 8", "sim.num_envs=8", "env.sim.num_envs")),
+    (["--seed", "1", "seed=2"], both("--seed 1", "seed=2", "train.seed")),
+    (["--seed", "1", "env.sim.seed=2"], both("--seed 1", "env.sim.seed=2", "env.sim.seed")),
+    (["--max_iterations", "3", "max_iterations=4"], both("--max_iterations 3", "max_iterations=4",
+                                                         "train.max_iterations")),
+    (["--max_minutes", "1.5", "train.max_minutes=2"], both("--max_minutes 1.5", "train.max_minutes=2",
+                                                           "train.max_minutes")),
+    (["--device", "cpu", "train.device=cuda"], both("--device cpu", "train.device=cuda", "train.device")),
+    (["--backend", "mujoco", "sim.backend=warp"], both("--backend mujoco", "sim.backend=warp", "env.sim.backend")),
+    (["--init", "a", "init_checkpoint=b"], both("--init a", "init_checkpoint=b", "train.init_checkpoint")),
+    (["--distill", "--teacher", "t", "observations.noise=false"], both("--distill", "observations.noise=false",
+                                                                       "env.observations.noise")),
+])
+def test_a_flag_that_would_be_ignored_or_drop_an_override_is_an_error(args, expected):
+    with pytest.raises(SystemExit) as err:
+        train.main(["--task", "anymal_d_arm_fixed", "--print-config", *args])
+    assert err.value.code == expected
+
+
+def test_flags_and_overrides_of_other_settings_combine(capsys):
+    train.main(["--task", "anymal_d_arm_fixed", "--print-config", "--seed", "3", "--num_envs", "5",
+                "sim.decimation=8", "algorithm.learning_rate=0.001"])
+    cfg = yaml.safe_load(capsys.readouterr().out)
+    assert (cfg["train"]["seed"], cfg["env"]["sim"]["seed"], cfg["env"]["sim"]["num_envs"]) == (3, 3, 5)
+    assert cfg["env"]["sim"]["decimation"] == 8 and cfg["train"]["algorithm"]["learning_rate"] == 0.001
+
+
 def test_sweep_grid_and_names(capsys):
     combos = sweep.grid(["rewards.loco.scale=1,5", "algorithm.multi_critic=true,false", "sim.num_envs=8",
                          "train.actor.hidden_dims=[64, 64]"])
@@ -227,7 +262,8 @@ def test_run_folders_started_in_the_same_second_are_distinct(tmp_path, monkeypat
 
 
 def test_sigterm_saves_the_last_iteration_and_the_exports(tmp_path):
-    """A plain kill during training: exit 0, the last completed iteration saved, the exports written."""
+    """A plain kill during training: exit status 75 (stopped, saved), the last completed iteration saved, the
+    exports written, the lock released. While it trained, a --resume of its folder was refused, naming it."""
     import signal
     import subprocess
     import time
@@ -239,13 +275,16 @@ def test_sigterm_saves_the_last_iteration_and_the_exports(tmp_path):
     deadline = time.time() + 240
     while time.time() < deadline and not list(folder.glob("*/model_0.pt")):  # model_0 is saved after iteration 0
         time.sleep(0.2)
-    time.sleep(1.0)
+    (run,) = folder.iterdir()
+    with pytest.raises(runs.RunLocked, match=f"{run} is being written by pid {proc.pid} on "):
+        train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
+                    "--resume", str(run), *TINY])
     proc.send_signal(signal.SIGTERM)
     out, _ = proc.communicate(timeout=240)
-    assert proc.returncode == 0, out[-2000:]
-    (run,) = folder.iterdir()
+    assert proc.returncode == train.EXIT_STOPPED == 75, out[-2000:]
     saved = sorted(run.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
-    assert "interrupted: saved" in out
+    assert "interrupted: saved" in out and "stopped by SIGTERM, saved: exit status 75" in out
+    assert not (run / runs.LOCK_FILE).exists()
     import torch
 
     last = torch.load(saved[-1], weights_only=True)  # the last completed iteration, loadable
@@ -254,10 +293,10 @@ def test_sigterm_saves_the_last_iteration_and_the_exports(tmp_path):
     assert not list(run.glob("*.tmp"))
 
 
-def test_kill_9_loses_at_most_the_iteration_in_progress_and_no_file_is_corrupt(tmp_path):
+def test_kill_9_loses_at_most_the_iteration_in_progress_and_no_file_is_corrupt(tmp_path, capsys):
     """save_interval 1, SIGKILL in the middle of training: every checkpoint left loads whole, the newest holds
     the last completed iteration (or the one before, if the kill came during its save), and a resume goes on
-    from it, removing the temporary file a kill during a save leaves."""
+    from it, taking over the dead run's lock and removing the temporary file a kill during a save leaves."""
     import re
     import signal
     import subprocess
@@ -286,10 +325,71 @@ def test_kill_9_loses_at_most_the_iteration_in_progress_and_no_file_is_corrupt(t
     # what a kill during a save leaves (the kill above rarely lands in one): a half-written temp file
     stale = run / f".model_{newest + 1}.pt.a1b2c3.tmp"
     stale.write_bytes(b"PK\x03\x04 half a checkpoint")
+    assert (run / runs.LOCK_FILE).exists()  # the killed writer could not remove it
+    capsys.readouterr()
     resumed = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
                           "--resume", str(run), *TINY, "train.save_interval=1"])
+    assert f"taking over the lock of pid {proc.pid} on " in capsys.readouterr().out
     assert completed_iterations(read_checkpoint(os.path.join(resumed, f"model_{newest + 1}.pt"))) == newest + 2
-    assert not stale.exists() and not list(run.glob(".*.tmp"))
+    assert not stale.exists() and not list(run.glob(".*.tmp")) and not (run / runs.LOCK_FILE).exists()
+
+
+def signal_self_at(monkeypatch, iteration: int) -> None:
+    """SIGTERM to this process from the runner's callback after the given iteration's update (as a kill then)."""
+    import signal
+
+    from multicritic_ppo import Runner
+
+    after = Runner._after_iteration
+
+    def then_signal(runner, it, *rest):
+        after(runner, it, *rest)
+        if it == iteration:
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    monkeypatch.setattr(Runner, "_after_iteration", staticmethod(then_signal))
+
+
+def test_a_signal_stops_training_saved_with_its_own_exit_status(tmp_path, monkeypatch, capsys):
+    """SIGTERM during iteration 1 of 5: status 75, not 0; iterations 0 and 1 saved, the exports written."""
+    from multicritic_ppo.runner import read_checkpoint
+
+    signal_self_at(monkeypatch, 1)
+    with pytest.raises(SystemExit) as stopped:
+        train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "5", "--log_root", str(tmp_path), *TINY,
+                    "train.save_interval=100000"])
+    assert stopped.value.code == train.EXIT_STOPPED
+    (run,) = (tmp_path / "anymal_d_arm_fixed").iterdir()
+    assert read_checkpoint(str(run / "model_1.pt"))["iterations"] == 2 and not (run / "model_4.pt").exists()
+    assert sorted(os.listdir(run / "exports")) == ["policy.onnx", "policy.pt"] and not (run / runs.LOCK_FILE).exists()
+    assert "stopped by SIGTERM, saved: exit status 75" in capsys.readouterr().out
+
+
+def test_a_second_signal_during_the_export_leaves_no_partial_file(tmp_path, monkeypatch, capsys):
+    """SIGTERM in training, and again while the ONNX export is being written: status 143 at once, the checkpoint
+    saved, the export's temporary file removed (no policy.onnx, no .tmp), the lock released."""
+    import signal
+
+    import torch.onnx
+
+    from multicritic_ppo.runner import read_checkpoint
+
+    signal_self_at(monkeypatch, 0)
+    export = torch.onnx.export
+
+    def export_then_signal(*args, **kwargs):
+        export(*args, **kwargs)
+        assert os.path.getsize(args[2]) > 0  # the temporary file is written: a signal now used to leave it
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    monkeypatch.setattr(torch.onnx, "export", export_then_signal)
+    with pytest.raises(SystemExit) as stopped:
+        train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "5", "--log_root", str(tmp_path), *TINY])
+    assert stopped.value.code == 128 + signal.SIGTERM == 143
+    (run,) = (tmp_path / "anymal_d_arm_fixed").iterdir()
+    assert read_checkpoint(str(run / "model_0.pt"))["iterations"] == 1
+    assert os.listdir(run / "exports") == [] and not (run / runs.LOCK_FILE).exists()
+    assert "SIGTERM: stopping now, exit status 143" in capsys.readouterr().err
 
 
 def test_init_warm_starts_another_tasks_run_and_refuses_other_networks(tmp_path, capsys):
