@@ -108,7 +108,9 @@ def apply_overrides(raw: dict, overrides: Sequence[str]) -> dict:
     """Apply dotted overrides to a raw config mapping; every key on the path must already exist, except a
     new entry of a term list given whole: ``env.rewards.<group>.terms.<name>={weight: w, params: {...}}``,
     ``env.observations.groups.<group>.<name>={func: f, params: {...}}``, ``env.commands.terms.<name>={cls:
-    C, params: {...}}`` (the managers then check that the function or class exists, naming the closest)."""
+    C, params: {...}}``, ``env.terminations.terms.<name>={func: f, params: {...}}``,
+    ``env.randomization.terms.<name>={mode: m, func: f, params: {...}}`` (the managers then check that the
+    function or class exists, naming the closest)."""
     out = copy.deepcopy(raw)
     for text in overrides:
         keys, value = parse_override(text)

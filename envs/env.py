@@ -2,16 +2,16 @@
 (docs/design.md, "The environment step").
 
 ``LocoManipEnv.step`` runs one 50 Hz control step for all envs, in this order, each stage in one place:
-  1. actions -> joint position targets; interval disturbances and pushes     (mdp.actions, mdp.randomization)
+  1. actions -> joint position targets; on/off disturbances and pushes       (mdp.actions, mdp.randomization)
   2. physics: ``decimation`` substeps (``env.sim``, the paper's 8 x 2.5 ms) with (physics backend)
      the targets held (after any configured latency, mdp.actions.TargetDelay)
   3. read the state into named torch tensors                                  (scene.Scene.read)
   4. update what terms read: contact timers, air times, histories             (mdp.buffers; stage 1 records
      the step's action and the EE pose its twist command was made from)
-  5. terminations and time-outs                                               (mdp.terminations)
+  5. termination terms: terminated and time-outs                              (mdp.terminations)
   6. rewards per group                                                        (mdp.reward_manager)
-  7. move the done envs on the terrain curriculum, reset them (terminated,    (mdp.curriculum)
-     timed out or diverged)
+  7. move the done envs on the terrain curriculum, reset them (terminated,    (mdp.curriculum,
+     timed out or diverged): randomization, new state, action latency          mdp.randomization)
   8. commands advance / resample (the twist toward the next waypoint)         (mdp.commands)
   9. observations                                                             (mdp.observations)
 The adapters (``envs.vec_env``, ``envs.gym_env``) give it the rsl-rl and gymnasium interfaces.
@@ -30,14 +30,15 @@ import robots as robot_models
 
 from . import lie
 from .env_cfg import EnvCfg
-from .mdp import errors, terminations
+from .mdp import errors
 from .mdp.actions import JointOffsetAction, TargetDelay, bad_actions
 from .mdp.buffers import MdpBuffers
 from .mdp.commands import CommandManager
 from .mdp.curriculum import CurriculumManager
 from .mdp.observations import ObservationManager
-from .mdp.randomization import Randomizer, uniform
+from .mdp.randomization import EventManager, RandomizedState, uniform
 from .mdp.reward_manager import RewardManager
+from .mdp.terminations import TerminationManager
 from .mdp.terrain import make_terrain
 from .physics import make_backend
 from .physics.backend import PhysicsState
@@ -45,6 +46,7 @@ from .scene import RobotData, Scene
 
 SPAWN_CLEARANCE = 0.03  # [m] extra drop height on rough terrain
 SPAWN_XY_JITTER = 1.0  # [m] U(+-) around the tile centre
+HEIGHT_TERM = "base_height"  # the termination term whose min_height the curriculum's torso-height ramp sets
 
 
 class LocoManipEnv:
@@ -79,6 +81,7 @@ class LocoManipEnv:
         self._metric_steps = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)  # steps summed
         self.robot: RobotData = self.scene.read(self.backend.state)
         self.observations.compute(self, add_noise=False)  # fixes the groups' layout (observations.slices)
+        self.randomization.startup()
         self.obs: TensorDict | None = None  # until the first reset
 
     def _build_managers(self) -> None:
@@ -86,22 +89,21 @@ class LocoManipEnv:
         desc = self.robot_desc
         self.action = JointOffsetAction(cfg.actions, scene.joint_ids("arm"), scene.joint_lower, scene.joint_upper,
                                         scene.default_joint_pos)
-        # (low, high) extra latency steps drawn per env at reset (randomization.latency_steps), or None
-        self._latency_range = cfg.randomization.latency_steps if cfg.randomization.enabled else None
         self.target_delay = TargetDelay(cfg.actions.latency_steps, cfg.actions.latency_substeps, cfg.sim.decimation,
-                                        n, desc.num_joints, dev,
-                                        max_extra=self._latency_range[1] if self._latency_range else 0)
+                                        n, desc.num_joints, dev)
         self.buffers = MdpBuffers(n, desc.num_joints, len(desc.feet), cfg.observations.history_length,
                                   cfg.terminations.contact_force, dev)
         self.commands = CommandManager(cfg.commands, desc.feet, n, scene.shoulder_b, scene.task_frame_height,
                                        self.step_dt, gen)
         self.observations = ObservationManager(cfg.observations, gen)
         self.rewards = RewardManager(dict(cfg.rewards), self.step_dt, n, dev)
-        self.randomizer = Randomizer(cfg.randomization, self.backend, scene.foot_geoms, scene.base_body,
-                                     scene.ee_payload_body, scene.floating_base, self.step_dt, gen)
+        self.terminations = TerminationManager(cfg.terminations, n, dev)
+        self.randomized = RandomizedState(self.backend, scene.foot_geoms, scene.base_body)
+        self.randomization = EventManager(cfg.randomization, self)
         levels, tiles = self.terrain.tile_centers.shape[:2]
         self.curriculum = CurriculumManager(cfg.curriculum, cfg.terrain, levels, tiles, n, gen, dev,
                                             cfg.terminations.min_base_height)
+        self._ramp_height()
         self.rewards.apply(cfg.curriculum.reward_changes)  # every scheduled change must resolve, fail now if not
         self.rewards.apply(self.curriculum.active_reward_changes())
         self.commands.apply(cfg.curriculum.command_changes)  # every scheduled change must load, fail now if not
@@ -124,6 +126,7 @@ class LocoManipEnv:
     def set_iteration(self, iteration: int) -> None:
         """The learning iteration, for the curricula (called by the runner once per iteration)."""
         self.curriculum.set_iteration(iteration)
+        self._ramp_height()
         self.rewards.apply(self.curriculum.active_reward_changes())
         self.commands.apply(self.curriculum.active_command_changes())
 
@@ -133,7 +136,7 @@ class LocoManipEnv:
         the random initial state of this reset (an evaluation's chosen starts, ``sample_initial_states``)."""
         self._initial_override = initial_state
         try:
-            self._reset_envs(torch.arange(self.num_envs, device=self.device), episode_ended=False)
+            self._reset_envs(torch.arange(self.num_envs, device=self.device))
         finally:
             self._initial_override = None
         return self.refresh_commands()
@@ -162,7 +165,7 @@ class LocoManipEnv:
         actions = self.action.observed(torch.where(bad_action.unsqueeze(-1), 0.0, actions))
         self.buffers.begin_step(actions, self.robot)
         targets = self.action.targets(actions, self.robot.joint_pos)
-        self.randomizer.step(self.robot.base_quat_w)
+        self.randomization.step()
         # 2. physics (the targets that reach the drives this step: mdp.actions.TargetDelay)
         diverged = bad_action
         for held, substeps in self.target_delay.push(targets):
@@ -173,12 +176,8 @@ class LocoManipEnv:
         self.buffers.update(self.robot, self.step_dt)
         self.episode_length += 1
         # 5. terminations
-        self.terminated = terminations.terminated(self.cfg.terminations, self.robot, self.scene.floating_base,
-                                                  self.curriculum.min_base_height)
-        self.terminated &= ~diverged
-        # a fall on the last step is a termination, not a time-out (no bootstrap)
-        self.time_out = terminations.time_out(self.episode_length, self.max_episode_length) & ~diverged
-        self.time_out &= ~self.terminated
+        # a fall on the last step is a termination, not a time-out (no bootstrap); a diverged env is neither
+        self.terminated, self.time_out = self.terminations.compute(self, valid=~diverged)
         # 6. rewards
         reward, groups = self.rewards.compute(self, valid=~diverged)
         self._accumulate_metrics()
@@ -188,7 +187,8 @@ class LocoManipEnv:
         if len(ids):
             self.curriculum.update_terrain(ids, self._vel_error_sum[ids] / self._metric_steps[ids].clamp_min(1),
                                            self.terminated[ids])
-        log = self._reset_envs(ids, episode_ended=True)
+        log = self._end_episodes(ids)
+        self._reset_envs(ids)
         self.num_diverged += int(diverged.sum())
         log["sim/diverged_envs"] = float(diverged.sum())
         # 8. commands
@@ -199,6 +199,13 @@ class LocoManipEnv:
         return self.obs, reward, groups, self.terminated.clone(), self.time_out.clone(), info
 
     # ----------------------------------------------------------------------------------- internals
+    def _ramp_height(self) -> None:
+        """The torso-height termination term's min_height at the current iteration, when the curriculum ramps it
+        (from curriculum.min_base_height_start to terminations.min_base_height, the term's own setting)."""
+        if self.cfg.curriculum.min_base_height_start is not None:
+            term = self.terminations.term(HEIGHT_TERM, "curriculum.min_base_height_start ramps")
+            self.terminations.set_params(term, {"min_height": self.curriculum.min_base_height})
+
     def _accumulate_metrics(self) -> None:
         """Per-step tracking errors summed over the episode (logged at reset): the errors the rewards see
         (``mdp.errors``), |v_xy - v_hat_xy| [m/s], |EE position step error| [m], |EE orientation step error| [rad]."""
@@ -220,22 +227,27 @@ class LocoManipEnv:
             "metrics/terminated": self.terminated[ids].float().mean(),
         }
 
-    def _reset_envs(self, ids: torch.Tensor, episode_ended: bool) -> dict:
-        """Stage 7: new episodes for ``ids`` (sorted); returns the finished episodes' log entries."""
+    def _end_episodes(self, ids: torch.Tensor) -> dict:
+        """Stage 7: the log entries of the episodes of ``ids`` that end now (their reward sums restart)."""
         log = self.curriculum.log()
-        if len(ids) == 0:
-            return log
-        if episode_ended:
+        if len(ids):
             log.update(self._episode_log(ids))
             log.update(self.rewards.reset(ids))
-        else:
-            self.rewards.reset(ids)
-        self.randomizer.reset(ids)
+            log.update(self.terminations.reset(ids))
+        return log
+
+    def _reset_envs(self, ids: torch.Tensor) -> None:
+        """Stage 7: new episodes for ``ids`` (sorted)."""
+        if len(ids) == 0:
+            return
+        self.rewards.reset(ids)
+        self.randomization.reset(ids)
         override = self._initial_override
         qpos, qvel = self._initial_state(ids) if override is None else (override[0][ids], override[1][ids])
         self.backend.reset(ids, qpos, qvel)
         self.robot = self.robot.with_rows(ids, self.scene.read(self.backend.state.rows(ids)))  # the others as read
-        self.target_delay.reset(ids, self.robot.joint_pos[ids], self._extra_latency(len(ids)))
+        self.target_delay.reset(ids, self.robot.joint_pos[ids])
+        self.randomization.post_reset(ids)
         self.buffers.reset(ids, self.robot)
         self.curriculum.reset_frames(ids)
         self.commands.reset(ids, self.robot)
@@ -244,14 +256,6 @@ class LocoManipEnv:
         self._ee_error_sum[ids] = 0.0
         self._ee_orient_error_sum[ids] = 0.0
         self._metric_steps[ids] = 0
-        return log
-
-    def _extra_latency(self, n: int) -> torch.Tensor | None:
-        """U{low..high} extra latency steps for ``n`` reset envs (``randomization.latency_steps``), else None."""
-        if self._latency_range is None:
-            return None
-        low, high = self._latency_range
-        return torch.randint(low, high + 1, (n,), generator=self.gen, device=self.device)
 
     def _initial_state(self, ids: torch.Tensor, gen: torch.Generator | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """Default pose with U(+-init_joint_noise) joint offsets; base on its terrain tile, random yaw."""

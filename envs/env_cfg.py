@@ -7,7 +7,7 @@ Every field has its unit and meaning beside it; defaults are those of the paper'
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 from typing import Any, Literal
 
 Range = tuple[float, float]
@@ -253,52 +253,195 @@ class RewardGroupCfg:
     scale: float = 1.0
 
 
+# ----------------------------------------------------------------- terms and the settings that set them
+# Terminations and randomization are term lists (``terms``: name -> function, parameters and the manager's own
+# fields, as the reward terms) whose default terms take some parameters from the section's settings: those
+# settings are the short form of the default terms (``env.terminations.min_base_height: 0.4`` sets the
+# term base_height's min_height), the one place each such parameter is set. A row (setting, term, target) of a
+# section's table sets the target of that term when it is listed: ``LISTED``, a setting of false or null leaves
+# the term out; the name of a field of the term's config (``interval_range_s``); otherwise a parameter. A term
+# listed under another name sets all its parameters itself.
+LISTED = "listed"
+
+
+def check_steps_range(steps, where: str) -> None:
+    """A [low, high] range of whole control steps with 0 <= low <= high; a one-line error naming ``where``."""
+    if not 0 <= steps[0] <= steps[1]:
+        raise ValueError(f"{where} must be [low, high] with 0 <= low <= high, got {list(steps)}")
+
+
+def with_settings(section: str, settings: Any, table: tuple[tuple[str, str, str], ...]) -> dict[str, Any]:
+    """``settings.terms`` with the settings of ``table`` applied (in order); a listed term that sets such a target
+    itself is an error naming the setting to use."""
+    out = dict(settings.terms)
+    for setting, name, target in table:
+        term = out.get(name)
+        if term is None:
+            continue
+        value = getattr(settings, setting)
+        if target == LISTED:
+            if value is None or value is False:
+                del out[name]
+            continue
+        is_field = target in {f.name for f in fields(term)}
+        if (getattr(term, target) is not None) if is_field else (target in term.params):
+            path = f"env.{section}.terms.{name}.{target if is_field else 'params.' + target}"
+            raise ValueError(f"{path} is set by env.{section}.{setting}: set that instead (or list the term under "
+                             f"another name)")
+        changed = {target: value} if is_field else {"params": {**term.params, target: value}}
+        out[name] = replace(term, **changed)
+    return out
+
+
+@dataclass(frozen=True)
+class TerminationTermCfg:
+    """One termination term: a function of envs.mdp.terminations (None: the term's name) returning (N,) bool,
+    its parameters, and whether it is a time-out (a truncation, which every critic bootstraps; the rewards'
+    ``is_terminated`` does not count it) rather than a termination."""
+
+    func: str | None = None
+    params: dict[str, Any] = field(default_factory=dict)
+    time_out: bool = False
+
+
+def _default_termination_terms() -> dict[str, TerminationTermCfg]:
+    return {"torso_contact": TerminationTermCfg(), "base_tilt": TerminationTermCfg(),
+            "base_height": TerminationTermCfg(), "time_out": TerminationTermCfg(time_out=True)}
+
+
+TERMINATION_SETTINGS = (  # (setting, term, target): the short form of the default terms
+    ("torso_contact", "torso_contact", LISTED),
+    ("contact_force", "torso_contact", "threshold"),
+    ("max_roll_pitch", "base_tilt", "max_roll_pitch"),
+    ("min_base_height", "base_height", "min_height"),
+)
+
+
 @dataclass(frozen=True)
 class TerminationsCfg:
-    torso_contact: bool = True  # torso touching the ground terminates
-    max_roll_pitch: float = 1.0  # [rad] |roll| or |pitch| beyond terminates
-    min_base_height: float = 0.25  # [m] torso below this height above the ground terminates (the final value of
-    #                                a curriculum ramp, see CurriculumCfg.min_base_height_start)
-    contact_force: float = 1.0  # [N] a contact counts when its force norm exceeds this
+    """The episode ends when a term is true (envs.mdp.terminations): a fall for the others, a truncation for the
+    time-out terms. The settings after ``terms`` set the default terms' parameters (TERMINATION_SETTINGS)."""
+
+    terms: dict[str, TerminationTermCfg] = field(default_factory=_default_termination_terms)
+    torso_contact: bool = True  # torso_contact is listed: the torso touching the ground terminates
+    max_roll_pitch: float = 1.0  # [rad] base_tilt: |roll| or |pitch| beyond terminates
+    min_base_height: float = 0.25  # [m] base_height: torso below this height above the ground terminates (the
+    #                                final value of a curriculum ramp, see CurriculumCfg.min_base_height_start)
+    contact_force: float = 1.0  # [N] a contact counts when its force norm exceeds this (the feet's contact
+    #                             timers, mdp.buffers, and torso_contact's threshold)
+
+    def __post_init__(self) -> None:
+        self.effective_terms()
+
+    def effective_terms(self) -> dict[str, TerminationTermCfg]:
+        """The terms with the settings applied, in order: what the termination manager builds."""
+        return with_settings("terminations", self, TERMINATION_SETTINGS)
+
+
+@dataclass(frozen=True)
+class EventTermCfg:
+    """One randomization term: a function or class of envs.mdp.randomization (None: the term's name), when it
+    runs, and its parameters. ``mode``:
+        startup     once for every env, when the env is built
+        reset       for the envs that start an episode (stage 7), before their initial state is drawn: what
+                    the new state is computed with (masses, friction) and the disturbance timers
+        post_reset  for those envs after their new state is set and the action pipeline reset (its delay line
+                    holds the new joint positions): the action latency
+        interval    per env when its timer runs out, at stage 1 of the control step nearest (within dt / 2);
+                    the time to the next run ~ U(interval_range_s), drawn at the env's reset and after each run
+        step        every control step for every env (stage 1): disturbances that keep timers of their own
+    """
+
+    mode: Literal["startup", "reset", "post_reset", "interval", "step"]
+    func: str | None = None
+    params: dict[str, Any] = field(default_factory=dict)
+    interval_range_s: Range | None = None  # [s] interval mode: the time between two runs
+
+    def check(self, where: str) -> None:
+        """The interval mode has an interval range (0 <= low <= high), the others none."""
+        if self.mode != "interval":
+            if self.interval_range_s is not None:
+                raise ValueError(f"{where}.interval_range_s is for the interval mode, not {self.mode}")
+        elif self.interval_range_s is None or not 0.0 <= self.interval_range_s[0] <= self.interval_range_s[1]:
+            raise ValueError(f"{where}.interval_range_s must be [low, high] [s] with 0 <= low <= high for the "
+                             f"interval mode, got {self.interval_range_s}")
+
+
+def _default_event_terms() -> dict[str, EventTermCfg]:
+    # the order is that of their draws from the env's generator at a reset and in a step
+    return {"foot_friction": EventTermCfg("reset"), "ee_payload": EventTermCfg("reset"),
+            "torso_mass": EventTermCfg("reset"), "torso_wrench": EventTermCfg("step", func="TorsoWrench"),
+            "ee_force": EventTermCfg("step", func="EeForce"), "push": EventTermCfg("interval"),
+            "action_latency": EventTermCfg("post_reset", func="ActionLatency")}
+
+
+RANDOMIZATION_SETTINGS = (  # (setting, term, target): the short form of the default terms
+    ("foot_friction", "foot_friction", "static_range"),
+    ("foot_dynamic_friction", "foot_friction", "dynamic_range"),
+    ("ee_mass", "ee_payload", "mass_range"),
+    ("ee_mass_zero_prob", "ee_payload", "zero_probability"),
+    ("torso_mass_delta", "torso_mass", "delta_range"),
+    ("torso_force", "torso_wrench", "force"),
+    ("torso_torque", "torso_wrench", "torque"),
+    ("wrench_on_range", "torso_wrench", "on_range_s"),
+    ("wrench_off_range", "torso_wrench", "off_range_s"),
+    ("ee_force", "ee_force", "force"),
+    ("wrench_on_range", "ee_force", "on_range_s"),
+    ("wrench_off_range", "ee_force", "off_range_s"),
+    ("push_lin_vel", "push", "lin_vel"),
+    ("push_ang_vel", "push", "ang_vel"),
+    ("push_lin_speed", "push", "lin_speed"),
+    ("push_interval_range", "push", "interval_range_s"),
+    ("latency_steps", "action_latency", LISTED),
+    ("latency_steps", "action_latency", "steps"),
+)
 
 
 @dataclass(frozen=True)
 class RandomizationCfg:
-    """Domain randomization (docs/design.md, "Domain randomization"); ranges are U(low, high), symmetric ones
-    U(-x, x) per axis."""
+    """Domain randomization (docs/design.md, "Domain randomization") as terms (envs.mdp.randomization); ranges
+    are U(low, high), symmetric ones U(-x, x) per axis. The settings after ``terms`` set the default terms'
+    parameters (RANDOMIZATION_SETTINGS)."""
 
-    enabled: bool = True
-    # static friction, per foot, at reset (MuJoCo's one sliding friction; the feet have contact priority, so it
-    # is the foot-ground friction); null keeps the model's (0.8)
+    enabled: bool = True  # false: no randomization term runs (the evaluation's)
+    terms: dict[str, EventTermCfg] = field(default_factory=_default_event_terms)
+    # foot_friction: static friction, per foot, at reset (MuJoCo's one sliding friction; the feet have contact
+    # priority, so it is the foot-ground friction); null keeps the model's (0.8)
     foot_friction: Range | None = (0.5, 1.2)
     foot_dynamic_friction: Range | None = (0.3, 1.2)  # recorded only (MuJoCo has no separate dynamic
     #                                                    friction); null: equal to the static one
-    torso_mass_delta: Range = (-10.0, 10.0)  # [kg] added to the torso at reset
-    ee_mass: Range = (0.0, 1.8)  # [kg] payload at the EE at reset (its weight is never gravity-compensated)
+    torso_mass_delta: Range = (-10.0, 10.0)  # [kg] torso_mass: added to the torso at reset
+    ee_mass: Range = (0.0, 1.8)  # [kg] ee_payload: at the EE at reset (its weight is never gravity-compensated)
     # probability that an episode carries no payload at all (m_ee = 0, the robot the evaluation runs) instead of
     # a draw from ee_mass: a prior for a policy that must infer the payload (the student)
     ee_mass_zero_prob: float = 0.0
-    torso_force: float = 50.0  # [N] per axis, world frame, during "on" intervals
+    torso_force: float = 50.0  # [N] torso_wrench: per axis, world frame, during "on" intervals
     torso_torque: float = 20.0  # [N m] per axis
-    ee_force: float = 3.0  # [N] per axis
-    wrench_on_range: Range = (1.0, 3.0)  # [s] a disturbance lasts this long
+    ee_force: float = 3.0  # [N] ee_force: per axis
+    wrench_on_range: Range = (1.0, 3.0)  # [s] both wrenches: a disturbance lasts this long
     wrench_off_range: Range = (1.0, 5.0)  # [s] then pauses this long
-    push_lin_vel: float = 0.2  # [m/s] per axis, a velocity change of the torso
+    push_lin_vel: float = 0.2  # [m/s] push: per axis, a velocity change of the torso
     push_ang_vel: float = 0.2  # [rad/s] per axis
     # [m/s] when set, every push is a horizontal velocity change of exactly this size in a uniformly random
     # direction (instead of U(+-push_lin_vel) per axis): the evaluation's pushes of a given size
     push_lin_speed: float | None = None
-    push_interval_range: Range = (4.0, 8.0)  # [s] between pushes
-    # extra action latency per env, U{low..high} whole control steps drawn at reset and added to
-    # env.actions.latency_steps (null: none, the paper's): the delay of real drives, so the policy learns it
+    push_interval_range: Range = (4.0, 8.0)  # [s] between pushes (the push term's interval_range_s)
+    # action_latency: extra action latency per env, U{low..high} whole control steps drawn at reset and added to
+    # env.actions.latency_steps (null: the term is left out, the paper's): the delay of real drives, so the
+    # policy learns it
     latency_steps: tuple[int, int] | None = None
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.ee_mass_zero_prob <= 1.0:
             raise ValueError(f"env.randomization.ee_mass_zero_prob must be in [0, 1], got {self.ee_mass_zero_prob}")
-        if self.latency_steps is not None and not 0 <= self.latency_steps[0] <= self.latency_steps[1]:
-            raise ValueError(f"env.randomization.latency_steps must be [low, high] with 0 <= low <= high, got "
-                             f"{list(self.latency_steps)}")
+        if self.latency_steps is not None:
+            check_steps_range(self.latency_steps, "env.randomization.latency_steps")
+        for name, term in self.effective_terms().items():
+            term.check(f"env.randomization.terms.{name}")
+
+    def effective_terms(self) -> dict[str, EventTermCfg]:
+        """The terms with the settings applied, in order: what the randomization manager builds."""
+        return with_settings("randomization", self, RANDOMIZATION_SETTINGS)
 
 
 @dataclass(frozen=True)
@@ -343,9 +486,9 @@ class CurriculumCfg:
     command_frame: Literal["base", "control", "mixture", "curriculum"] = "curriculum"
     switch_iteration: int = 3000  # `curriculum`: base frame until this learning iteration, then control
     mixture_fraction: float = 0.5  # `mixture`: fraction of envs commanded in the control frame
-    # torso-height termination ramp: None keeps terminations.min_base_height throughout; a height [m] starts
-    # the termination there and raises it linearly to terminations.min_base_height between the learning
-    # iterations min_base_height_iterations (first, last)
+    # torso-height termination ramp (the min_height of the termination term base_height): None keeps
+    # terminations.min_base_height throughout; a height [m] starts the termination there and raises it linearly
+    # to terminations.min_base_height between the learning iterations min_base_height_iterations (first, last)
     min_base_height_start: float | None = None
     min_base_height_iterations: tuple[int, int] = (0, 1)
     # reward changes by learning iteration, applied in iteration order (later ones win)

@@ -14,8 +14,9 @@ drives D = k * decimation + s physics substeps after they are computed. Substep 
 n = t * decimation + i overall) holds the targets of control step floor((n - D) / decimation):
     i <  s:  q_target(t - k - 1)        i >= s:  q_target(t - k)
 Before an env's first targets arrive its drives hold the joint positions it was reset to. Each env may have
-``extra`` steps of its own on top of k (``randomization.latency_steps``, drawn at its reset): its substeps hold
-q_target(t - k - extra - 1) and q_target(t - k - extra), a gather per env, still two physics calls per step.
+``extra`` steps of its own on top of k (the randomization term ``action_latency``, drawn at its reset): its
+substeps hold q_target(t - k - extra - 1) and q_target(t - k - extra), a gather per env, still two physics calls
+per step.
 
 A broken policy output -- non-finite, or |a| > ACTION_LIMIT sigma_a anywhere (a Gaussian policy's samples
 stay within a few std of means of order sigma_a) -- is a divergence of its env (``bad_actions``): the env
@@ -91,28 +92,36 @@ class TargetDelay:
 
     def __init__(self, steps: int, substeps: int, decimation: int, num_envs: int, num_joints: int, device,
                  max_extra: int = 0):
-        """``max_extra``: the most extra steps of any env (``reset``'s ``extra``)."""
+        """``max_extra``: the most extra steps of any env (``set_extra``; ``widen`` raises it)."""
         if not 0 <= substeps < decimation:
             raise ValueError(f"env.actions.latency_substeps must be in [0, decimation = {decimation}), got {substeps}")
-        self.steps, self.substeps, self.decimation, self.max_extra = steps, substeps, decimation, max_extra
-        # queue[j] = targets computed j control steps ago (j = 0: this step), j = 0 .. k + max_extra + 1
-        self.queue = torch.zeros(steps + max_extra + 2, num_envs, num_joints, device=device)
+        self.steps, self.substeps, self.decimation = steps, substeps, decimation
+        self.num_envs, self.num_joints, self.device = num_envs, num_joints, device
         self.extra = torch.zeros(num_envs, dtype=torch.long, device=device)  # per env: its extra steps
         self._envs = torch.arange(num_envs, device=device)
+        self.widen(max_extra)
+
+    def widen(self, max_extra: int) -> None:
+        """Room for ``max_extra`` extra steps per env (before the first step: the queue restarts empty)."""
+        self.max_extra = max_extra
+        # queue[j] = targets computed j control steps ago (j = 0: this step), j = 0 .. k + max_extra + 1
+        self.queue = torch.zeros(self.steps + max_extra + 2, self.num_envs, self.num_joints, device=self.device)
 
     @property
     def delayed(self) -> bool:
         return self.steps > 0 or self.substeps > 0 or self.max_extra > 0
 
-    def reset(self, ids: torch.Tensor, joint_pos: torch.Tensor, extra: torch.Tensor | None = None) -> None:
-        """Envs ``ids`` hold ``joint_pos`` (n, J) until their first delayed targets arrive; ``extra`` (n,): their
-        extra steps (0 .. max_extra) from now on."""
+    def set_extra(self, ids: torch.Tensor, extra: torch.Tensor) -> None:
+        """Envs ``ids`` have ``extra`` (n,) extra steps (0 .. max_extra) from now on."""
+        if len(extra) and (extra.min() < 0 or extra.max() > self.max_extra):
+            raise ValueError(f"extra latency steps must be in [0, {self.max_extra}]")
+        self.extra[ids] = extra
+
+    def reset(self, ids: torch.Tensor, joint_pos: torch.Tensor) -> None:
+        """Envs ``ids`` hold ``joint_pos`` (n, J) until their first delayed targets arrive (their extra steps
+        stay: ``set_extra``)."""
         if self.delayed:  # without latency the queue is never read
             self.queue[:, ids] = joint_pos
-        if extra is not None:
-            if len(extra) and (extra.min() < 0 or extra.max() > self.max_extra):
-                raise ValueError(f"extra latency steps must be in [0, {self.max_extra}]")
-            self.extra[ids] = extra
 
     def push(self, targets: torch.Tensor) -> list[tuple[torch.Tensor, int]]:
         """Queue this step's ``targets`` (N, J); the (targets, number of substeps) to apply in order."""

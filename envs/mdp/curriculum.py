@@ -10,7 +10,8 @@ Terrain levels (rough terrain with ``terrain.curriculum``), at each reset: an en
 tracking error over the episode was below ``promote_error`` moves one level up, one above
 ``demote_error`` or that fell moves one down; an env above the top level goes to a random level.
 Torso-height termination (with ``min_base_height_start``): h_min(i) = h_0 + clamp((i - i_0) / (i_1 - i_0), 0, 1)
-(h_final - h_0), so a policy may first learn to reach with a low torso and then has to stand tall.
+(h_final - h_0), so a policy may first learn to reach with a low torso and then has to stand tall; the env sets
+it as the min_height of the termination term base_height (h_final: ``terminations.min_base_height``).
 Rewards (``reward_changes``): from its iteration on, a change sets a term's weight and/or parameters (e.g. a
 kernel that sharpens, a term switched on); ``active_reward_changes`` lists those in force, in iteration order,
 for the reward manager; ``command_changes`` likewise set command settings (``active_command_changes``, for the

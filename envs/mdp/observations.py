@@ -38,7 +38,7 @@ from tensordict import TensorDict
 
 from .. import lie
 from ..env_cfg import ObservationsCfg
-from .terms import Joints, resolve_term
+from .terms import Joints, Term, TermManager
 
 if TYPE_CHECKING:
     from ..env import LocoManipEnv
@@ -115,7 +115,7 @@ def feet_contact(env: "LocoManipEnv") -> torch.Tensor:
 
 
 def feet_friction(env: "LocoManipEnv") -> torch.Tensor:
-    return env.randomizer.friction
+    return env.randomized.friction
 
 
 def feet_air_time(env: "LocoManipEnv") -> torch.Tensor:
@@ -123,28 +123,28 @@ def feet_air_time(env: "LocoManipEnv") -> torch.Tensor:
 
 
 def base_wrench(env: "LocoManipEnv") -> torch.Tensor:
-    q, w = env.robot.base_quat_w, env.randomizer.torso_wrench.value
+    q, w = env.robot.base_quat_w, env.randomized.torso_wrench.value
     return torch.cat((lie.quat_apply_inv(q, w[:, :3]), lie.quat_apply_inv(q, w[:, 3:])), dim=-1)
 
 
 def base_push(env: "LocoManipEnv") -> torch.Tensor:
-    r, q = env.randomizer, env.robot.base_quat_w
+    r, q = env.randomized, env.robot.base_quat_w
     recent = (r.push_age < env.cfg.observations.push_report_s).unsqueeze(-1)
     push = torch.cat((lie.quat_apply_inv(q, r.push[:, :3]), lie.quat_apply_inv(q, r.push[:, 3:])), dim=-1)
     return torch.where(recent, push, 0.0)
 
 
 def base_mass(env: "LocoManipEnv") -> torch.Tensor:
-    return env.randomizer.torso_mass_delta.unsqueeze(-1)
+    return env.randomized.torso_mass_delta.unsqueeze(-1)
 
 
 def ee_wrench(env: "LocoManipEnv") -> torch.Tensor:
-    force_b = lie.quat_apply_inv(env.robot.base_quat_w, env.randomizer.ee_force.value)
+    force_b = lie.quat_apply_inv(env.robot.base_quat_w, env.randomized.ee_force.value)
     return torch.cat((force_b, torch.zeros_like(force_b)), dim=-1)
 
 
 def ee_mass(env: "LocoManipEnv") -> torch.Tensor:
-    return env.randomizer.ee_mass.unsqueeze(-1)
+    return env.randomized.ee_mass.unsqueeze(-1)
 
 
 def constant(env: "LocoManipEnv", value: list[float]) -> torch.Tensor:
@@ -179,25 +179,28 @@ def ee_pose(env: "LocoManipEnv") -> torch.Tensor:
     return torch.cat((env.robot.ee_pos_t, lie.quat_canonical(env.robot.ee_quat_t)), dim=-1)
 
 
-class ObservationManager:
-    """Builds the configured observation groups; adds the student noise when configured. The column slice
-    of every term (``slices[group][term]``) is known after the first ``compute``."""
+class ObservationManager(TermManager):
+    """Builds the configured observation groups (``groups``: group -> its terms, named "<group>/<term>" in
+    ``terms``); adds the student noise when configured. The column slice of every term (``slices[group][term]``)
+    is known after the first ``compute``."""
+
+    module = sys.modules[__name__]
 
     def __init__(self, cfg: ObservationsCfg, gen: torch.Generator):
+        super().__init__()
         self.cfg, self.gen = cfg, gen
-        module = sys.modules[__name__]
-        self.terms: dict[str, list[tuple[str, object, dict]]] = {}
-        for group, terms in cfg.groups.items():
-            self.terms[group] = [(name, *resolve_term(module, name, t.func, t.params, f"observations.groups.{group}.{name}"))
-                                 for name, t in terms.items()]
+        self.groups: dict[str, list[Term]] = {
+            group: [self.add(name, t, f"observations.groups.{group}.{name}", name=f"{group}/{name}")
+                    for name, t in terms.items()]
+            for group, terms in cfg.groups.items()}
         self.slices: dict[str, dict[str, slice]] = {}
         self._noise_scale: torch.Tensor | None = None
 
     def _layout(self, values: dict[str, list[torch.Tensor]]) -> None:
         for group, parts in values.items():
             start, self.slices[group] = 0, {}
-            for (name, _, _), x in zip(self.terms[group], parts):
-                self.slices[group][name] = slice(start, start + x.shape[1])
+            for term, x in zip(self.groups[group], parts):
+                self.slices[group][term.key] = slice(start, start + x.shape[1])
                 start += x.shape[1]
 
     def _noise(self, policy: torch.Tensor) -> torch.Tensor:
@@ -211,7 +214,7 @@ class ObservationManager:
 
     def compute(self, env: "LocoManipEnv", add_noise: bool = True) -> TensorDict:
         """The observation groups; ``add_noise=False`` leaves the noise out (draws nothing) even if configured."""
-        values = {g: [func(env, **params) for _, func, params in terms] for g, terms in self.terms.items()}
+        values = {g: [t.func(env, **t.params) for t in terms] for g, terms in self.groups.items()}
         if not self.slices:
             self._layout(values)
         groups = {g: torch.cat(parts, dim=-1) for g, parts in values.items()}

@@ -19,38 +19,35 @@ from cfg.loader import closest
 
 from ..env_cfg import RewardChangeCfg, RewardGroupCfg
 from . import rewards as reward_terms
-from . import terms
+from .terms import TermManager
 
 if TYPE_CHECKING:
     from ..env import LocoManipEnv
 
 
-def resolve_term(name: str, func_name: str | None, params: dict, where: str):
-    """The reward function of ``envs.mdp.rewards`` and checked parameters of one configured term."""
-    return terms.resolve_term(reward_terms, name, func_name, params, where)
+class RewardManager(TermManager):
+    """The reward terms of every group (``terms``, named "<group>/<term>"), in configuration order."""
 
+    module = reward_terms
 
-class RewardManager:
     def __init__(self, groups: dict[str, RewardGroupCfg], dt: float, num_envs: int, device: torch.device):
+        super().__init__()
         if not groups:
             raise ValueError("rewards: at least one group is needed")
         self.group_names = list(groups)
-        self.term_names: list[str] = []  # "<group>/<term>"
-        self._configured = []  # (name, term cfg, group scale * dt, where) per term, as configured
-        self._applied: tuple = ()  # the changes the terms carry now
-        self._terms, group_index = [], []
+        self._factors = []  # group scale * dt per term
+        group_index = []
         for g, (group_name, group) in enumerate(groups.items()):
             for term_name, term in group.terms.items():
-                where = f"rewards.{group_name}.terms.{term_name}"
-                self._terms.append(resolve_term(term_name, term.func, term.params, where))
-                self._configured.append((term_name, term, group.scale * dt, where))
-                self.term_names.append(f"{group_name}/{term_name}")
+                self.add(term_name, term, f"rewards.{group_name}.terms.{term_name}", name=f"{group_name}/{term_name}")
+                self._factors.append(group.scale * dt)
                 group_index.append(g)
-        self.weights = torch.tensor([t.weight * f for _, t, f, _ in self._configured], device=device)
+        self._applied: tuple = ()  # the changes the terms carry now
+        self.weights = torch.tensor([t.cfg.weight * f for t, f in zip(self.terms, self._factors)], device=device)
         self.group_index = torch.tensor(group_index, device=device)
         self._active = self._nonzero(self.weights)
-        self.episode_sums = torch.zeros(num_envs, len(self._terms), device=device)
-        self.last_terms = torch.zeros(num_envs, len(self._terms), device=device)  # r_k of the last step
+        self.episode_sums = torch.zeros(num_envs, len(self.terms), device=device)
+        self.last_terms = torch.zeros(num_envs, len(self.terms), device=device)  # r_k of the last step
 
     def apply(self, changes: Sequence[RewardChangeCfg]) -> None:
         """Every term as configured, then each change in order: its weight (if given) and its params
@@ -58,8 +55,8 @@ class RewardManager:
         (the env calls it every iteration) when the changes are those applied last."""
         if tuple(changes) == self._applied:
             return
-        weights = [t.weight for _, t, _, _ in self._configured]
-        params = [dict(t.params) for _, t, _, _ in self._configured]
+        weights = [t.cfg.weight for t in self.terms]
+        params: list[dict] = [{} for _ in self.terms]
         for change in changes:
             if change.term not in self.term_names:
                 raise ValueError(f"curriculum.reward_changes: no reward term '{change.term}'; closest: "
@@ -67,9 +64,9 @@ class RewardManager:
             k = self.term_names.index(change.term)
             weights[k] = weights[k] if change.weight is None else change.weight
             params[k].update(change.params)
-        for k, (name, term, factor, where) in enumerate(self._configured):
-            self._terms[k] = resolve_term(name, term.func, params[k], where)
-            self.weights[k] = weights[k] * factor
+        for k, term in enumerate(self.terms):
+            self.set_params(term, params[k])
+            self.weights[k] = weights[k] * self._factors[k]
         self._active = self._nonzero(self.weights)
         self._applied = tuple(changes)
 
@@ -86,8 +83,8 @@ class RewardManager:
         """Total reward (N,) and group rewards (N, G) of this step; envs not ``valid`` get 0."""
         values = torch.zeros_like(self.last_terms)
         for k in self._active:
-            func, params = self._terms[k]
-            values[:, k] = func(env, **params)
+            term = self.terms[k]
+            values[:, k] = term.func(env, **term.params)
         weighted = values * self.weights
         if valid is not None:
             weighted = torch.where(valid.unsqueeze(-1), weighted, 0.0)

@@ -128,7 +128,7 @@ def test_randomized_values_in_range_and_in_privileged_obs():
     no_falls = ["env.terminations.torso_contact=false", "env.terminations.min_base_height=-1.0",
                 "env.terminations.max_roll_pitch=4.0"]  # episodes last while the disturbances switch
     env = make_env("anymal_d_arm", n=64, overrides=no_falls)
-    r, priv = env.randomizer, env.obs["privileged"]
+    r, priv = env.randomized, env.obs["privileged"]
     assert ((r.friction >= 0.5) & (r.friction <= 1.2)).all() and r.friction.std() > 0.1
     assert ((r.dynamic_friction >= 0.3) & (r.dynamic_friction <= 1.2)).all()
     assert ((r.torso_mass_delta >= -10) & (r.torso_mass_delta <= 10)).all()
@@ -164,8 +164,8 @@ def test_constant_probe_replaces_a_privileged_term_and_keeps_the_layout():
     priv = env.obs["privileged"]
     assert priv.shape == (3, sum(PRIVILEGED_DIMS))
     torch.testing.assert_close(priv[:, PRIV["ee_mass"]], torch.full((3, 1), 1.8))
-    torch.testing.assert_close(priv[:, PRIV["base_mass"]][:, 0], env.randomizer.torso_mass_delta)
-    assert (env.randomizer.ee_mass <= 1.8).all() and (env.randomizer.ee_mass != 1.8).all()
+    torch.testing.assert_close(priv[:, PRIV["base_mass"]][:, 0], env.randomized.torso_mass_delta)
+    assert (env.randomized.ee_mass <= 1.8).all() and (env.randomized.ee_mass != 1.8).all()
 
 
 def test_time_outs_are_truncations():
@@ -306,9 +306,9 @@ def test_env_applies_the_reward_schedule_of_the_curriculum_and_checks_it_at_cons
     change = "env.curriculum.reward_changes=[{iteration: 5, term: mani/ee_orient_exp, weight: 2.0, params: {s: 0.05}}]"
     env = make_env(n=1, overrides=[change])
     k = env.rewards.term_names.index("mani/ee_orient_exp")
-    assert env.rewards._terms[k][1] == {"s": 0.01} and env.rewards.weights[k].item() == pytest.approx(4.0 * env.step_dt)
+    assert env.rewards.terms[k].params == {"s": 0.01} and env.rewards.weights[k].item() == pytest.approx(4.0 * env.step_dt)
     env.set_iteration(5)
-    assert env.rewards._terms[k][1] == {"s": 0.05} and env.rewards.weights[k].item() == pytest.approx(2.0 * env.step_dt)
+    assert env.rewards.terms[k].params == {"s": 0.05} and env.rewards.weights[k].item() == pytest.approx(2.0 * env.step_dt)
     with pytest.raises(ValueError, match="no reward term 'mani/ee_orient'"):
         make_env(n=1, overrides=["env.curriculum.reward_changes=[{iteration: 5, term: mani/ee_orient}]"])
 

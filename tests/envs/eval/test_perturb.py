@@ -64,10 +64,10 @@ def test_nominal_randomization_simulates_the_unperturbed_evaluation():
         actions = _hold_default(envs[0]) + 0.1 * torch.randn(2, 18, generator=gen)
         for env in envs:
             env.step(actions)
-        r = envs[2].randomizer
+        r = envs[2].randomized
         wrench_steps += int(bool(r.torso_wrench.on.any() or r.ee_force.on.any()))
     assert not any(env.episode_length.min() < 20 for env in envs)  # no env fell and restarted
-    assert envs[1].randomizer.cfg.enabled and envs[1].randomizer.push_age.max() < 0.1  # pushed (by 0) 4 times
+    assert envs[1].cfg.randomization.enabled and envs[1].randomized.push_age.max() < 0.1  # pushed (by 0) 4 times
     assert wrench_steps >= 5
     for env in envs[1:]:
         torch.testing.assert_close(env.backend.state.qpos, envs[0].backend.state.qpos, rtol=0, atol=1e-5)
@@ -83,8 +83,8 @@ def test_push_has_the_given_size_every_interval_and_the_privileged_observation_o
     for k in range(1, 151):  # 150 steps of 0.02 s: the first push at step 150 (3 s), not a step later
         for env in (seen, hidden):
             env.step(_hold_default(env))
-        assert bool((seen.randomizer.push_age < 0.01).all()) == (k == 150), k
-    push = seen.randomizer.push
+        assert bool((seen.randomized.push_age < 0.01).all()) == (k == 150), k
+    push = seen.randomized.push
     torch.testing.assert_close(push[:, :2].norm(dim=-1), torch.full((8,), 0.5))
     assert (push[:, 2:] == 0).all() and push[:, 0].std() > 0.1  # horizontal, random directions
     torch.testing.assert_close(seen.obs["privileged"][:, seen.observations.slices["privileged"]["base_push"]][:, :3].norm(dim=-1), torch.full((8,), 0.5))
@@ -120,7 +120,7 @@ def test_friction_and_noise_reach_the_model_and_the_observations():
     env = make_env("friction=0.4,noise=2", n=64, task="anymal_d_arm_stand")
     feet = env.scene.foot_geoms.numpy()
     assert (env.backend.get_model(3).geom_friction[feet, 0] == pytest.approx(0.4))
-    assert (env.randomizer.friction == 0.4).all()
+    assert (env.randomized.friction == 0.4).all()
     assert env.cfg.observations.noise and env.cfg.observations.noise_scale == 2.0
     bound = 2.0 * env.cfg.observations.noise_ranges["joint_vel"]
     clean = env.observations.compute(env)  # with noise: two draws differ by at most 2 x the bound

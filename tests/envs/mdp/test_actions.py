@@ -26,18 +26,20 @@ def test_per_env_extra_latency_by_hand():
     """k = 1, s = 2, decimation 4, env 0 one extra step, env 1 none: env 0 holds T(t-3) for 2 substeps then
     T(t-2); env 1 T(t-2) then T(t-1); a reset gives env 1 two extra steps from then on."""
     delay = TargetDelay(1, 2, 4, num_envs=2, num_joints=1, device="cpu", max_extra=2)
-    delay.reset(torch.tensor([0, 1]), torch.tensor([[-1.0], [-1.0]]), extra=torch.tensor([1, 0]))
+    delay.set_extra(torch.tensor([0, 1]), torch.tensor([1, 0]))
+    delay.reset(torch.tensor([0, 1]), torch.tensor([[-1.0], [-1.0]]))
     held = {t: -1.0 for t in range(-5, 0)}
     for t in range(5):
         held[t] = float(t)
         (late, n_late), (on_time, n_on) = delay.push(torch.tensor([[float(t)], [float(t)]]))
         assert (n_late, n_on) == (2, 2)
         assert late[:, 0].tolist() == [held[t - 3], held[t - 2]] and on_time[:, 0].tolist() == [held[t - 2], held[t - 1]]
-    delay.reset(torch.tensor([1]), torch.tensor([[7.0]]), extra=torch.tensor([2]))
+    delay.set_extra(torch.tensor([1]), torch.tensor([2]))
+    delay.reset(torch.tensor([1]), torch.tensor([[7.0]]))
     (late, _), (on_time, _) = delay.push(torch.tensor([[5.0], [5.0]]))
     assert late[:, 0].tolist() == [2.0, 7.0] and on_time[:, 0].tolist() == [3.0, 7.0]  # env 1: reset pose held
     with pytest.raises(ValueError, match=r"extra latency steps must be in \[0, 2\]"):
-        delay.reset(torch.tensor([0]), torch.tensor([[0.0]]), extra=torch.tensor([3]))
+        delay.set_extra(torch.tensor([0]), torch.tensor([3]))
 
 
 def test_randomized_latency_is_drawn_per_env_at_reset():

@@ -4,6 +4,7 @@ import math
 
 import mujoco
 import numpy as np
+import pytest
 import torch
 
 from envs.tasks import load_task
@@ -112,14 +113,21 @@ def test_torso_height_ramp_must_rise_and_loads_from_overrides():
     assert cfg.curriculum.min_base_height_start == 0.25 and tuple(cfg.curriculum.min_base_height_iterations) == (500, 900)
 
 
-def test_termination_uses_the_given_torso_height():
+def test_the_ramp_sets_the_height_termination_terms_parameter():
+    """The stand recipe ramps min_height from 0.25 m to terminations.min_base_height = 0.40 m over iterations 200-500:
+    h(350) = 0.25 + 0.5 * 0.15 = 0.325; the term's function sees it (a torso at 0.30 m falls at 350, not at 0)."""
     from types import SimpleNamespace
 
-    from envs.env_cfg import TerminationsCfg
-    from envs.mdp.terminations import terminated
+    from envs import LocoManipEnv
 
-    robot = SimpleNamespace(base_pos_w=torch.zeros(3, 3), base_quat_w=torch.tensor([[1.0, 0, 0, 0]] * 3),
-                            base_height=torch.tensor([0.30, 0.45, 0.20]), torso_contact_force=torch.zeros(3))
-    cfg = TerminationsCfg(min_base_height=0.25)
-    assert terminated(cfg, robot, True, cfg.min_base_height).tolist() == [False, False, True]
-    assert terminated(cfg, robot, True, min_base_height=0.40).tolist() == [True, False, True]
+    env = LocoManipEnv(load_task("anymal_d_arm_stand_cpu", ["env.sim.num_envs=1"]).env)
+    term = env.terminations.term("base_height")
+    assert term.params == {"min_height": 0.25} and term.cfg.params["min_height"] == 0.40
+    low = SimpleNamespace(robot=SimpleNamespace(base_height=torch.tensor([0.30])), scene=env.scene)
+    assert not term.func(low, **term.params).item()
+    env.set_iteration(350)
+    assert math.isclose(term.params["min_height"], 0.325, abs_tol=1e-12) and term.func(low, **term.params).item()
+    env.set_iteration(900)
+    assert term.params == {"min_height": 0.40}
+    with pytest.raises(ValueError, match="curriculum.min_base_height_start ramps: no term 'base_height'"):
+        LocoManipEnv(load_task("anymal_d_arm_stand_cpu", ["env.sim.num_envs=1", "env.terminations.terms={}"]).env)
