@@ -2,6 +2,7 @@
 
     import envs
     env = envs.make("anymal_d_arm_stand", num_envs=64)           # rsl-rl VecEnv
+    env = gymnasium.make("AnymalDArmStand-v0")                   # one env, a gymnasium Env
     venv = gymnasium.make_vec("AnymalDArmStand-v0", num_envs=64)  # gymnasium VectorEnv
 """
 
@@ -12,7 +13,7 @@ from collections.abc import Sequence
 from cfg import TASKS
 
 from .env import LocoManipEnv
-from .gym_env import LocoManipVectorEnv, register_tasks
+from .gym_env import LocoManipGymEnv, LocoManipVectorEnv, register_tasks
 from .tasks import TaskCfg, load_task, task_from_dict
 from .vec_env import RslRlVecEnv
 
@@ -26,4 +27,4 @@ def make(task: str, num_envs: int | None = None, device: str = "cpu", overrides:
 
 register_tasks(TASKS)
 
-__all__ = ["LocoManipEnv", "LocoManipVectorEnv", "RslRlVecEnv", "TaskCfg", "load_task", "make", "task_from_dict"]
+__all__ = ["LocoManipEnv", "LocoManipGymEnv", "LocoManipVectorEnv", "RslRlVecEnv", "TaskCfg", "load_task", "make", "task_from_dict"]

@@ -53,10 +53,11 @@ class LocoManipEnv:
     """N envs of one task. Outputs of ``step``: observations, reward (N,), group rewards (N, G),
     terminated (N,), time-outs (N,), info (``log``: scalars for the logger; ``diverged``: (N,) envs reset
     after a simulation divergence or a non-finite action, neither terminated nor timed out). Done envs are
-    already reset."""
+    already reset; with ``autoreset=False`` they are not (the caller resets: a ``gymnasium.Env``), and their
+    step's observations are those of the state their episode ended in."""
 
-    def __init__(self, cfg: EnvCfg, device: str = "cpu"):
-        self.cfg, self.device = cfg, torch.device(device)
+    def __init__(self, cfg: EnvCfg, device: str = "cpu", autoreset: bool = True):
+        self.cfg, self.device, self.autoreset = cfg, torch.device(device), autoreset
         self.num_envs = cfg.sim.num_envs
         if cfg.robot.name not in robot_models.ROBOTS:
             raise ValueError(f"unknown robot '{cfg.robot.name}'; valid: {sorted(robot_models.ROBOTS)}")
@@ -188,11 +189,13 @@ class LocoManipEnv:
             self.curriculum.update_terrain(ids, self._vel_error_sum[ids] / self._metric_steps[ids].clamp_min(1),
                                            self.terminated[ids])
         log = self._end_episodes(ids)
-        self._reset_envs(ids)
+        restarted = done if self.autoreset else torch.zeros_like(done)
+        if self.autoreset:
+            self._reset_envs(ids)
         self.num_diverged += int(diverged.sum())
         log["sim/diverged_envs"] = float(diverged.sum())
         # 8. commands
-        self.commands.step(self.robot, ~done, self.curriculum.use_control_frame)
+        self.commands.step(self.robot, ~restarted, self.curriculum.use_control_frame)
         # 9. observations
         self.obs = self.observations.compute(self)
         info = {"log": log, "diverged": diverged}
