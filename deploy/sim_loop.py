@@ -9,11 +9,11 @@ onnxruntime only.
 
 Each run starts from random start k (``initial_state``: the training reset distribution, the default pose
 with U(+-init_joint_noise) joint offsets and a U(+-init_yaw_range) heading, drawn by numpy from (seed, k), so
-every physics setting of a sim-to-sim check starts alike; not the env suites' torch draws), on flat ground;
-the EE follows the approach (6 s), settle (1 s) and the path (``deploy.trajectories``) at the run's speed;
-metrics and torso height over the path phase as in ``envs.eval``. A run ends early (and is counted as a fall,
-during the approach or not) at the evaluation's fall (``deploy.fall``). World-frame paths are anchored at the
-task frame where the scored phase starts.
+every physics setting of a sim-to-sim check starts alike; not the env suites' torch draws), on flat ground.
+The runs are the path suites' (``deploy.suites``, standing); the EE follows the approach (6 s), settle (1 s) and
+the path at the run's speed, commanded by the env rollout's commander (``deploy.commander``), and the record
+holds the env rollout's metrics (``deploy.metrics``) and torso height over the same scored steps. A run ends
+early (and is counted as a fall, during the approach or not) at the evaluation's fall (``deploy.fall``).
 """
 
 from __future__ import annotations
@@ -31,15 +31,11 @@ import robots
 from cfg.files import write_text
 from robots.spec import SOLVERS, apply_physics, physics_timestep, robot_spec
 
-from . import se3
 from . import trajectories as tr
+from .commander import Commander, Frames
 from .controller import Card, Controller
-
-PATHS = {"linear": [tr.linear(a) for a in range(3)], "circle": [tr.circle()], "semicircle": [tr.semicircle()],
-         "workspace_sweep": [tr.workspace_sweep()], "rotation": [tr.rotation(a) for a in range(3)],
-         "turning_line": [tr.turning_line()]}
-SPEEDS = {"linear": (0.05, 0.1), "circle": (0.05, 0.1, 0.2), "semicircle": (0.1, 0.2), "workspace_sweep": (0.2,),
-          "rotation": (1.0,), "turning_line": (1.0,)}
+from .metrics import tracking_metrics
+from .suites import Run, build_runs, path_suites, with_starts
 
 
 @dataclass(frozen=True)
@@ -73,20 +69,6 @@ def build_model(robot, physics: Physics, robot_cfg: dict) -> mujoco.MjModel:
     return model
 
 
-def _metrics(pos, quat, pos_des, quat_des, dt) -> dict:
-    """dr, dtheta, dr_dot, dtheta_dot (means and RMSE) as ``envs.eval.metrics``."""
-    v, v_des = np.diff(pos, axis=0) / dt, np.diff(pos_des, axis=0) / dt
-    w = se3.boxminus(quat[1:], quat[:-1]) / dt
-    w_des = se3.boxminus(quat_des[1:], quat_des[:-1]) / dt
-    errs = {"dr": np.linalg.norm(pos - pos_des, axis=-1),
-            "dtheta": np.degrees(se3.quat_angle(quat, quat_des)),
-            "dr_dot": np.linalg.norm(v - v_des, axis=-1), "dtheta_dot": np.linalg.norm(w - w_des, axis=-1)}
-    out = {}
-    for k, e in errs.items():
-        out[k], out[f"{k}_rmse"] = float(e.mean()), float(np.sqrt((e ** 2).mean()))
-    return out
-
-
 def initial_state(model: mujoco.MjModel, robot, robot_cfg: dict, seed: int, start: int) -> tuple[np.ndarray, np.ndarray]:
     """(qpos, ctrl) of random start ``start``: default joints + U(+-init_joint_noise) (clipped to the joint
     limits), base at the spawn height with a U(+-init_yaw_range) heading."""
@@ -103,20 +85,18 @@ def initial_state(model: mujoco.MjModel, robot, robot_cfg: dict, seed: int, star
     return np.concatenate((base, joints)), joints
 
 
-def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base_command=(0.0, 0.0, 0.0),
-             max_duration: float | None = None, start: int = 0, controller: str = "policy") -> dict:
-    """One evaluation run from random start ``start`` in a fresh simulation (cut after ``max_duration`` s);
-    the evaluation protocol's record with the torso height. ``controller``: the ONNX policy, or a baseline
-    (``deploy.baselines.loop``: decoupled -- the ONNX is its legs policy --, wbik -- the ONNX's card only)."""
+def _simulation(onnx_path: str, run: Run, physics: Physics, controller: str):
+    """(model, data, controller, control period [s], physics steps per tick) of a fresh simulation of the
+    ONNX's robot under ``physics`` at the run's random start."""
     card = Card.from_session(ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"]))
     robot = robots.ROBOTS[card.env["robot"]["name"]]
     model = build_model(robot, physics, card.env["robot"])
     data = mujoco.MjData(model)
-    data.qpos[:], data.ctrl[:] = initial_state(model, robot, card.env["robot"], card.env["sim"].get("seed", 0), start)
+    data.qpos[:], data.ctrl[:] = initial_state(model, robot, card.env["robot"], card.env["sim"].get("seed", 0),
+                                               run.start)
     mujoco.mj_forward(model, data)
     sim = card.env["sim"]  # the policy's control period: decimation x its training timestep (the MJCF's if unset)
     dt = sim["decimation"] * physics_timestep(robot, sim.get("timestep"))
-    decimation = max(1, round(dt / physics.timestep))
     if controller == "policy":
         ctrl = Controller(onnx_path, model, dt=dt)
     else:
@@ -124,75 +104,75 @@ def run_path(onnx_path: str, path: tr.Path, speed: float, physics: Physics, base
 
         ctrl = BaselineController(onnx_path, model, dt, controller)
     ctrl.reset_state(data)
-    start_pose = ctrl.ee_pose_t(data)
-    scored_from = tr.APPROACH_S + tr.SETTLE_S
-    total = scored_from + path.duration(speed)
+    return model, data, ctrl, dt, max(1, round(dt / physics.timestep))
+
+
+def run_path(onnx_path: str, run: Run, physics: Physics, max_duration: float | None = None,
+             controller: str = "policy") -> dict:
+    """One evaluation run (a path suite's, ``deploy.suites``) from its random start in a fresh simulation (cut
+    after ``max_duration`` s); the evaluation protocol's record with the torso height. ``controller``: the ONNX policy, or
+    a baseline (``deploy.baselines.loop``: decoupled -- the ONNX is its legs policy --, wbik -- the ONNX's card
+    only)."""
+    model, data, ctrl, dt, decimation = _simulation(onnx_path, run, physics, controller)
+    commander = Commander([run])
+    commander.begin(*(x[None] for x in ctrl.ee_pose_t(data)))
+    scored_from, total = tr.APPROACH_S + tr.SETTLE_S, run.total_duration
     steps = math.ceil(min(total, max_duration or total) / dt)
-    samples, fell, fell_at, anchor = [], False, None, None
+    samples, fell_at = [], None
     for k in range(steps):
         t_next = (k + 1) * dt
-        if anchor is None and t_next >= scored_from and getattr(path, "frame", "task") == "world":
-            anchor = ctrl.frames(data)[2:]  # (yaw, origin) of T where the scored phase starts
-        pos_des, quat_des = _desired(t_next, path, speed, start_pose, ctrl.frames(data), anchor)
-        ctrl.set_commands(base_command if t_next > scored_from else (0.0, 0.0, 0.0), pos_des, quat_des, pos_des,
-                          quat_des)
+        frames = Frames(*(x[None] for x in ctrl.frames(data)[2:]))
+        pos_des, quat_des = (x[0] for x in commander.desired(np.array([t_next]), frames))
+        ctrl.set_commands(run.base_command(t_next - scored_from), pos_des, quat_des, pos_des, quat_des)
         data.ctrl[:] = ctrl.act(data)
         for _ in range(decimation):
             mujoco.mj_step(model, data)
         ctrl.update_contacts(data)
-        if ctrl.fell(data):
-            fell, fell_at = True, t_next
+        fell_at = t_next if ctrl.fell(data) else None
+        # as envs.eval.rollout: the steps of the scored phase before any fall are scored
+        samples.append((*ctrl.ee_pose_t(data), pos_des, quat_des, float(data.qpos[2]),
+                        fell_at is None and scored_from <= t_next <= total))
+        if fell_at is not None:
             break
-        if t_next >= scored_from:
-            ee_pos, ee_quat = ctrl.ee_pose_t(data)
-            samples.append((ee_pos, ee_quat, pos_des, quat_des, float(data.qpos[2])))
-    suite = next((k for k, paths in PATHS.items() if any(p is path for p in paths)), "path")
-    record = {"suite": suite, "state": "walking" if any(base_command) else "standing", "speed": speed,
-              "start": start, "falls": int(fell), "bad_actions": ctrl.bad_actions,
-              # as envs.eval.rollout: a fall before the scored phase (its first tick counts as scored)
-              "approach_falls": int(fell and fell_at < scored_from - 0.5 * dt),
-              "duration_s": round(len(samples) * dt, 3), "name": f"{path.name}_{speed:g}", "physics": physics.label,
-              "controller": controller}
-    if len(samples) > 2:
-        pos, quat, pd, qd, height = (np.array(x) for x in zip(*samples))
-        record.update(_metrics(pos, quat, pd, qd, dt))
-        record.update(height_mean=float(height.mean()), height_min=float(height.min()))
-    return record
+    scored = np.array([s[-1] for s in samples])
+    return {"suite": run.suite, "state": run.state, "speed": run.speed, "start": run.start,
+            "falls": int(fell_at is not None), "bad_actions": ctrl.bad_actions,
+            # as envs.eval.rollout: a fall before the scored phase (its first tick counts as scored)
+            "approach_falls": int(fell_at is not None and fell_at < scored_from - 0.5 * dt),
+            "duration_s": round(int(scored.sum()) * dt, 3), "name": f"{run.path.name}_{run.speed:g}",
+            "physics": physics.label, "controller": controller, **record_metrics(*zip(*samples), dt=dt)}
 
 
-def _desired(t, path, speed, start_pose, frames, anchor):
-    """Approach (lerp / slerp from ``start_pose``), settle, then the path; a world-frame path's poses are fixed
-    in T at ``anchor`` = (yaw, origin) and expressed in the current T (``frames``: Controller.frames)."""
-    first, first_quat = path.pose(0.0, speed)
-    if t < tr.APPROACH_S + tr.SETTLE_S:
-        a = min(t / tr.APPROACH_S, 1.0)
-        start_pos, start_quat = start_pose
-        return start_pos + a * (first - start_pos), se3.slerp(start_quat, first_quat, a)
-    pos, quat = path.pose(t - tr.APPROACH_S - tr.SETTLE_S, speed)
-    if anchor is None:
-        return pos, quat
-    (anchor_yaw, anchor_origin), (_, _, yaw, origin) = anchor, frames
-    pos_w, quat_w = anchor_origin + se3.quat_apply(anchor_yaw, pos), se3.quat_mul(anchor_yaw, quat)
-    return se3.quat_apply_inv(yaw, pos_w - origin), se3.quat_mul(se3.quat_conj(yaw), quat_w)
+def record_metrics(pos, quat, pos_des, quat_des, height, scored, dt: float) -> dict:
+    """The tracking metrics (``deploy.metrics``) and torso height [m] (mean, minimum) of one run over its
+    ``scored`` steps, from per-step samples (T of each: EE pose in T, its desired pose, torso height)."""
+    pos, quat, pos_des, quat_des, height, scored = (np.array(x) for x in (pos, quat, pos_des, quat_des, height, scored))
+    metrics = tracking_metrics(pos[:, None], quat[:, None], pos_des[:, None], quat_des[:, None], scored[:, None], dt)[0]
+    heights = (float(height[scored].mean()), float(height[scored].min())) if scored.any() else (None, None)
+    return {**metrics, "height_mean": heights[0], "height_min": heights[1]}
+
+
+def path_runs(suites, paths=()) -> list[Run]:
+    """The deploy loop's runs: those of the path ``suites`` (``deploy.suites``, standing) and of own ``paths``
+    (``PosePath``s, played as timed)."""
+    valid = path_suites()
+    unknown = [s for s in suites if s not in valid]
+    if unknown:
+        raise ValueError(f"the deployment loop runs the path suites {sorted(valid)}; got {unknown}")
+    return build_runs(suites, ["standing"], paths)
 
 
 def run_suites(onnx_path: str, suites, physics: Physics, max_runs: int | None = None,
                max_duration: float | None = None, paths=(), starts: int = 1, controller: str = "policy") -> list[dict]:
-    """The runs of the path ``suites`` and of own ``paths`` (``PosePath``s, played as timed), each from
-    ``starts`` random starts."""
-    unknown = [s for s in suites if s not in PATHS]
-    if unknown:
-        raise ValueError(f"the deployment loop runs the path suites {sorted(PATHS)}; got {unknown}")
-    runs = [(path, speed) for suite in suites for speed in SPEEDS[suite] for path in PATHS[suite]]
-    runs += [(path, 1.0) for path in paths]
+    """The runs of the path ``suites`` and of own ``paths`` (``path_runs``), each from ``starts`` random
+    starts."""
     recs = []
-    for path, speed in runs[:max_runs]:
-        for start in range(starts):
-            recs.append(run_path(onnx_path, path, speed, physics, max_duration=max_duration, start=start,
-                                 controller=controller))
-            r = recs[-1]
-            print(f"  [{physics.label}] {r['name']} start {start}: dr {r.get('dr', float('nan')):.4f} m, "
-                  f"falls {r['falls']}", flush=True)
+    for run in path_runs(suites, paths)[:max_runs]:
+        for r in with_starts([run], starts):
+            recs.append(run_path(onnx_path, r, physics, max_duration=max_duration, controller=controller))
+            dr = "-" if recs[-1]["dr"] is None else f"{recs[-1]['dr']:.4f} m"
+            print(f"  [{physics.label}] {recs[-1]['name']} start {r.start}: dr {dr}, falls {recs[-1]['falls']}",
+                  flush=True)
     return recs
 
 
@@ -246,13 +226,3 @@ def change_line(reference: list[dict], other: list[dict]) -> str:
     ok = max(abs(dr), abs(dtheta)) <= 0.2 and falls[1] <= falls[0]
     return (f"mean dr {dr:+.1%}, mean dtheta {dtheta:+.1%}, falls {falls[1]} vs {falls[0]} "
             f"({'within' if ok else 'NOT within'} 20 %)")
-
-
-def main_from_play(args) -> None:
-    """``play.py --onnx``: the deployment loop at the training physics, at the paper's 400 Hz Newton and at
-    ``--timestep`` / ``--solver`` (default 1 kHz Newton): the sim-to-sim check, of ``--controller``."""
-    paths = [tr.load_path(f) for f in getattr(args, "path", [])]
-    suites = [s for s in (args.eval or ("" if paths else "linear")).split(",") if s]
-    others = (Physics(), Physics(timestep=args.timestep, solver=args.solver))
-    sim_to_sim(args.onnx, suites, others, args.out, max_duration=args.max_duration, paths=paths, starts=args.starts,
-               controller=getattr(args, "controller", None) or "policy")

@@ -47,6 +47,9 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import torch  # noqa: E402
 
+from evaluation import commands_base_velocity, make_env, resolve_checkpoint  # noqa: E402
+from evaluation import load as load_checkpoint  # noqa: E402
+
 
 LIMIT_MARGIN = 0.02  # [rad] a joint this close to a limit counts as on it
 
@@ -72,17 +75,14 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 
 def load(args):
-    """(policy, task config, iteration) of the checkpoint, as play.py loads them; with ``args.stochastic`` the
-    policy samples its actions (``sampling_policy``)."""
-    import play
-
-    ns = play.parse_args(["--checkpoint" if args.checkpoint else "--run", args.checkpoint or args.run,
-                          *args.overrides])
-    _, _, cfg, (policy, runner, iteration) = play.load_checkpoint(ns)
+    """(policy, task config, iteration) of the checkpoint, as play.py loads them (``evaluation.load``); with
+    ``args.stochastic`` the policy samples its actions (``sampling_policy``)."""
+    loaded = load_checkpoint(resolve_checkpoint(args.run, args.checkpoint), overrides=args.overrides)
+    policy = loaded.policy
     if args.stochastic:
         torch.manual_seed(args.seed)
-        policy = sampling_policy(runner)
-    return policy, cfg, iteration
+        policy = sampling_policy(loaded.runner)
+    return policy, loaded.cfg, loaded.iteration
 
 
 def sampling_policy(runner):
@@ -100,12 +100,11 @@ def posture(robot, b: int, arm_ids) -> str:
 
 def evaluation_runs(policy, cfg, iteration: int, every: float, max_duration: float | None) -> list[str]:
     """Part 1: lines per run, sampled every ``every`` s of the evaluation rollout."""
-    import play
     from envs import lie
     from envs.eval import build_runs, rollout
 
     runs = build_runs(["linear", "circle", "semicircle"], ["standing"])
-    env = play.make_env(cfg, len(runs), "cpu", iteration)
+    env = make_env(cfg, len(runs), "cpu", iteration)
     stride = max(int(round(every / env.step_dt)), 1)
     samples: list[tuple[float, list[str]]] = []
 
@@ -128,10 +127,9 @@ def evaluation_runs(policy, cfg, iteration: int, every: float, max_duration: flo
 def training_commands(policy, cfg, iteration: int, num_envs: int, seconds: float) -> list[str]:
     """Part 2: tracking and joint-limit statistics under the training commands, and how close the EE gets to
     the goals it holds (``settled_holds``)."""
-    import play
     from envs import lie
 
-    env = play.make_env(cfg, num_envs, "cpu", iteration)
+    env = make_env(cfg, num_envs, "cpu", iteration)
     env.reset()
     obs = env.refresh_commands()
     wp_angle, wp_dist, goal_angle, height, on_limit, holds = [], [], [], [], [], []
@@ -187,9 +185,8 @@ def settled_holds(holds: torch.Tensor) -> list[str]:
 
 def gait(policy, cfg, iteration: int, num_envs: int, seconds: float, command: list[float]) -> list[str]:
     """Part 3: contact timing, foot loading and slip, and base velocity under a fixed base command."""
-    import play
 
-    env = play.make_env(cfg, num_envs, "cpu", iteration)
+    env = make_env(cfg, num_envs, "cpu", iteration)
     env.reset()
     env.commands.base_velocity.fixed = torch.tensor(command)
     obs = env.refresh_commands()
@@ -245,24 +242,23 @@ def peak_frequency(x: torch.Tensor, dt: float) -> float:
 def error_anatomy(policy, cfg, iteration: int, suites: list[str], starts: int, max_duration: float | None) -> list[str]:
     """Part 4: the EE error of the evaluation runs split into a static offset and a time-varying part, beside
     the torso's roll/pitch rate and the EE's speed in T."""
-    import play
     from envs.eval import build_runs, rollout, with_starts
-    from envs.eval.metrics import _mean_rmse
+    from envs.eval.metrics import mean_rmse
 
-    states = ["standing", "walking"] if play.commands_base_velocity(cfg) else ["standing"]
+    states = ["standing", "walking"] if commands_base_velocity(cfg) else ["standing"]
     lines = [f"EE error anatomy ({starts} starts per run; offset x y z [mm] in T, |offset|, variation and rms [mm], "
              "torso roll/pitch rate rms [rad/s], EE speed in T rms [m/s] and its peak frequency [Hz])"]
     for state in states:
         runs = with_starts(build_runs(suites, [state]), starts)
-        env = play.make_env(cfg, len(runs), "cpu", iteration)
+        env = make_env(cfg, len(runs), "cpu", iteration)
         rate = []
         trace = rollout(env, policy, runs, max_duration, progress=False, seed=cfg.env.sim.seed,
                         on_step=lambda k, *_: rate.append(env.robot.base_ang_vel_b[:, :2].norm(dim=-1).clone()))
         offset, variation, rms = offset_and_variation(trace.pos - trace.pos_des, trace.scored)
         valid = trace.scored[1:] & trace.scored[:-1]  # both ends of a finite difference scored
         speed = ((trace.pos[1:] - trace.pos[:-1]) / trace.dt).norm(dim=-1)  # (T-1, B)
-        rate_rms = _mean_rmse(torch.stack(rate)[1:], valid)[1]
-        speed_rms = _mean_rmse(speed, valid)[1]
+        rate_rms = mean_rmse(torch.stack(rate)[1:], valid)[1]
+        speed_rms = mean_rmse(speed, valid)[1]
         for name in dict.fromkeys(r.name for r in runs):
             ids = [b for b, r in enumerate(runs) if r.name == name]
             o = offset[ids].mean(0) * 1000
@@ -280,14 +276,13 @@ def main(argv=None) -> list[str]:
     if not parts or parts - {"1", "2", "3", "4"}:
         sys.exit(f"error: --parts takes a comma-separated subset of 1,2,3,4, got '{args.parts}'")
     policy, cfg, iteration = load(args)
-    import play
 
     lines = [f"iteration {iteration}"]
     if "1" in parts:
         lines += evaluation_runs(policy, cfg, iteration, args.every, args.max_duration)
     if "2" in parts:
         lines += training_commands(policy, cfg, iteration, args.train_envs, args.train_seconds)
-    if "3" in parts and play.commands_base_velocity(cfg):
+    if "3" in parts and commands_base_velocity(cfg):
         command = [float(x) for x in args.gait_command.split(",")]
         if len(command) != 3:
             sys.exit(f"error: --gait-command takes v_x,v_y,w_z, got '{args.gait_command}'")

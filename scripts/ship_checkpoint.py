@@ -37,11 +37,11 @@ def main(argv=None) -> None:
     torch.save(small, tmp)
     os.replace(tmp, os.path.join(args.dest, "model.pt"))
     shutil.copy(run_config(run_dir, src), os.path.join(args.dest, "config.yaml"))  # the config of src's sitting
-    import play
+    from evaluation import load
+    from evaluation.modes import export
     from multicritic_ppo import completed_iterations
 
-    play.main(["--checkpoint", os.path.join(args.dest, "model.pt"), "--export", "onnx,jit", "--out", args.dest,
-               "--no-progress"])
+    export(load(os.path.join(args.dest, "model.pt")), os.path.join(args.dest, "exports"), ["onnx", "jit"])
     print(f"shipped {src} (iteration {completed_iterations(loaded)}) to {args.dest}")
 
 

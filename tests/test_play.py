@@ -8,6 +8,7 @@ import torch
 
 import envs
 import play
+from evaluation import DEFAULT_CHECKPOINT, DEFAULT_STUDENT, checkpoint_info, load_config, load_policy
 from envs.tasks import load_task
 from envs.eval import SUITES
 from multicritic_ppo import Runner, to_rsl_rl
@@ -149,23 +150,21 @@ def test_shipped_checkpoints_fit_their_task_and_their_onnx_is_the_policy(shipped
     """The shipped policy and its distilled student (the deployment artefact) load into their task; each ONNX
     file is its checkpoint's policy, and the student's reads the policy observations only, in the control frame
     its teacher ended in."""
-    import types
-
     import numpy as np
     import onnxruntime as ort
 
     from deploy.controller import Card
 
-    path = play.DEFAULT_CHECKPOINT if shipped == "policy" else play.DEFAULT_STUDENT
-    task, iteration, mode = play.checkpoint_info(path)
-    teacher_task, teacher_iteration, _ = play.checkpoint_info(play.DEFAULT_CHECKPOINT)
+    path = DEFAULT_CHECKPOINT if shipped == "policy" else DEFAULT_STUDENT
+    task, iteration, mode = checkpoint_info(path)
+    teacher_task, teacher_iteration, _ = checkpoint_info(DEFAULT_CHECKPOINT)
     assert task == teacher_task  # play.py --targets pairs them by task
     loaded = read_checkpoint(path)
     assert not any("optimizer" in k for k in loaded)
     # a student's curricula count on from the shipped teacher's: it was distilled from that teacher
     assert iteration == completed_iterations(loaded) + (teacher_iteration if shipped == "student" else 0)
-    cfg = play.load_config(task, os.path.dirname(path), [])
-    _, runner, _ = play.load_policy(types.SimpleNamespace(allow_task_mismatch=False), task, cfg, path, "cpu")
+    cfg = load_config(task, os.path.dirname(path), [])
+    _, runner, _ = load_policy(task, cfg, path, "cpu")
     module = runner.alg.get_policy().as_onnx().eval()
     x = torch.randn(64, module.input_size, generator=torch.Generator().manual_seed(0))
     session = ort.InferenceSession(os.path.join(os.path.dirname(path), "exports", "policy.onnx"))

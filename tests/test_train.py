@@ -83,12 +83,13 @@ def test_train_resume_and_distill(tmp_path, capsys):
     assert "this invocation: train.max_iterations: 2 -> 1" in out
     # the resumed config (with its new override) is the one the run's latest checkpoints belong to
     import play
+    from evaluation import checkpoint_info, load_config
 
     assert runs.run_config(run) == os.path.join(run, "config_resumed.yaml")
-    assert play.load_config("anymal_d_arm_fixed", run, []).env.terminations.min_base_height == 0.3
+    assert load_config("anymal_d_arm_fixed", run, []).env.terminations.min_base_height == 0.3
     # ... and is kept as that sitting's own (it trained iteration 2 on); the first sitting's checkpoints keep theirs
     assert open(os.path.join(run, "config_resumed_2.yaml")).read() == open(runs.run_config(run)).read()
-    first = play.load_config("anymal_d_arm_fixed", run, [], os.path.join(run, "model_1.pt"))
+    first = load_config("anymal_d_arm_fixed", run, [], os.path.join(run, "model_1.pt"))
     assert first.env.terminations.min_base_height == 0.25
     # the student's curricula go on from the teacher's 3 iterations: with the frame switch at 3, its one iteration
     # is at iteration 4 (control frame) and its ONNX says so; counted from 0 it would be at 1 (base frame)
@@ -100,7 +101,7 @@ def test_train_resume_and_distill(tmp_path, capsys):
     assert cfg["env"]["observations"]["noise"] and cfg["env"]["observations"]["clean_copy"]
     saved = read_checkpoint(os.path.join(student, "model_0.pt"))
     assert (saved["iterations"], saved["curriculum_offset"], curriculum_iteration(saved)) == (1, 3, 4)
-    assert play.checkpoint_info(os.path.join(student, "model_0.pt")) == ("anymal_d_arm_fixed", 4, "distillation")
+    assert checkpoint_info(os.path.join(student, "model_0.pt")) == ("anymal_d_arm_fixed", 4, "distillation")
     card = Card.from_session(ort.InferenceSession(os.path.join(student, "exports", "policy.onnx")))
     assert card.use_control_frame and card.obs_groups == ["policy"]
     # play.py evaluates a student checkpoint (its policy observations only, with its training noise)

@@ -16,6 +16,8 @@ from __future__ import annotations
 import difflib
 from dataclasses import dataclass
 
+from deploy.suites import SUITES
+
 from .report import _falls, _height, _mean
 
 
@@ -55,8 +57,8 @@ PAPER_TABLE3 = {
     ("workspace_sweep", "Whole-body MPC", "standing"): (0.3244, 38.2293, 2.0277, 4.1702),
     ("workspace_sweep", "Whole-body MPC", "walking"): (0.3346, 39.5757, 2.0915, 4.3170),
 }
-TYPES = (("linear", "Linear"), ("circle", "Circular"), ("workspace_sweep", "Workspace sweep"))
 DEFAULT_SUITES = "linear,circle,workspace_sweep"
+TYPES = tuple((name, SUITES[name].label) for name in DEFAULT_SUITES.split(","))  # the table's rows
 METRICS = (("dr", ".4f"), ("dtheta", ".2f"), ("dr_dot", ".4f"), ("dtheta_dot", ".4f"))
 
 

@@ -31,8 +31,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from deploy.suites import Run, build_runs
+
 from .report import _falls, _height, _spread
-from .suites import Run, build_runs
 
 KEYS = {  # key: (type, lower bound, bound included, meaning)
     "push": (float, 0.0, True, "push size [m/s]"),

@@ -16,33 +16,28 @@ import matplotlib.pyplot as plt  # noqa: E402
 import torch  # noqa: E402
 
 from cfg.files import atomic_path, write_text  # noqa: E402
+from deploy.suites import table_rows  # noqa: E402
 
-from .metrics import _velocities, tracking_metrics  # noqa: E402
+from .metrics import tracking_metrics, velocities  # noqa: E402
 from .rollout import Trace  # noqa: E402
 
 RECORD_KEYS = ("suite", "state", "speed", "start", "dr", "dtheta", "dr_dot", "dtheta_dot", "dr_rmse", "dtheta_rmse",
                "height_mean", "height_min", "vel_error", "falls", "approach_falls", "duration_s")
-PAPER_ROWS = (("linear", "Linear"), ("circle", "Circular"), ("semicircle", "Semicircular"),
-              ("workspace_sweep", "Workspace sweep"), ("rotation", "Pure rotation"), ("turning_line", "Turning line"),
-              ("path", "Own path"), ("chicken_head", "Chicken head"),
-              ("gait_transfer", "Gait transfer (trot)"))
 
 
 def records(trace: Trace, extra: dict | None = None) -> list[dict]:
-    """One record per run and start in the evaluation protocol's format, plus the name, the start, the RMSE of
-    the velocities, dr_max, the torso height (mean and minimum over the scored steps [m]), the base velocity error
-    ``vel_error`` (mean |v_cmd,xy - v_xy| over the scored steps [m/s]: drift when standing) and whether a fall came during
-    the approach (``approach_falls``; such a run has no scored steps and no errors); ``extra`` is added to
-    every record (e.g. the perturbation)."""
+    """One record per run and start in the evaluation protocol's format (the metrics of ``deploy.metrics``),
+    plus the name, the start, the RMSE of the velocities, dr_max, the torso height (mean and minimum over the
+    scored steps [m]), the base velocity error ``vel_error`` (mean |v_cmd,xy - v_xy| over the scored steps
+    [m/s]: drift when standing) and whether a fall came during the approach (``approach_falls``; such a run has no scored steps
+    and no errors); ``extra`` is added to every record (e.g. the perturbation)."""
     metrics = tracking_metrics(trace.pos, trace.quat, trace.pos_des, trace.quat_des, trace.scored, trace.dt)
     out = []
     for b, (run, m) in enumerate(zip(trace.runs, metrics)):
         scored = trace.scored[:, b]
         scored_s = float(scored.sum()) * trace.dt
         height = {"height_mean": None, "height_min": None, "vel_error": None}
-        if scored_s == 0:  # fell (or was cut) before the scored phase: no errors to report
-            m = {k: None for k in m}
-        else:
+        if scored_s > 0:  # else it fell (or was cut) before the scored phase: no errors to report
             h = trace.height[scored, b]
             vel = (trace.base_cmd[scored, b, :2] - trace.base_vel[scored, b, :2]).norm(dim=-1)
             height = {"height_mean": float(h.mean()), "height_min": float(h.min()), "vel_error": float(vel.mean())}
@@ -96,14 +91,14 @@ def markdown_tables(recs: list[dict]) -> str:
     groups = defaultdict(list)
     for r in recs:
         groups[(r["suite"], r["state"], r["speed"])].append(r)
-    for suite, label in PAPER_ROWS:
+    for suite, label in table_rows():
         for (s, state, speed), rs in sorted(groups.items(), key=lambda kv: (kv[0][1], kv[0][2])):
             if s == suite:
                 lines.append(f"| {label} | {state} | {speed:g} | {_spread(rs, 'dr_rmse', '.4f')} | "
                              f"{_spread(rs, 'dr_dot_rmse', '.4f')} | {_height(rs)} | {_falls(rs)} |")
     lines += ["", "| Type | State | dr [m] | dtheta [deg] | dr_dot [m/s] | dtheta_dot [rad/s] | torso h mean / min [m] "
               "| base v error [m/s] | falls/starts (approach) |", "|---|---|---|---|---|---|---|---|---|"]
-    for suite, label in PAPER_ROWS:
+    for suite, label in table_rows():
         for state in ("standing", "walking"):
             rs = [r for r in recs if r["suite"] == suite and r["state"] == state]
             if rs:
@@ -123,8 +118,8 @@ def plot_run(trace: Trace, b: int, path: str) -> None:
     """Desired vs measured position and velocity over time, and the 3D path, of run b."""
     t = trace.time.numpy()
     pos, pos_des = trace.pos[:, b].numpy(), trace.pos_des[:, b].numpy()
-    v, _ = _velocities(trace.pos[:, b:b + 1], trace.quat[:, b:b + 1], trace.dt)
-    v_des, _ = _velocities(trace.pos_des[:, b:b + 1], trace.quat_des[:, b:b + 1], trace.dt)
+    v, _ = velocities(trace.pos[:, b:b + 1], trace.quat[:, b:b + 1], trace.dt)
+    v_des, _ = velocities(trace.pos_des[:, b:b + 1], trace.quat_des[:, b:b + 1], trace.dt)
     fig = plt.figure(figsize=(14, 4.5))
     ax_p, ax_v = fig.add_subplot(1, 3, 1), fig.add_subplot(1, 3, 2)
     for i, (axis, color) in enumerate(zip("xyz", ("tab:red", "tab:green", "tab:blue"))):
@@ -175,7 +170,7 @@ def write_outputs(trace: Trace, out_dir: str, previous: list[dict] | None = None
         if run.start != 0:
             continue
         plot_run(trace, b, os.path.join(out_dir, f"{run.name}.png"))
-        if run.suite in ("gait_transfer", "chicken_head") or run.state == "walking":
+        if run.state == "walking":
             plot_feet(trace, b, os.path.join(out_dir, f"{run.name}_feet.png"))
     write_json(recs, os.path.join(out_dir, "metrics.json"))
     perturbed = {r.get("perturbation", "none") for r in recs} - {"none"}

@@ -9,8 +9,11 @@ from collections.abc import Callable
 
 import torch
 
+from deploy.commander import Commander
+from deploy.suites import APPROACH_S, SETTLE_S, Run
+
 from ..env import LocoManipEnv
-from .suites import APPROACH_S, SETTLE_S, Commander, Run
+from .arrays import TorchOps
 
 
 @dataclass
@@ -60,7 +63,7 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
     gait = gaits.pop()
     if gait is not None:  # otherwise the env keeps its task's gait
         env.commands.gait.set_gait(gait)
-    commander = Commander(runs, env.step_dt, env.device)
+    commander = Commander(runs, TorchOps(env.device))
     env.commands.ee.external = commander
     gen = torch.Generator(device=env.device).manual_seed(seed)
     qpos, qvel = env.sample_initial_states(max(r.start for r in runs) + 1, gen)

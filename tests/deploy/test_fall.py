@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 import torch
 
-import play
 import robots
 from envs.tasks import load_task
 from deploy import fall, se3
 from deploy.controller import Controller
+from evaluation import DEFAULT_CHECKPOINT, make_env
 
 
 @pytest.mark.parametrize("height,roll,pitch,force,expected", [
@@ -43,7 +43,7 @@ def test_roll_pitch_closed_form():
 
 
 def test_controller_reads_the_fall_off_a_mujoco_state():
-    onnx = os.path.join(os.path.dirname(play.DEFAULT_CHECKPOINT), "exports", "policy.onnx")  # the shipped policy
+    onnx = os.path.join(os.path.dirname(DEFAULT_CHECKPOINT), "exports", "policy.onnx")  # the shipped policy
     model = mujoco.MjModel.from_xml_path(robots.ANYMAL_D_ARM.xml_path)
     ctrl, data = Controller(onnx, model), mujoco.MjData(model)
     default = robots.ANYMAL_D_ARM.default_pose(None)
@@ -65,7 +65,7 @@ def test_evaluation_env_terminations_are_the_fall_definition():
     """The CPU recipe ramps its torso-height termination to 0.40 m by iteration 500; the evaluation env
     uses the fixed 0.25 m (and the definition's tilt and contact limits) instead."""
     cfg = load_task("anymal_d_arm_stand_cpu", [])
-    train_env = play.make_env(cfg, 1, "cpu", 651)
+    train_env = make_env(cfg, 1, "cpu", 651)
     t = train_env.cfg.terminations
     assert (t.min_base_height, t.max_roll_pitch, t.contact_force, t.torso_contact) == (
         fall.MIN_HEIGHT, fall.MAX_TILT, fall.CONTACT_FORCE, True)

@@ -10,7 +10,9 @@ import yaml
 
 from deploy import se3
 from deploy import trajectories as tr
-from envs.eval.suites import APPROACH_S, SETTLE_S, Commander, Run
+from deploy.commander import Commander, Frames
+from deploy.suites import APPROACH_S, SETTLE_S, Run
+from envs.eval import TorchOps
 
 START = APPROACH_S + SETTLE_S
 
@@ -44,7 +46,7 @@ def test_a_file_path_round_trips_into_the_commanded_poses(tmp_path):
     for file in write_all_formats(tmp_path, times, xyz, quat):
         path = tr.load_path(str(file))
         run = Run("path", "standing", 1.0, path, path.duration())
-        commander = Commander([run, run], 0.02, torch.device("cpu"))
+        commander = Commander([run, run], TorchOps("cpu"))
         commander.begin(torch.zeros(2, 3), torch.tensor([[1.0, 0, 0, 0]] * 2))
         for t, p, q in zip(times, xyz, quat):
             pos, qd = commander.desired(torch.full((2,), START + t))
@@ -57,7 +59,7 @@ def test_pure_rotation_is_commanded_with_zero_linear_velocity():
     for axis in range(3):
         path = tr.rotation(axis)
         run = Run("rotation", "standing", 1.0, path, path.duration())
-        commander = Commander([run], dt, torch.device("cpu"))
+        commander = Commander([run], TorchOps("cpu"))
         commander.begin(torch.zeros(1, 3), torch.tensor([[1.0, 0, 0, 0]]))
         steps = [commander.desired(torch.tensor([START + k * dt])) for k in range(int(path.duration() / dt) + 1)]
         pos = torch.stack([p[0] for p, _ in steps]).numpy()
@@ -98,7 +100,8 @@ def test_world_frame_paths_load_and_stay_fixed_in_the_world(tmp_path):
     path, p = paths[0], np.array([0.6, 0.0, 0.3])
     o_a, yaw_a, o, yaw = np.array([0.2, 0.1, 0.5]), math.radians(30), np.array([0.3, -0.1, 0.5]), math.radians(120)
     expected = _rot_z(-yaw) @ (o_a + _rot_z(yaw_a) @ p - o)
-    commander = Commander([Run("path", "standing", 1.0, path, path.duration())], 0.02, torch.device("cpu"))
+    run = Run("path", "standing", 1.0, path, path.duration())
+    commander = Commander([run], TorchOps("cpu"))
     commander.begin(torch.zeros(1, 3), torch.tensor([[1.0, 0, 0, 0]]))
     commander.desired(torch.tensor([START - 0.5]), _Robot(tuple(o), yaw))  # the approach: in T, no anchor
     assert not commander.anchored.any()
@@ -107,14 +110,15 @@ def test_world_frame_paths_load_and_stay_fixed_in_the_world(tmp_path):
     pos, quat = commander.desired(torch.tensor([START + 0.5]), _Robot(tuple(o), yaw))
     torch.testing.assert_close(pos[0], torch.tensor(expected, dtype=torch.float32), atol=1e-6, rtol=0)
     torch.testing.assert_close(quat[0], torch.tensor(about_z(yaw_a - yaw)), atol=1e-6, rtol=0)
-    # the deployment loop: the same numbers (anchor = (yaw, origin) of T at the start of the scored phase)
-    from deploy.sim_loop import _desired
-
-    anchor = (np.array(about_z(yaw_a)), o_a)
-    frames = (None, None, np.array(about_z(yaw)), o)
-    p_d, q_d = _desired(START + 0.5, path, 1.0, (np.zeros(3), np.array([1.0, 0, 0, 0])), frames, anchor)
-    np.testing.assert_allclose(p_d, expected, atol=1e-9)
-    np.testing.assert_allclose(q_d, about_z(yaw_a - yaw), atol=1e-9)
+    # the deployment loop: the same commander in numpy (float64), anchored the same way
+    deployed = Commander([run])
+    deployed.begin(np.zeros((1, 3)), np.array([[1.0, 0, 0, 0]]))
+    frames = lambda origin, heading: Frames(np.array([about_z(heading)]), np.array([origin]))  # noqa: E731
+    deployed.desired(np.array([START - 0.5]), frames(o, yaw))
+    deployed.desired(np.array([START + 0.02]), frames(o_a, yaw_a))
+    p_d, q_d = deployed.desired(np.array([START + 0.5]), frames(o, yaw))
+    np.testing.assert_allclose(p_d[0], expected, atol=1e-9)
+    np.testing.assert_allclose(q_d[0], about_z(yaw_a - yaw), atol=1e-9)
 
 
 def test_bad_path_files_are_clear_errors(tmp_path):

@@ -10,6 +10,7 @@ import envs
 from deploy import trajectories as tr
 from deploy.baselines.loop import BaselineController, waypoint_twist
 from deploy.sim_loop import Physics, build_model, initial_state, run_path
+from deploy.suites import build_runs
 from envs.tasks import load_task
 from multicritic_ppo import Runner, to_rsl_rl
 
@@ -37,8 +38,8 @@ def test_whole_body_ik_stands_and_tracks_a_line_in_the_deployment_loop(tmp_path)
     """The stand recipe's card (arm weight compensated, wrist bent): 2 s of the 0.1 m/s line along y of T,
     at the card's physics; measured 0.7 cm mean (play.py --onnx ... --controller wbik)."""
     onnx = _onnx(tmp_path, "anymal_d_arm_stand_cpu")
-    rec = run_path(onnx, tr.linear(1), 0.1, Physics(), max_duration=tr.APPROACH_S + tr.SETTLE_S + 2.0,
-                   controller="wbik")
+    line_y = [r for r in build_runs(["linear"], ["standing"]) if r.name == "linear_y_standing_0.1"][0]
+    rec = run_path(onnx, line_y, Physics(), max_duration=tr.APPROACH_S + tr.SETTLE_S + 2.0, controller="wbik")
     assert rec["falls"] == 0 and rec["controller"] == "wbik"
     assert rec["dr"] < 0.02 and rec["dtheta"] < 3.0
     assert rec["height_min"] > 0.45

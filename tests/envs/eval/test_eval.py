@@ -116,11 +116,11 @@ def test_a_fall_counts_only_while_its_run_lasts_and_a_divergence_is_a_fall():
     from envs.env import LocoManipEnv
     from envs.eval import rollout
     from envs.tasks import load_task
-    from play import EVAL_OVERRIDES
+    from evaluation import EVAL_OVERRIDES
 
     base = build_runs(["linear"], ["standing"])[0]
     runs = [dataclasses.replace(base, duration=0.1), dataclasses.replace(base, duration=0.3)]
-    evaluation = [*EVAL_OVERRIDES, *fall.env_overrides(), "env.sim.num_envs=2"]  # as play.make_env
+    evaluation = [*EVAL_OVERRIDES, *fall.env_overrides(), "env.sim.num_envs=2"]  # as evaluation.make_env
     env = LocoManipEnv(load_task("anymal_d_arm_stand", evaluation).env)
     real_step, calls = env.step, []
 
@@ -160,7 +160,7 @@ def test_runs_are_batched_by_similar_duration():
     """Totals 48.5, 32.1, 19.6, 13.3, 13.0 and 10.0 s with ratio 0.75: 32.1 < 0.75 x 48.5 = 36.4, 19.6 < 24.1 and
     13.3 < 14.7 each open a batch; 13.0 and 10.0 >= 0.75 x 13.3 = 9.98 join the last one (equal runs in order)."""
     from envs.eval import duration_batches
-    from envs.eval.suites import APPROACH_S, SETTLE_S, Run
+    from deploy.suites import APPROACH_S, SETTLE_S, Run
 
     def run(total, start=0):
         return Run("linear", "standing", 0.1, None, total - APPROACH_S - SETTLE_S, start=start)

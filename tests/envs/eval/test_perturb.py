@@ -9,10 +9,10 @@ from envs.env import LocoManipEnv
 from deploy import trajectories as tr
 from envs.eval import Run, rollout, with_starts
 from envs.eval.perturb import Perturbation, parse, robustness_table
-from envs.eval.suites import WALK_COMMAND
+from deploy.suites import WALK_COMMAND
 
 
-EVAL = ["env.randomization.enabled=false", "env.terrain.type=plane", *fall.env_overrides()]  # as play.make_env
+EVAL = ["env.randomization.enabled=false", "env.terrain.type=plane", *fall.env_overrides()]  # as evaluation.make_env
 
 
 def make_env(spec: str, n: int = 2, task: str = "anymal_d_arm_stand_cpu") -> LocoManipEnv:
