@@ -145,6 +145,36 @@ def test_shipped_default_policy_evaluates(tmp_path):
     assert len(recs) == 18 and all(r["falls"] == 0 and r["dr"] < 0.025 for r in recs)
 
 
+# the shipped stand policy's records of `play.py --eval linear --starts 1 --max-duration 7.5` (0.5 s of each line
+# standing) as the evaluation computed them before it became the `evaluation` package (there: to the last digit)
+# -- (dr [m], dtheta [deg], dr_dot [m/s], dtheta_dot [rad/s], dr_max [m], torso height min [m]) per run
+PINNED_STAND = {
+    "linear_x_standing_0.05": (0.0147840, 3.28901, 0.0118774, 0.0357220, 0.0156263, 0.412357),
+    "linear_y_standing_0.05": (0.0137208, 3.17772, 0.00916238, 0.0501454, 0.0139884, 0.411702),
+    "linear_z_standing_0.05": (0.0119398, 2.82129, 0.0120619, 0.0565126, 0.0135246, 0.412291),
+    "linear_x_standing_0.1": (0.0159990, 3.42679, 0.0222152, 0.0412417, 0.0178763, 0.412368),
+    "linear_y_standing_0.1": (0.0140206, 3.22399, 0.0144791, 0.0657588, 0.0147767, 0.411222),
+    "linear_z_standing_0.1": (0.0102949, 2.53721, 0.0173466, 0.0662477, 0.0132150, 0.412285),
+}
+
+
+def test_shipped_stand_policy_metrics_are_pinned(tmp_path):
+    """The evaluation's numbers stay what they were: the shipped stand policy's short linear runs against the
+    records pinned above (to 1e-3 relative, the velocity errors to 1e-2: another machine's float32 kernels round
+    differently, and the finite differences amplify it), every run scored 0.5 s (25 steps) without a fall."""
+    stand = os.path.join(os.path.dirname(os.path.dirname(DEFAULT_CHECKPOINT)), "anymal_d_arm_stand_cpu", "model.pt")
+    play.main(["--checkpoint", stand, "--eval", "linear", "--states", "standing", "--starts", "1", "--max-duration",
+               "7.5", "--no-robustness", "--no-targets", "--out", str(tmp_path), "--no-progress"])
+    recs = {r["name"]: r for r in json.load(open(tmp_path / "metrics.json"))}
+    assert sorted(recs) == sorted(PINNED_STAND)
+    for name, (dr, dtheta, dr_dot, dtheta_dot, dr_max, height_min) in PINNED_STAND.items():
+        r = recs[name]
+        assert (r["duration_s"], r["falls"], r["start"]) == (0.5, 0, 0), name
+        assert [r["dr"], r["dtheta"], r["dr_max"], r["height_min"]] == pytest.approx(
+            [dr, dtheta, dr_max, height_min], rel=1e-3), name
+        assert [r["dr_dot"], r["dtheta_dot"]] == pytest.approx([dr_dot, dtheta_dot], rel=1e-2), name
+
+
 @pytest.mark.parametrize("shipped", ["policy", "student"])
 def test_shipped_checkpoints_fit_their_task_and_their_onnx_is_the_policy(shipped):
     """The shipped policy and its distilled student (the deployment artefact) load into their task; each ONNX

@@ -1,6 +1,10 @@
-"""The deployment loop's random starts: the training reset distribution, reproducible per (seed, start)."""
+"""The deployment loop's random starts: the training reset distribution, reproducible per (seed, start); the
+loop needs no torch."""
 
 import math
+import os
+import subprocess
+import sys
 
 import mujoco
 import numpy as np
@@ -32,3 +36,14 @@ def test_starts_are_reproducible_distinct_and_inside_the_reset_distribution():
     data.qpos[:] = states[0][0]
     mujoco.mj_forward(model, data)  # a valid state
     assert np.isfinite(data.qacc).all()
+
+
+def test_the_deploy_loop_imports_without_torch():
+    """The torch-free deployment: the loop, the suite table, the commander and the metrics import with torch
+    unavailable (an import of it fails)."""
+    code = ("import sys; sys.modules['torch'] = None\n"
+            "import deploy.sim_loop, deploy.suites, deploy.commander, deploy.metrics, deploy.baselines.loop\n"
+            "print('imported')")
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=root, timeout=120)
+    assert done.returncode == 0 and done.stdout.strip() == "imported", done.stderr
