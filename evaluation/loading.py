@@ -13,8 +13,13 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from cfg import ConfigError
+
+if TYPE_CHECKING:
+    from envs.tasks import TaskCfg
+    from multicritic_ppo import Runner
 
 SHIPPED = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "checkpoints")
 DEFAULT_CHECKPOINT = os.path.join(SHIPPED, "anymal_d_arm_cpu", "model.pt")  # the walk-and-reach teacher
@@ -28,9 +33,9 @@ class Loaded:
 
     checkpoint: str
     task: str
-    cfg: object  # the task config (cfg.schema)
+    cfg: TaskCfg
     policy: Callable
-    runner: object  # multicritic_ppo.Runner
+    runner: Runner
     iteration: int  # where its curricula stand
 
     @property
