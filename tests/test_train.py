@@ -311,13 +311,13 @@ STAGES = "stages=[{name: louder, start_iteration: 2, overrides: {env.rewards.man
 def test_a_stage_rebuilds_the_run_with_its_settings_at_its_first_iteration(tmp_path, capsys):
     """Iterations 0-1 train with the file's mani scale 1, 2-3 with the stage's 5, in one invocation; the stage's
     sitting config is what the checkpoints from 2 on are read with; a command-line override still wins."""
-    import play
+    from evaluation import load_config
 
     run = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "4", "--log_root", str(tmp_path), *TINY,
                       STAGES])
     assert "stage 'louder' from iteration 2: rebuilding the env, resuming" in capsys.readouterr().out
     assert {"model_1.pt", "model_3.pt", "config_resumed_2.yaml"} <= set(os.listdir(run))
-    scale = lambda ckpt: play.load_config("anymal_d_arm_fixed", run, [], os.path.join(run, ckpt)).env.rewards["mani"].scale  # noqa: E731
+    scale = lambda ckpt: load_config("anymal_d_arm_fixed", run, [], os.path.join(run, ckpt)).env.rewards["mani"].scale  # noqa: E731
     assert (scale("model_1.pt"), scale("model_3.pt")) == (1.0, 5.0)
     assert yaml.safe_load(open(os.path.join(run, "config.yaml")))["env"]["rewards"]["mani"]["scale"] == 1.0
 
