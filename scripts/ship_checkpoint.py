@@ -30,8 +30,9 @@ def build(src: str, folder: str) -> dict:
     """Write the shipped files of checkpoint ``src`` into ``folder``; returns the checkpoint without optimizers."""
     import torch
 
-    import play
     from cfg.files import atomic_path
+    from evaluation import load
+    from evaluation.modes import export
     from multicritic_ppo.runner import read_checkpoint
     from multicritic_ppo.runs import run_config
 
@@ -39,8 +40,7 @@ def build(src: str, folder: str) -> dict:
     with atomic_path(os.path.join(folder, "model.pt")) as tmp:
         torch.save(small, tmp)
     shutil.copy(run_config(os.path.dirname(src), src), os.path.join(folder, "config.yaml"))  # src's sitting's
-    play.main(["--checkpoint", os.path.join(folder, "model.pt"), "--export", "onnx,jit", "--out", folder,
-               "--no-progress"])
+    export(load(os.path.join(folder, "model.pt")), os.path.join(folder, "exports"), ["onnx", "jit"])
     return small
 
 
