@@ -457,6 +457,14 @@ class TerrainCfg:
     init_max_level: int = 0  # envs start on levels U{0..init_max_level}
     promote_error: float = 0.1  # [m/s] mean base velocity error below this moves an env up
     demote_error: float = 0.2  # [m/s] above this (or a fall) moves it down
+    # an evaluation ground: every tile is level fixed_level's ground (difficulty fixed_level / (num_levels - 1))
+    # and every env spawns on the middle row, so a walk in any direction stays on it; no curriculum moves
+    fixed_level: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.fixed_level is not None and not 0 <= self.fixed_level < self.num_levels:
+            raise ValueError(f"env.terrain.fixed_level must be a level in 0..{self.num_levels - 1} "
+                             f"(env.terrain.num_levels = {self.num_levels}), got {self.fixed_level}")
 
 
 @dataclass(frozen=True)

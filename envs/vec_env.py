@@ -49,6 +49,13 @@ class RslRlVecEnv(VecEnv):
         """Whether a policy trained to ``iteration`` is commanded in the control frame (else the base frame)."""
         return self.env.curriculum.control_frame_at(iteration)
 
+    def env_state(self) -> dict[str, torch.Tensor]:
+        """The env's training state that a checkpoint keeps (the terrain curriculum's levels)."""
+        return self.env.curriculum.state_dict()
+
+    def load_env_state(self, state: dict) -> str | None:
+        return self.env.curriculum.load_state_dict(state)
+
     def set_learning_iteration(self, iteration: int) -> None:
         """Tell the curricula the learning iteration (the multi-critic runner calls this)."""
         self.env.set_iteration(iteration)

@@ -306,6 +306,8 @@ class Runner(OnPolicyRunner):
         saved.update({"iter": self.current_learning_iteration, "iterations": self.completed_iterations,
                       "wall_s": self.training_wall_s, "curriculum_offset": self.curriculum_offset, "infos": infos,
                       "meta": self.meta})
+        if hasattr(self.env, "env_state"):  # e.g. the terrain curriculum's levels, so a resume goes on from them
+            saved["env_state"] = self.env.env_state()
         with atomic_path(path) as tmp:
             torch.save(saved, tmp)
         self.logger.save_model(path, self.current_learning_iteration)  # uploads where W&B / Neptune log
@@ -334,6 +336,10 @@ class Runner(OnPolicyRunner):
             self.current_learning_iteration = done - 1 if done > 0 else None
             self.wall_s_before = float(loaded.get("wall_s", 0.0))  # 0 for checkpoints older than the field
             self.curriculum_offset = int(loaded.get("curriculum_offset", 0))
+            said = self.env.load_env_state(loaded["env_state"]) if "env_state" in loaded and hasattr(
+                self.env, "load_env_state") else None
+            if said:
+                print(f"{os.path.basename(path)}: {said}")
         return loaded["infos"]
 
     def _learning_rate_from_config(self) -> None:
@@ -378,12 +384,13 @@ class Runner(OnPolicyRunner):
 
     def export(self, out_dir: str, formats=("onnx", "jit")) -> dict[str, str]:
         """Export the policy (actor or student) with its observation normaliser; the ONNX file carries the
-        deployment card (env config, observation groups, command frame) that ``deploy`` reads."""
+        deployment card (env config, observation groups, command frame, iteration, task) that ``deploy`` reads."""
         policy = self.alg.get_policy()
         done = self.completed_iterations
         frame = getattr(self.env, "control_frame_at", lambda it: True)(done + self.curriculum_offset)
         card = {"env_cfg": json.dumps(getattr(self.env, "cfg", {})), "obs_groups": json.dumps(list(policy.obs_groups)),
-                "use_control_frame": "true" if frame else "false", "iteration": str(done)}
+                "use_control_frame": "true" if frame else "false", "iteration": str(done),
+                "task": str(self.meta.get("task") or "")}
         return export_policy(policy, out_dir, formats, metadata=card)
 
     # ------------------------------------------------------------------------------ multi-process

@@ -39,11 +39,13 @@ class CurriculumManager:
         self.use_control_frame = torch.zeros(num_envs, dtype=torch.bool, device=device)
         max_init = min(terrain_cfg.init_max_level, num_levels - 1)
         self.level = torch.randint(0, max_init + 1, (num_envs,), generator=gen, device=device)
+        if terrain_cfg.fixed_level is not None:  # every row is the same ground: spawn mid-grid, room all round
+            self.level[:] = num_levels // 2
         self.tile = torch.randint(0, num_tiles, (num_envs,), generator=gen, device=device)
 
     @property
     def terrain_active(self) -> bool:
-        return self.terrain_cfg.curriculum and self.num_levels > 1
+        return self.terrain_cfg.curriculum and self.terrain_cfg.fixed_level is None and self.num_levels > 1
 
     def set_iteration(self, iteration: int) -> None:
         self.iteration = int(iteration)
@@ -98,6 +100,23 @@ class CurriculumManager:
         random_level = torch.randint(0, self.num_levels, (len(ids),), generator=self.gen, device=self.device)
         self.level[ids] = torch.where(top, random_level, level.clamp_min(0))
         self.tile[ids] = torch.randint(0, self.num_tiles, (len(ids),), generator=self.gen, device=self.device)
+
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        """Where the envs stand on the terrain curriculum (saved in a checkpoint, so a resumed run or a new stage
+        goes on from there instead of climbing again from level 0)."""
+        return {"terrain_level": self.level.cpu().clone(), "terrain_tile": self.tile.cpu().clone()}
+
+    def load_state_dict(self, state: dict) -> str | None:
+        """Restore ``state_dict`` when this env runs the terrain curriculum with as many envs; says what it did
+        (None: nothing to restore, e.g. an evaluation env). The envs move to their levels at their next reset."""
+        level = state.get("terrain_level")
+        if not self.terrain_active or level is None:
+            return None
+        if level.shape != self.level.shape:
+            return f"terrain levels not restored: the checkpoint has {level.numel()} envs, this run {self.level.numel()}"
+        self.level.copy_(level.clamp(0, self.num_levels - 1).to(self.level))
+        self.tile.copy_(state["terrain_tile"].clamp(0, self.num_tiles - 1).to(self.tile))
+        return f"terrain levels restored (mean {self.level.float().mean().item():.2f}; each env moves at its reset)"
 
     def log(self) -> dict[str, float]:
         log = {

@@ -6,7 +6,7 @@ tiles. Level l has difficulty d = l / (num_levels - 1):
     hill   = +-A (1 + cos(pi r / R)) / 2 for r < R (R = half a tile), with A = 2 R tan(d max_slope) / pi so
              that the steepest slope is d * max_slope; zero at the tile border, so tiles join without steps
     bumps  = U(-b/2, b/2) per cell with b = d * max_bump_height, smoothed by a 3x3 box filter
-Level 0 is flat. Every env is a separate MuJoCo world, so several envs may stand on one tile.
+Level 0 is flat. With ``fixed_level`` every row has that level's difficulty (an evaluation ground). Every env is a separate MuJoCo world, so several envs may stand on one tile.
 ``height_at`` samples the same surface in torch (bilinear), for the terrain-relative heights the MDP
 reads (torso height, foot heights, the task frame).
 """
@@ -81,7 +81,7 @@ def rough_terrain(cfg: TerrainCfg, seed: int) -> Terrain:
     heights = np.zeros((tiles * n + 1, levels * n + 1))  # rows along y, columns along x
     centers = np.zeros((levels, tiles, 3))
     for lvl in range(levels):
-        difficulty = lvl / max(levels - 1, 1)
+        difficulty = (lvl if cfg.fixed_level is None else cfg.fixed_level) / max(levels - 1, 1)
         for col in range(tiles):
             tile = _tile_heights(n + 1, cfg.resolution, difficulty, cfg, rng)
             heights[col * n : (col + 1) * n + 1, lvl * n : (lvl + 1) * n + 1] = tile

@@ -237,3 +237,18 @@ def test_the_rollout_pairs_each_observation_with_the_distribution_that_acted_on_
         kl = alg.actor.get_kl_divergence(tuple(p.flatten(0, 1) for p in st.distribution_params),
                                          alg.actor.output_distribution_params)
     assert float(kl.abs().max()) == 0.0
+
+
+def test_a_checkpoint_carries_the_terrain_levels_to_a_resumed_run(tmp_path, capsys):
+    rough = ["env.terrain.type=rough", "env.terrain.curriculum=true", "env.terrain.num_levels=5"]
+    runner = make_runner(tmp_path, extra=rough)
+    levels = torch.tensor([4, 3, 2, 1, 0, 4, 3, 2])
+    runner.env.env.curriculum.level[:] = levels
+    runner.save(str(tmp_path / "model_0.pt"))
+    resumed = make_runner(tmp_path / "resumed", extra=rough)
+    resumed.load(str(tmp_path / "model_0.pt"))
+    assert resumed.env.env.curriculum.level.tolist() == levels.tolist()
+    assert "model_0.pt: terrain levels restored (mean 2.38" in capsys.readouterr().out  # 19 / 8 = 2.375
+    flat = make_runner(tmp_path / "flat")  # no terrain curriculum: nothing to restore, nothing said
+    flat.load(str(tmp_path / "model_0.pt"))
+    assert "terrain" not in capsys.readouterr().out

@@ -57,6 +57,24 @@ def test_levels_increase_in_difficulty():
     assert border.abs().max() < CFG.max_bump_height
 
 
+def test_a_fixed_level_is_every_rows_ground_with_the_envs_mid_grid():
+    """fixed_level k: every tile has level k's difficulty. At the hardest level the hill at a tile's centre
+    is +-A = +-2 R tan(max_slope) / pi (R half a tile), plus smoothed bumps of at most b / 2; level 0 is flat."""
+    cfg = TerrainCfg(num_levels=5, num_tiles=3, fixed_level=4)
+    terrain = rough_terrain(cfg, seed=1)
+    amplitude = 2 * (0.5 * cfg.tile_size) * math.tan(cfg.max_slope) / math.pi  # 0.307 m for 8 m tiles, 0.12 rad
+    centres = terrain.tile_centers[..., 2].abs()  # (levels, tiles): the ground at each tile's centre
+    assert ((centres - amplitude).abs() <= 0.5 * cfg.max_bump_height + 1e-6).all()
+    assert rough_terrain(TerrainCfg(num_levels=5, num_tiles=3, fixed_level=0), seed=1).heights.abs().max() == 0.0
+    gen = torch.Generator().manual_seed(0)
+    cur = CurriculumManager(CurriculumCfg(), cfg, 5, 3, 6, gen, torch.device("cpu"))
+    assert cur.level.tolist() == [2] * 6 and not cur.terrain_active  # the middle row; no curriculum moves
+    cur.update_terrain(torch.arange(6), torch.zeros(6), torch.ones(6, dtype=torch.bool))
+    assert cur.level.tolist() == [2] * 6
+    with pytest.raises(ValueError, match="fixed_level must be a level in 0..4"):
+        TerrainCfg(num_levels=5, fixed_level=5)
+
+
 def test_terrain_levels_move_with_tracking():
     gen = torch.Generator().manual_seed(0)
     cur = CurriculumManager(CurriculumCfg(), TerrainCfg(num_levels=3), 3, 2, 4, gen, torch.device("cpu"))
@@ -131,3 +149,19 @@ def test_the_ramp_sets_the_height_termination_terms_parameter():
     assert term.params == {"min_height": 0.40}
     with pytest.raises(ValueError, match="curriculum.min_base_height_start ramps: no term 'base_height'"):
         LocoManipEnv(load_task("anymal_d_arm_stand_cpu", ["env.sim.num_envs=1", "env.terminations.terms={}"]).env)
+
+
+def test_terrain_levels_survive_a_checkpoint_only_into_a_curriculum_of_the_same_size():
+    gen = torch.Generator().manual_seed(0)
+    make = lambda n, cfg=TerrainCfg(num_levels=5): CurriculumManager(CurriculumCfg(), cfg, 5, 3, n, gen,  # noqa: E731
+                                                                     torch.device("cpu"))
+    trained = make(4)
+    trained.level[:] = torch.tensor([4, 3, 0, 2])
+    state = trained.state_dict()
+    resumed = make(4)
+    assert resumed.load_state_dict(state).startswith("terrain levels restored (mean 2.25")  # (4 + 3 + 0 + 2) / 4
+    assert resumed.level.tolist() == [4, 3, 0, 2] and resumed.tile.tolist() == trained.tile.tolist()
+    assert "the checkpoint has 4 envs, this run 6" in make(6).load_state_dict(state)
+    evaluation = make(4, TerrainCfg(num_levels=5, curriculum=False))
+    before = evaluation.level.clone()
+    assert evaluation.load_state_dict(state) is None and evaluation.level.tolist() == before.tolist()
