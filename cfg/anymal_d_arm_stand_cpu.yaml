@@ -1,11 +1,10 @@
 # The CPU recipe of the standing task (version 9), 751 iterations in about 15 minutes on a 2-core machine.
-# Differs from its base (anymal_d_arm_stand): the arm's weight compensated and the wrist bent away from its
-# singularity, EE goals within 0.5 m of the EE at most 0.25 m/s, 200 Hz x 4 PGS physics, [256, 128] actor and
+# Differs from its base (anymal_d_arm_stand): the wrist bent away from its singularity, EE goals within 0.5 m of the EE at most 0.25 m/s, 200 Hz x 4 PGS physics, [256, 128] actor and
 # [64, 64] critics with 6 epochs, a sharper torso-height term, a torso-height termination ramped over iterations
 # 200-500, 0.3 of initial noise on the legs, the loco and cs advantages weighted 0.5 and 0.25, a heavier fine
 # orientation kernel and reward schedules from iteration 500.
 # Why each setting: docs/experiments/stand_recipe_versions.md; the shipped run: docs/results/stand.md.
-task: {gym_id: AnymalDArmStandCpu-v0, description: "the CPU training recipe of the standing task (arm gravity compensation, nearer goals)"}
+task: {gym_id: AnymalDArmStandCpu-v0, description: "the CPU training recipe of the standing task (nearer goals, cheaper physics)"}
 base: anymal_d_arm_stand.yaml
 env:
   sim:
@@ -15,7 +14,7 @@ env:
     solver: pgs
     iterations: 10
   robot:
-    arm_gravity_compensation: 1.0
+    arm_gravity_compensation: 0.0  # the paper's robot: the feet carry the arm (the shipped v9 ran on 1.0)
     default_arm_pos: [0.0, -0.7, 1.4, 0.0, -1.0, 0.0]
   commands:
     ee:

@@ -1,5 +1,5 @@
-# The decoupled baseline's legs: a locomotion-only policy on the CPU stand recipe's robot (arm weight
-# compensated, wrist bent). Differs from its base (the paper's task): the arm held at its default pose by its PD
+# The decoupled baseline's legs: a locomotion-only policy on the CPU stand recipe's robot (the arm's whole
+# weight on the feet, wrist bent). Differs from its base (the paper's task): the arm held at its default pose by its PD
 # targets (env.actions.hold_arm) and unobserved, no EE command, loco and cs groups only (two critics), leg actions
 # offset from the default pose, a trot at 1.5 Hz on base commands of +-0.5 m/s and rad/s, flat ground, a wider
 # velocity kernel, [256, 128] networks and the stand recipe's torso-height terms.
@@ -10,7 +10,7 @@ env:
   sim:
     num_envs: 512
   robot:
-    arm_gravity_compensation: 1.0
+    arm_gravity_compensation: 0.0  # the paper's robot (the shipped legs ran on 1.0)
     default_arm_pos: [0.0, -0.7, 1.4, 0.0, -1.0, 0.0]
   actions:
     hold_arm: true

@@ -15,8 +15,8 @@ from deploy.suites import WALK_COMMAND
 EVAL = ["env.randomization.enabled=false", "env.terrain.type=plane", *fall.env_overrides()]  # as evaluation.make_env
 
 
-def make_env(spec: str, n: int = 2, task: str = "anymal_d_arm_stand_cpu") -> LocoManipEnv:
-    env = LocoManipEnv(load_task(task, [*EVAL, f"env.sim.num_envs={n}", *parse(spec).overrides()]).env)
+def make_env(spec: str, n: int = 2, task: str = "anymal_d_arm_stand_cpu", overrides=()) -> LocoManipEnv:
+    env = LocoManipEnv(load_task(task, [*EVAL, f"env.sim.num_envs={n}", *overrides, *parse(spec).overrides()]).env)
     env.reset()
     return env
 
@@ -36,7 +36,10 @@ def test_parse_names_keys_and_rejects_bad_input():
     with pytest.raises(ValueError, match="not both"):
         parse("latency_ms=10,latency=1").overrides(0.005, 4)
     for spec, message in (("frction=0.3", r"unknown key 'frction' \(did you mean friction\?\)"),
-                          ("latency=1.5", "must be an integer >= 0"), ("friction=0", "must be a number > 0"),
+                          ("latency=1.5", r"must be an integer in \[0, 50\]"),
+                          ("friction=0", r"must be a number in \(0.0, 3.0\]"),
+                          ("latency=1000", r"latency \(action latency \[control steps\]\) must be an integer in"),
+                          ("payload=1e6", r"must be a number in \[0.0, 20.0\], got '1e6'"), ("push=nan", "a number"),
                           ("every=3", "need a push"), ("push=1,push_obs=2", "must be 0 or 1"),
                           ("push=1,push=2", "given twice")):
         with pytest.raises(ValueError, match=message):
@@ -108,9 +111,10 @@ def _mean_foot_load(env: LocoManipEnv, steps: int = 150, average: int = 50) -> f
 
 
 def test_payload_weight_reaches_the_foot_contact_forces_despite_arm_gravity_compensation():
-    """CPU recipe (arm gravcomp 1): 2 kg at the EE add 2 kg x 9.81 m/s^2 = 19.6 N to the feet."""
-    base, loaded = make_env("none"), make_env("payload=2")
-    assert base.cfg.robot.arm_gravity_compensation == 1.0
+    """With the arm's bodies gravity-compensated (the explicit option), 2 kg at the EE still add
+    2 kg x 9.81 m/s^2 = 19.6 N to the feet: the payload is not compensated."""
+    gravcomp = ["env.robot.arm_gravity_compensation=1.0"]
+    base, loaded = make_env("none", overrides=gravcomp), make_env("payload=2", overrides=gravcomp)
     torch.testing.assert_close(loaded.obs["privileged"][:, loaded.observations.slices["privileged"]["ee_mass"]], torch.full((2, 1), 2.0))
     diff = _mean_foot_load(loaded) - _mean_foot_load(base)
     torch.testing.assert_close(diff, torch.full((2,), 2.0 * 9.81), rtol=0.03, atol=0.0)
