@@ -64,6 +64,11 @@ def parse_args(argv=None) -> argparse.Namespace:
                         f"with --onnx {DEFAULT_DEPLOY_STARTS})")
     p.add_argument("--perturb", metavar="PERTURBATION", help="evaluate under a perturbation, e.g. push=0.5,every=3 or "
                    "friction=0.4,latency=1 (keys: " + ", ".join(perturb_keys()) + "; envs.eval.perturb)")
+    p.add_argument("--terrain", choices=["plane", "rough"],
+                   help="the ground of the env suites, --robustness and --compare (default plane): rough is the task's "
+                        "terrain with every tile at --terrain-level")
+    p.add_argument("--terrain-level", type=int, metavar="L",
+                   help="--terrain rough: the level (default the hardest, env.terrain.num_levels - 1)")
     p.add_argument("--robustness", nargs="?", const="standard", metavar="P1;P2",
                    help="the robustness table: the standard perturbations (or these, ';'-separated) against none")
     p.add_argument("--no-robustness", action="store_true", help="skip the robustness table of a plain `play.py`")
@@ -79,7 +84,11 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--student", help="--targets: the distilled student's checkpoint or run folder (its latest; default "
                    "with the shipped policy: "
                    "the shipped checkpoints/anymal_d_arm_cpu_student/model.pt, if present)")
-    p.add_argument("--out", help="output folder (default: <run>/eval; with --onnx: <onnx folder>/eval)")
+    p.add_argument("--out", help="output folder (default: <run>/eval; with --onnx: <onnx folder>/eval); one that "
+                   "holds files is refused unless --overwrite")
+    p.add_argument("--overwrite", action="store_true",
+                   help="an output folder that holds files is set aside (kept as <folder>.replaced-<time>) and "
+                        "written anew")
     p.add_argument("--max-duration", type=float, help="cut every evaluation batch after this many seconds")
     p.add_argument("--video", help="write an mp4 of the first evaluation run")
     p.add_argument("--viewer", action="store_true", help="interactive MuJoCo viewer")
@@ -106,27 +115,33 @@ def main(argv=None) -> None:
     from evaluation import modes
     from evaluation.environment import check_perturbations
     from evaluation.loading import load, resolve_checkpoint
-    from evaluation.options import output_dir, resolve
+    from evaluation.options import output_dir, planned_outputs, prepare_outputs, resolve
 
     opts = resolve(parse_args(argv))
     if opts.onnx:
-        return modes.deploy_loop(opts, output_dir(opts, os.path.dirname(os.path.abspath(opts.onnx)), "deploy"))
+        out = output_dir(opts, os.path.dirname(os.path.abspath(opts.onnx)), "deploy")
+        prepare_outputs(opts, [out])
+        return modes.deploy_loop(opts, out)
     loaded = load(resolve_checkpoint(opts.run, opts.checkpoint), opts.task, opts.overrides, opts.device,
                   opts.allow_task_mismatch)
     print(f"policy: {loaded.describe()}")
-    check_perturbations(loaded.cfg, (opts.perturbation, *(opts.robustness_set if opts.run_robustness else ())))
+    check_perturbations(loaded.cfg, (opts.perturbation, *(opts.robustness_set if opts.run_robustness else ())),
+                        opts.ground)
+    out = planned_outputs(opts, loaded.folder)
+    prepare_outputs(opts, out.values(), (out["export"], loaded.runner.completed_iterations, loaded.task)
+                    if "export" in out else None)
     if opts.controllers:
-        return modes.compare(opts, loaded, output_dir(opts, loaded.folder, "compare"))
+        return modes.compare(opts, loaded, out["compare"])
     if opts.export:
-        modes.export(loaded, output_dir(opts, loaded.folder, "export"), opts.export)
+        modes.export(loaded, out["export"], opts.export)
     if opts.viewer:
         return modes.viewer(opts, loaded)
     if opts.run_targets:
-        return modes.targets(opts, loaded, output_dir(opts, loaded.folder, "targets"))
+        return modes.targets(opts, loaded, out["targets"])
     if opts.run_suites:
-        (modes.video if opts.video else modes.suites)(opts, loaded, output_dir(opts, loaded.folder, "suites"))
+        (modes.video if opts.video else modes.suites)(opts, loaded, out["suites"])
     if opts.run_robustness:
-        modes.robustness(opts, loaded, output_dir(opts, loaded.folder, "robustness"))
+        modes.robustness(opts, loaded, out["robustness"])
 
 
 if __name__ == "__main__":

@@ -14,6 +14,7 @@ permissions (0666 less the umask). Imports nothing but the standard library.
 from __future__ import annotations
 
 import contextlib
+import datetime
 import errno
 import os
 import tempfile
@@ -80,3 +81,25 @@ def write_text(path: str, text: str) -> None:
     """Write ``text`` to ``path`` atomically."""
     with atomic_path(path) as tmp, open(tmp, "w") as f:
         f.write(text)
+
+
+def replaced_name(path: str) -> str:
+    """A free name ``<path>.replaced-<timestamp>[-k]`` for a folder that is set aside, not deleted."""
+    base = f"{path}.replaced-{datetime.datetime.now().strftime('%Y-%m-%d_%H-%M-%S')}"
+    k = 0
+    while os.path.lexists(base if k == 0 else f"{base}-{k}"):
+        k += 1
+    return base if k == 0 else f"{base}-{k}"
+
+
+def unwritable_reason(folder: str) -> str | None:
+    """Why files cannot be written into ``folder`` (made if missing), or None: its nearest existing ancestor must
+    be a folder this process may write into."""
+    probe = os.path.abspath(folder)
+    while not os.path.lexists(probe):
+        probe = os.path.dirname(probe)
+    if not os.path.isdir(probe):
+        return f"{probe} is not a folder"
+    if not os.access(probe, os.W_OK | os.X_OK):
+        return f"no permission to write in {probe}"
+    return None

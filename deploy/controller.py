@@ -37,6 +37,22 @@ class Card:
     obs_groups: list[str]  # the actor's observation groups, e.g. ["policy", "privileged"]
     use_control_frame: bool  # EE commands in the control frame C (else the base frame B)
     input_dim: int
+    task: str | None = None  # the task it was trained on (None: an export that predates the field)
+    iteration: int | None = None
+
+    @property
+    def controls(self) -> str:
+        """What the policy's actions move: "whole body", or "legs" for a legs-only policy (env.actions.hold_arm:
+        the arm held at its default pose)."""
+        return "legs" if self.env["actions"].get("hold_arm", False) else "whole body"
+
+    def describe(self) -> str:
+        return (f"task {self.task or 'unknown'}, iteration {self.iteration if self.iteration is not None else '?'}, "
+                f"controls the {self.controls}")
+
+    @staticmethod
+    def from_file(onnx_path: str) -> "Card":
+        return Card.from_session(ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"]))
 
     @staticmethod
     def from_session(session: ort.InferenceSession) -> "Card":
@@ -49,7 +65,8 @@ class Card:
                              "tables: export it again with play.py --export onnx")
         return Card(env=json.loads(meta["env_cfg"]), obs_groups=json.loads(meta["obs_groups"]),
                     use_control_frame=meta["use_control_frame"] == "true",
-                    input_dim=int(session.get_inputs()[0].shape[1]))
+                    input_dim=int(session.get_inputs()[0].shape[1]), task=meta.get("task") or None,
+                    iteration=int(meta["iteration"]) if meta.get("iteration", "").isdigit() else None)
 
 
 class Controller:

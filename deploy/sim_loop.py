@@ -194,7 +194,9 @@ def sim_to_sim(onnx_path: str, suites, others=(Physics(),), out_dir: str | None 
                for p in settings}
     labels = list(results)
     head = " | ".join(f"{q} {label}" for q in ("dr [m]", "dtheta [deg]") for label in labels)
-    lines = [f"| run | {head} | torso h min [m] {' / '.join(labels)} | falls/starts {' / '.join(labels)} |",
+    lines = [f"Policy: {onnx_path} ({card.describe()}), run as {controller}; {starts} random start(s) per run"
+             + (f"; cut at {max_duration:g} s" if max_duration else "") + ".", "",
+             f"| run | {head} | torso h min [m] {' / '.join(labels)} | falls/starts {' / '.join(labels)} |",
              "|---|" + "---|" * (2 * len(labels) + 2)]
     for name in dict.fromkeys(r["name"] for r in results[labels[0]]):
         runs = [[r for r in results[label] if r["name"] == name] for label in labels]

@@ -92,7 +92,16 @@ class PosePath:
             raise ValueError(f"path '{self.name}': frame '{self.frame}' is not one of {', '.join(FRAMES)}")
         self.times = np.asarray(self.times, dtype=np.float64)
         self.points = np.asarray(self.points, dtype=np.float64).reshape(-1, 3)
-        self.quats = se3.normalize(np.asarray(self.quats, dtype=np.float64).reshape(-1, 4))
+        quats = np.asarray(self.quats, dtype=np.float64).reshape(-1, 4)
+        for what, values in (("times", self.times), ("xyz", self.points), ("quaternions", quats)):
+            if not np.isfinite(values).all():
+                bad = int(np.flatnonzero(~np.isfinite(values.reshape(len(values), -1)).all(-1))[0])
+                raise ValueError(f"path '{self.name}': {what} of sample {bad} is not finite")
+        norms = np.linalg.norm(quats, axis=-1)
+        if (norms < 1e-6).any():
+            raise ValueError(f"path '{self.name}': the quaternion of sample {int(np.argmax(norms < 1e-6))} is zero "
+                             "(no orientation); give (w, x, y, z) of unit length")
+        self.quats = se3.normalize(quats)
         k = len(self.times)
         if k < 2 or self.points.shape[0] != k or self.quats.shape[0] != k:
             raise ValueError(f"path '{self.name}': need >= 2 samples with one time, xyz and quaternion each "
@@ -134,7 +143,19 @@ FRAMES = ("task", "world")
 def load_path(file: str) -> PosePath:
     """A timed EE path from YAML (``{name, frame, times, xyz, quat}``), CSV (columns t, x, y, z, qw, qx, qy, qz;
     a header line is skipped; a first line ``# frame: world`` sets the frame) or npz (arrays times, xyz, quat
-    and optionally frame). Quaternions are (w, x, y, z); the frame is ``task`` (default) or ``world``."""
+    and optionally frame). Quaternions are (w, x, y, z); the frame is ``task`` (default) or ``world``. A file
+    that cannot be read or decoded, or holds a bad path, is a ValueError that names it."""
+    if not os.path.isfile(file):
+        raise ValueError(f"{file}: no such path file")
+    try:
+        return _read_path(file)
+    except ValueError as err:
+        raise ValueError(str(err) if str(err).startswith(file) else f"{file}: {err}") from None
+    except Exception as err:  # a decoder's own error (YAML, UTF-8, zip, numpy): the file is not a path file
+        raise ValueError(f"{file}: cannot be read as a path file ({type(err).__name__}: {err})") from None
+
+
+def _read_path(file: str) -> PosePath:
     ext = os.path.splitext(file)[1].lower()
     name = os.path.splitext(os.path.basename(file))[0]
     if ext in (".yaml", ".yml"):
@@ -142,6 +163,8 @@ def load_path(file: str) -> PosePath:
 
         with open(file) as f:
             doc = yaml.safe_load(f) or {}
+        if not isinstance(doc, dict):
+            raise ValueError("a YAML path file is a mapping with times, xyz and quat (and optionally name, frame)")
         missing = [k for k in ("times", "xyz", "quat") if k not in doc]
         if missing:
             raise ValueError(f"{file}: missing {missing}; a path file has times, xyz and quat")

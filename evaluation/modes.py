@@ -16,7 +16,6 @@ as it goes (a long evaluation is never all lost).
 
 from __future__ import annotations
 
-import json
 import os
 import sys
 from dataclasses import replace
@@ -27,13 +26,14 @@ from deploy.trajectories import load_path
 from envs.eval import markdown_tables, records, rollout, write_outputs
 from envs.eval.compare import DEFAULT_SUITES as COMPARE_SUITES
 from envs.eval.perturb import Perturbation, parse, robustness_runs, robustness_table
-from envs.eval.report import write_json
+from envs.eval.report import conditions_line, write_json
 
-from .environment import commands_base_velocity, make_env
+from .environment import Ground, commands_base_velocity, make_env
 from .loading import Loaded, checkpoint_info, load, load_config
 from .options import DEFAULT_DEPLOY_STARTS, DEFAULT_SUITES, Options
 
-TARGET_SUITES = "linear,circle,semicircle,rotation,chicken_head"  # what the targets table (envs.eval.targets) reads
+TARGET_SUITES = "linear,circle,semicircle,workspace_sweep,rotation,chicken_head"  # what envs.eval.targets reads
+ROUGH_SUITES = "linear,circle"  # its rough-terrain rows: walking, on the hardest level
 
 
 def eval_runs(opts: Options) -> list:
@@ -46,6 +46,28 @@ def eval_runs(opts: Options) -> list:
         sys.exit(f"error: {err}")
 
 
+def warn_unreachable(task_cfg, paths) -> list[str]:
+    """A warning (printed and returned) for each own path that leaves the ball the task's EE goals are drawn
+    from (``env.commands.ee.sphere_radius`` around the shoulder; T taken at the torso, where it is at the nominal
+    height): the policy was never asked to go there, and its errors there say little about its tracking."""
+    import mujoco
+    import numpy as np
+
+    from robots import ROBOTS
+
+    robot = ROBOTS[task_cfg.env.robot.name]
+    shoulder = mujoco.MjModel.from_xml_path(robot.xml_path).site(robot.shoulder_site).pos
+    radius = task_cfg.env.commands.ee.sphere_radius
+    out = []
+    for path in paths:
+        far = float(np.linalg.norm(path.points - shoulder, axis=-1).max())
+        if far > radius:
+            out.append(f"warning: path '{path.name}' goes {far:.2f} m from the shoulder, outside the ball of "
+                       f"radius {radius:g} m the task's EE goals come from: the policy never trained there")
+            print(out[-1])
+    return out
+
+
 def traces(opts: Options, policy, task_cfg, iteration: int, runs, perturbation, video_cb=None, policy_for=None):
     """The rollout traces of ``runs`` (batches of one gait and similar durations, ``duration_batches``) under
     ``perturbation``; ``policy_for(env)``, if given, makes the policy of each batch's env (a controller that
@@ -53,21 +75,29 @@ def traces(opts: Options, policy, task_cfg, iteration: int, runs, perturbation, 
     batches = [b for gait in sorted({r.gait for r in runs}, key=str)
                for b in duration_batches([r for r in runs if r.gait == gait])]
     for batch in batches:
-        env = make_env(task_cfg, len(batch), opts.device, iteration, perturbation)
+        env = make_env(task_cfg, len(batch), opts.device, iteration, perturbation, opts.ground)
         gait = batch[0].gait or f"{task_cfg.env.commands.gait.gait}, the task's"
         print(f"evaluating {len(batch) // opts.starts} runs x {opts.starts} starts (gait {gait}, perturbation "
-              f"{perturbation.name}) for up to {batch[0].total_duration:.0f} s")
+              f"{perturbation.name}, ground {opts.ground.name(task_cfg)}) for up to {batch[0].total_duration:.0f} s")
         yield rollout(env, policy_for(env) if policy_for else policy, batch, opts.max_duration,
                       progress=opts.progress, on_step=video_cb(env) if video_cb else None, seed=task_cfg.env.sim.seed)
         video_cb = None  # the video shows the first batch only
 
 
+def conditions(opts: Options, task_cfg, perturbation, policy: str) -> dict:
+    """What every record of a rollout carries about what ran and how: the policy (checkpoint, task and
+    iteration, or a baseline's name), the perturbation and the ground."""
+    return {"policy": policy, "perturbation": perturbation.name, "terrain": opts.ground.name(task_cfg)}
+
+
 def suites(opts: Options, loaded: Loaded, out_dir: str, video_cb=None) -> list[dict]:
     """The suites' records, written to ``out_dir`` after each batch (``envs.eval.write_outputs``)."""
+    warn_unreachable(loaded.cfg, [load_path(f) for f in opts.paths])
     runs = with_starts(eval_runs(opts), opts.starts)
     recs = None
     for trace in traces(opts, loaded.policy, loaded.cfg, loaded.iteration, runs, opts.perturbation, video_cb):
-        recs = write_outputs(trace, out_dir, recs, extra={"perturbation": opts.perturbation.name})
+        recs = write_outputs(trace, out_dir, recs, extra=conditions(opts, loaded.cfg, opts.perturbation,
+                                                                    loaded.describe()))
     print(open(os.path.join(out_dir, "tables.md")).read())
     print(f"wrote {out_dir}/metrics.json ({len(recs)} records), tables.md and {len(runs) // opts.starts} plots")
     return recs
@@ -90,8 +120,8 @@ def robustness(opts: Options, loaded: Loaded, out_dir: str, perturbations=None) 
     perturbations = opts.robustness_set if perturbations is None else perturbations
     for perturbation in (Perturbation(), *perturbations):
         for trace in traces(opts, loaded.policy, loaded.cfg, loaded.iteration, runs, perturbation):
-            recs += records(trace, extra={"perturbation": perturbation.name})
-        table = robustness_table(recs)
+            recs += records(trace, extra=conditions(opts, loaded.cfg, perturbation, loaded.describe()))
+        table = conditions_line(recs, perturbation=False) + robustness_table(recs)
         os.makedirs(out_dir, exist_ok=True)
         write_json(recs, os.path.join(out_dir, "robustness.json"))
         write_text(os.path.join(out_dir, "robustness.md"), table)
@@ -128,7 +158,7 @@ def compare(opts: Options, loaded: Loaded, out_dir: str) -> list[dict]:
     from envs.eval.compare import CONTROLLERS, comparison_table
 
     runs = with_starts(eval_runs(opts), opts.starts)
-    recs = kept_records(out_dir, runs, opts.controllers)
+    recs = []  # only what this call measures: a comparison never mixes in another call's records
     for controller in opts.controllers:
         allowed = set(controller.states)
         if controller.name == "policy" and not commands_base_velocity(loaded.cfg):
@@ -138,11 +168,14 @@ def compare(opts: Options, loaded: Loaded, out_dir: str) -> list[dict]:
             print(f"{controller.name}: no run of {opts.state_names()} fits it (it runs {sorted(allowed)}); skipped")
             continue
         cfg_c, iteration_c, policy_for = controller_policy(opts, controller, loaded)
+        source = {"policy": loaded.describe(), "decoupled": f"{controller.label} (legs {opts.legs})"}.get(
+            controller.name, controller.label)
         print(f"controller {controller.name}: {controller.label}")
         for trace in traces(opts, None, cfg_c, iteration_c, batch, opts.perturbation, policy_for=policy_for):
-            recs += records(trace, extra={"controller": controller.name, "perturbation": opts.perturbation.name})
+            recs += records(trace, extra={"controller": controller.name,
+                                          **conditions(opts, cfg_c, opts.perturbation, source)})
         present = [c for c in CONTROLLERS.values() if any(r["controller"] == c.name for r in recs)]
-        table = comparison_table(recs, present)
+        table = conditions_line(recs) + comparison_table(recs, present)
         per = "\n".join(f"### {c.name}\n\n" + markdown_tables([r for r in recs if r["controller"] == c.name])
                         for c in present)
         os.makedirs(out_dir, exist_ok=True)
@@ -154,25 +187,9 @@ def compare(opts: Options, loaded: Loaded, out_dir: str) -> list[dict]:
     return recs
 
 
-def kept_records(out_dir: str, runs, controllers) -> list[dict]:
-    """The records of ``out_dir/metrics.json`` of the controllers not run now, if they were run on these runs
-    and starts (so one controller can be (re-)run into an existing comparison); else none."""
-    path = os.path.join(out_dir, "metrics.json")
-    if not os.path.isfile(path):
-        return []
-    key = lambda r: (r["suite"], r["state"], r["speed"], r["name"], r["start"])  # noqa: E731
-    wanted = {(r.suite, r.state, r.speed, r.name, r.start) for r in runs}
-    names = {c.name for c in controllers}
-    with open(path) as f:
-        old = [r for r in json.load(f) if r.get("controller") not in names]
-    if not old or any(key(r) not in wanted for r in old):
-        return []
-    print(f"kept {len(old)} records of {sorted({r['controller'] for r in old})} from {path} (the same runs and starts)")
-    return old
-
-
 def targets(opts: Options, loaded: Loaded, out_dir: str) -> str:
-    """``--targets``: the target suites (standing and walking when the task walks), the robustness table, the
+    """``--targets``: the target suites (standing and walking when the task walks; the walking lines and circles
+    also on the hardest level of the task's rough terrain), the robustness table, the
     student (``--student``) on the same runs and starts (and, with the robustness table, under the targets'
     perturbations: ``envs.eval.targets.TARGET_PERTURBATIONS``), the deploy loop (the student's ONNX, else the
     policy's: the deployment artefact) at 400 Hz and 1 kHz Newton on the lines at 0.05 m/s; then ``targets.md``
@@ -186,6 +203,8 @@ def targets(opts: Options, loaded: Loaded, out_dir: str) -> str:
         s for s in TARGET_SUITES.split(",") if walks or SUITES[s].states != ("walking",)),  # walking-only suites
         states=opts.states or ("standing,walking" if walks else "standing"))
     recs = suites(opts, loaded, out_dir)
+    rough = suites(replace(opts, suites=ROUGH_SUITES, states="walking", paths=(), ground=Ground("rough")), loaded,
+                   os.path.join(out_dir, "rough")) if "walking" in opts.state_names() else []
     robust = robustness(opts, loaded, out_dir) if opts.run_robustness else []
     student, s_robust, deployed = [], [], loaded.runner
     if opts.student:
@@ -204,8 +223,9 @@ def targets(opts: Options, loaded: Loaded, out_dir: str) -> str:
     print(f"deploy loop: {onnx} at 400 Hz and 1 kHz Newton, the lines at 0.05 m/s, {starts} starts each")
     results = sim_to_sim(onnx, ["linear"], (Physics(), Physics(timestep=0.001)), out_dir=deploy_dir, max_runs=3,
                          max_duration=opts.max_duration, starts=starts)
-    table = targets_table(Evidence(recs, robust, results, student, s_robust,
-                                   nominal_height=ROBOTS[loaded.cfg.env.robot.name].nominal_base_height))
+    table = conditions_line(recs + student) + targets_table(Evidence(
+        recs, robust, results, student, s_robust, rough=rough,
+        nominal_height=ROBOTS[loaded.cfg.env.robot.name].nominal_base_height))
     write_text(os.path.join(out_dir, "targets.md"), table)
     print(table)
     print(f"wrote {out_dir}/targets.md")

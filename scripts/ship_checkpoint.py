@@ -17,7 +17,6 @@ second fail the old folder is renamed back, so DEST is always either the old or 
 from __future__ import annotations
 
 import argparse
-import datetime
 import os
 import shutil
 import sys
@@ -44,21 +43,14 @@ def build(src: str, folder: str) -> dict:
     return small
 
 
-def replaced_name(dest: str) -> str:
-    """A free name ``<dest>.replaced-<timestamp>[-k]`` for the folder a shipment replaces."""
-    base = f"{dest}.replaced-{datetime.datetime.now().strftime('%Y-%m-%d_%H-%M-%S')}"
-    k = 0
-    while os.path.lexists(base if k == 0 else f"{base}-{k}"):
-        k += 1
-    return base if k == 0 else f"{base}-{k}"
-
-
 def swap_in(new: str, dest: str) -> str | None:
     """Rename the finished folder ``new`` to ``dest``; a ``dest`` with files is first renamed aside (returned),
     and renamed back if the second rename fails."""
     if not os.path.lexists(dest) or not os.listdir(dest):  # rename(2) replaces an empty folder
         os.rename(new, dest)
         return None
+    from cfg.files import replaced_name
+
     old = replaced_name(dest)
     os.rename(dest, old)
     try:

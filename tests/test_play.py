@@ -53,20 +53,20 @@ def test_export_and_deployment_loop(checkpoint, tmp_path):
     play.main(["--run", str(checkpoint), "--export", "onnx,jit", "--out", str(tmp_path), "--no-progress"])
     onnx = tmp_path / "exports" / "policy.onnx"
     assert onnx.exists() and (tmp_path / "exports" / "policy.pt").exists()
-    play.main(["--onnx", str(onnx), "--eval", "linear", "--max-duration", "1.0", "--starts", "2",
+    play.main(["--onnx", str(onnx), "--eval", "linear", "--max-duration", "7.1", "--starts", "2",
                "--out", str(tmp_path / "s2s")])
     res = json.load(open(tmp_path / "s2s" / "sim_to_sim.json"))
     assert list(res) == ["400 Hz newton", "1000 Hz newton"] and len(res["400 Hz newton"]) == 12
     assert [(r["name"], r["start"]) for r in res["400 Hz newton"]] == [(r["name"], r["start"]) for r in res["1000 Hz newton"]]
     assert sorted({r["start"] for r in res["400 Hz newton"]}) == [0, 1]
     assert "| linear_x_0.05 |" in open(tmp_path / "s2s" / "sim_to_sim.md").read()
-    play.main(["--onnx", str(onnx), "--eval", "linear", "--max-duration", "0.1", "--starts", "1"])  # no --out: next to the ONNX
+    play.main(["--onnx", str(onnx), "--eval", "linear", "--max-duration", "7.1", "--starts", "1"])  # no --out: next to the ONNX
     assert (tmp_path / "exports" / "eval" / "sim_to_sim.json").exists()
 
 
 def test_video_is_written(checkpoint, tmp_path):
     video = tmp_path / "run.mp4"
-    play.main(["--run", str(checkpoint), "--eval", "linear", "--max-duration", "0.6", "--video", str(video),
+    play.main(["--run", str(checkpoint), "--eval", "linear", "--max-duration", "7.1", "--video", str(video),
                "--starts", "1", "--out", str(tmp_path / "e"), "--no-progress"])
     import imageio.v2 as imageio
     frames = imageio.get_reader(str(video)).count_frames()
@@ -114,7 +114,7 @@ def test_own_path_file_runs_in_the_env_suites_and_the_deploy_loop(checkpoint, tm
                                                                      ("path", "turn_standing_1", 1)]
     assert "| Own path | standing |" in open(tmp_path / "e" / "tables.md").read()
     play.main(["--run", str(checkpoint), "--export", "onnx", "--out", str(tmp_path), "--no-progress"])
-    play.main(["--onnx", str(tmp_path / "exports" / "policy.onnx"), "--path", str(path), "--max-duration", "1.0",
+    play.main(["--onnx", str(tmp_path / "exports" / "policy.onnx"), "--path", str(path), "--max-duration", "7.1",
                "--starts", "1", "--out", str(tmp_path / "s2s")])
     res = json.load(open(tmp_path / "s2s" / "sim_to_sim.json"))
     assert [r["name"] for r in res["400 Hz newton"]] == ["turn_1"]
@@ -214,7 +214,11 @@ def test_perturbed_evaluation_and_robustness_table(checkpoint, tmp_path):
     play.main(["--run", str(checkpoint), "--eval", "linear", "--perturb", "latency=1", "--starts", "1",
                "--max-duration", "7.2", "--out", str(out), "--no-progress"])
     assert {r["perturbation"] for r in json.load(open(out / "metrics.json"))} == {"latency=1"}
-    assert open(out / "tables.md").read().startswith("Under the perturbation latency=1.")
+    header = open(out / "tables.md").read().split("\n\n")[0].splitlines()
+    assert header[0].startswith(f"Policy: {checkpoint}") and "iteration" in header[0]  # what was evaluated
+    assert header[1:3] == ["Random starts per run: 1.", "Under the perturbation latency=1."]
+    assert header[3].startswith("**Cut by --max-duration: 6 run(s) end before their path does")  # 7.2 s of 17
+    out = tmp_path / "r"
     play.main(["--run", str(checkpoint), "--robustness", "push=0.3,every=1;payload=1", "--starts", "2",
                "--max-duration", "7.2", "--out", str(out), "--no-progress"])
     recs = json.load(open(out / "robustness.json"))
@@ -251,11 +255,17 @@ def test_compare_runs_each_controller_on_the_same_starts(checkpoint, tmp_path):
     table = open(out / "comparison.md").read()
     assert "| Circular | whole-body policy |" in table and "*paper: Ma [12]*" in table and "*paper: Whole-body MPC*" in table
     assert "### wbik" in open(out / "tables.md").read()
-    # one controller again into the same comparison: the others' records are kept
-    play.main(["--run", str(checkpoint), "--compare", "wbik", "--eval", "circle", "--starts", "1", "--max-duration",
-               "7.1", "--out", str(out), "--no-progress"])
-    again = json.load(open(out / "metrics.json"))
-    assert sorted(map(json.dumps, again)) == sorted(map(json.dumps, recs))  # deterministic, nothing lost
+    # one controller again into the same folder: refused; with --overwrite the old comparison is set aside whole
+    # and the new one holds only what this call measured (deterministic: the same wbik records)
+    again = ["--run", str(checkpoint), "--compare", "wbik", "--eval", "circle", "--starts", "1", "--max-duration",
+             "7.1", "--out", str(out), "--no-progress"]
+    with pytest.raises(SystemExit, match="compare already holds comparison.md"):
+        play.main(again)
+    play.main([*again, "--overwrite"])
+    wbik = json.load(open(out / "metrics.json"))
+    assert sorted(map(json.dumps, wbik)) == sorted(json.dumps(r) for r in recs if r["controller"] == "wbik")
+    (aside,) = [p for p in tmp_path.iterdir() if p.name.startswith("compare.replaced-")]
+    assert json.load(open(aside / "metrics.json")) == recs
     with pytest.raises(SystemExit, match="not trained with env.actions.hold_arm"):
         play.main(["--run", str(checkpoint), "--compare", "decoupled", "--legs", str(checkpoint / "model_0.pt"),
                    "--out", str(tmp_path / "bad"), "--no-progress"])
@@ -297,8 +307,9 @@ def test_targets_evaluates_the_policy_its_student_and_the_deploy_loop(tmp_path):
     robust = json.load(open(out / "robustness.json"))
     assert sorted({r["perturbation"] for r in robust}) == ["latency=1", "none"] and len(robust) == 6
     s_robust = json.load(open(out / "student" / "robustness.json"))
-    assert sorted({r["perturbation"] for r in s_robust}) == ["latency=1", "none", "push=0.5,every=3"]
-    assert len(s_robust) == 9 and {r["start"] for r in s_robust} == {r["start"] for r in robust}
+    assert sorted({r["perturbation"] for r in s_robust}) == ["latency=1", "none", "push=0.5,every=3",
+                                                             "push=1,every=3"]
+    assert len(s_robust) == 12 and {r["start"] for r in s_robust} == {r["start"] for r in robust}
     deploy = json.load(open(out / "deploy" / "sim_to_sim.json"))
     # the reference physics, the fast one and, since the recipe trains at 200 Hz PGS, its own training physics
     assert set(deploy) == {"400 Hz newton", "1000 Hz newton", "200 Hz pgs it 10"}
@@ -306,6 +317,7 @@ def test_targets_evaluates_the_policy_its_student_and_the_deploy_loop(tmp_path):
     rows = {line.split(" | ")[0].lstrip("| "): line for line in open(out / "targets.md").read().splitlines()
             if line.startswith("| ")}
     assert rows["walking, linear dr / dtheta"].endswith("| not measured |")
+    assert not (out / "rough").exists()  # the rough-terrain rows are walking rows: not asked here
     assert rows["pushes of 0.5 m/s every 3 s: falls (worst suite)"].endswith("| not measured |")  # not asked
     for measured in ("standing, linear dr / dtheta", "torso height while tracking (worst suite)",
                      "20 ms latency (1 control step): dr / unperturbed dr",

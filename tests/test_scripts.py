@@ -125,7 +125,7 @@ def test_ship_checkpoint_drops_the_optimizer_and_exports(tmp_path):
             assert torch.equal(small[key][name], tensor)
     assert (dest / "exports" / "policy.onnx").exists() and (dest / "exports" / "policy.pt").exists()
     assert (dest / "config.yaml").exists()
-    play.main(["--checkpoint", str(dest / "model.pt"), "--eval", "linear", "--max-duration", "1.0", "--out",
+    play.main(["--checkpoint", str(dest / "model.pt"), "--eval", "linear", "--max-duration", "7.1", "--out",
                str(tmp_path / "eval"), "--no-progress"])  # a shipped checkpoint evaluates without its optimizer
     assert (tmp_path / "eval" / "metrics.json").exists()
 
@@ -166,17 +166,17 @@ def test_a_failed_shipment_leaves_the_old_folder_whole(tmp_path, monkeypatch):
     one was renamed aside): DEST is the old folder, byte for byte, and nothing is left beside it."""
     import errno
 
-    import play
+    from evaluation import modes
 
     run, dest = random_run(tmp_path / "run"), tmp_path / "shipped"
     ship_checkpoint.main([str(run), str(dest)])
     before = tree(dest)
 
-    def export_fails(argv):
+    def export_fails(loaded, out_dir, formats):
         raise RuntimeError("the export failed")
 
     with monkeypatch.context() as m:
-        m.setattr(play, "main", export_fails)
+        m.setattr(modes, "export", export_fails)
         with pytest.raises(RuntimeError, match="the export failed"):
             ship_checkpoint.main([str(run), str(dest), "--force"])
     assert tree(dest) == before and sorted(os.listdir(tmp_path)) == ["run", "shipped"]

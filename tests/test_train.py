@@ -21,7 +21,7 @@ TINY = ["--num_envs", "4", "train.actor.hidden_dims=[32, 32]", "train.critic.hid
 def test_print_config_applies_overrides(capsys):
     train.main(["--task", "anymal_d_arm", "--print-config", "--num_envs", "7", "rewards.loco.scale=5"])
     cfg = yaml.safe_load(capsys.readouterr().out)
-    assert cfg["env"]["sim"]["num_envs"] == 7 and cfg["env"]["rewards"]["mani"]["scale"] == 5.0
+    assert cfg["env"]["sim"]["num_envs"] == 7 and cfg["env"]["rewards"]["loco"]["scale"] == 5.0
     assert cfg["train"]["algorithm"]["learning_rate"] == 3e-4 and cfg["train"]["num_steps_per_env"] == 24
 
 
@@ -127,7 +127,7 @@ def test_train_resume_and_distill(tmp_path, capsys):
     card = Card.from_session(ort.InferenceSession(os.path.join(student, "exports", "policy.onnx")))
     assert card.use_control_frame and card.obs_groups == ["policy"]
     # play.py evaluates a student checkpoint (its policy observations only, with its training noise)
-    play.main(["--run", student, "--eval", "linear", "--max-duration", "0.5", "--out", str(tmp_path / "eval"),
+    play.main(["--run", student, "--eval", "linear", "--max-duration", "7.1", "--out", str(tmp_path / "eval"),
                "--no-progress", "--starts", "1", "--no-robustness"])
     assert len(json.load(open(tmp_path / "eval" / "metrics.json"))) == 6
     assert "iteration 1, curricula at 4 = its teacher's 3 + its own" in capsys.readouterr().out

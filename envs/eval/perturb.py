@@ -35,21 +35,22 @@ from deploy.suites import Run, build_runs
 
 from .report import _falls, _height, _spread
 
-KEYS = {  # key: (type, lower bound, bound included, meaning)
-    "push": (float, 0.0, True, "push size [m/s]"),
-    "every": (float, 0.0, False, "push interval [s]"),
-    "push_obs": (int, 0, True, "0 hides the push from the privileged observation"),
-    "friction": (float, 0.0, False, "foot-ground friction"),
-    "payload": (float, 0.0, True, "EE payload [kg]"),
-    "latency": (int, 0, True, "action latency [control steps]"),
-    "latency_sub": (int, 0, True, "action latency [physics substeps]"),
-    "latency_ms": (float, 0.0, True, "action latency [ms]"),
-    "noise": (float, 0.0, True, "observation noise [x the student ranges]"),
+KEYS = {  # key: (type, lower bound, lower bound included, upper bound (included), meaning); the upper bounds are
+    # what a robot of this size could meet (a 5 m/s push, a 20 kg payload, 1 s of latency), not limits of the code
+    "push": (float, 0.0, True, 5.0, "push size [m/s]"),
+    "every": (float, 0.0, False, 1000.0, "push interval [s]"),
+    "push_obs": (int, 0, True, 1, "0 hides the push from the privileged observation"),
+    "friction": (float, 0.0, False, 3.0, "foot-ground friction"),
+    "payload": (float, 0.0, True, 20.0, "EE payload [kg]"),
+    "latency": (int, 0, True, 50, "action latency [control steps]"),
+    "latency_sub": (int, 0, True, 100, "action latency [physics substeps]"),
+    "latency_ms": (float, 0.0, True, 1000.0, "action latency [ms]"),
+    "noise": (float, 0.0, True, 20.0, "observation noise [x the student ranges]"),
 }
 DEFAULT_PUSH_EVERY = 3.0  # [s]
-STANDARD = ("push=0.3,every=3", "push=0.3,every=3,push_obs=0", "push=0.5,every=3", "friction=0.4", "payload=1.5",
-            "latency=1", "latency_ms=10", "noise=1")  # 10 ms: half a control step, whatever the physics step;
-# push=0.5 and latency=1 are the walk-and-reach targets' (envs.eval.targets)
+STANDARD = ("push=0.3,every=3", "push=0.3,every=3,push_obs=0", "push=0.5,every=3", "push=1,every=3",
+            "friction=0.4", "payload=1.5", "latency=1", "latency_ms=10", "noise=1")  # 10 ms: half a control step,
+# whatever the physics step; push=0.5, push=1 and latency=1 are the walk-and-reach targets' (envs.eval.targets)
 ROBUSTNESS_SUITE = ("linear", 0.1)  # the 30 cm lines along x, y, z of T at 0.1 m/s: 10 s per run
 NOMINAL_RANDOMIZATION = ("enabled=true", "foot_friction=null", "foot_dynamic_friction=null",
                          "torso_mass_delta=[0.0, 0.0]", "ee_mass=[0.0, 0.0]", "torso_force=0.0", "torso_torque=0.0",
@@ -115,15 +116,15 @@ def parse(spec: str) -> Perturbation:
             close = difflib.get_close_matches(key, KEYS, n=2)
             hint = f" (did you mean {', '.join(close)}?)" if close else ""
             raise ValueError(f"perturbation '{spec}': unknown key '{key}'{hint}; valid: {', '.join(KEYS)}")
-        kind, low, inclusive, meaning = KEYS[key]
+        kind, low, inclusive, high, meaning = KEYS[key]
         try:
             value = kind(text) if sep else None
         except ValueError:
             value = None
-        too_low = value is not None and (value < low or (value == low and not inclusive))
-        if value is None or too_low or not math.isfinite(value) or (key == "push_obs" and value > 1):
-            rule = "0 or 1" if key == "push_obs" else f"{'an integer' if kind is int else 'a number'} " \
-                   f"{'>=' if inclusive else '>'} {low}"
+        out = value is not None and (value < low or (value == low and not inclusive) or value > high)
+        if value is None or out or not math.isfinite(value):
+            rule = "0 or 1" if key == "push_obs" else f"{'an integer' if kind is int else 'a number'} in " \
+                   f"{'[' if inclusive else '('}{low}, {high}]"
             raise ValueError(f"perturbation '{spec}': {key} ({meaning}) must be {rule}, got '{text}'")
         if key in values:
             raise ValueError(f"perturbation '{spec}': {key} given twice")

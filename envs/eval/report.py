@@ -29,22 +29,45 @@ def records(trace: Trace, extra: dict | None = None) -> list[dict]:
     """One record per run and start in the evaluation protocol's format (the metrics of ``deploy.metrics``),
     plus the name, the start, the RMSE of the velocities, dr_max, the torso height (mean and minimum over the
     scored steps [m]), the base velocity error ``vel_error`` (mean |v_cmd,xy - v_xy| over the scored steps
-    [m/s]: drift when standing) and whether a fall came during the approach (``approach_falls``; such a run has no scored steps
-    and no errors); ``extra`` is added to every record (e.g. the perturbation)."""
+    [m/s]: drift when standing), ``swing_ratio``, foot name -> ``swing_peak_ratios`` (None standing) whether a fall came during the approach (``approach_falls``; such a run has no scored steps
+    and no errors) and whether the evaluation stopped before the run's end (``cut``, ``--max-duration``); ``extra`` is added to every record (e.g. the perturbation)."""
     metrics = tracking_metrics(trace.pos, trace.quat, trace.pos_des, trace.quat_des, trace.scored, trace.dt)
+    feet = trace.feet or tuple(f"foot {f}" for f in range(trace.foot_height.shape[-1]))
     out = []
     for b, (run, m) in enumerate(zip(trace.runs, metrics)):
         scored = trace.scored[:, b]
         scored_s = float(scored.sum()) * trace.dt
-        height = {"height_mean": None, "height_min": None, "vel_error": None}
+        height = {"height_mean": None, "height_min": None, "vel_error": None, "swing_ratio": None}
         if scored_s > 0:  # else it fell (or was cut) before the scored phase: no errors to report
             h = trace.height[scored, b]
             vel = (trace.base_cmd[scored, b, :2] - trace.base_vel[scored, b, :2]).norm(dim=-1)
-            height = {"height_mean": float(h.mean()), "height_min": float(h.min()), "vel_error": float(vel.mean())}
+            swing = swing_peak_ratios(trace.foot_height[:, b].numpy(), trace.swing_cmd[:, b].numpy(), scored.numpy())
+            height = {"height_mean": float(h.mean()), "height_min": float(h.min()), "vel_error": float(vel.mean()),
+                      "swing_ratio": None if all(v is None for v in swing) else dict(zip(feet, swing))}
         rec = {"suite": run.suite, "state": run.state, "speed": run.speed, "start": run.start, **m, **height,
                "falls": int(trace.fell[b]), "approach_falls": int(trace.fell_in_approach[b]),
-               "duration_s": round(scored_s, 3), "name": run.name, **(extra or {})}
+               "duration_s": round(scored_s, 3), "cut": bool(float(trace.time[-1]) < run.total_duration - 0.5 * trace.dt),
+               "name": run.name, **(extra or {})}
         out.append(rec)
+    return out
+
+
+def swing_peak_ratios(foot_height: np.ndarray, swing_cmd: np.ndarray, scored: np.ndarray) -> list[float | None]:
+    """Per foot, how high it lifts against the schedule: the mean over its complete commanded swings within the
+    scored steps (a swing = a maximal run of steps with swing_cmd > 0 that neither starts at the first scored
+    step nor ends at the last) of max(measured height) / max(commanded height) over the swing; None for a foot
+    without a complete swing (a standing run). foot_height, swing_cmd (T, F) [m], scored (T,) bool."""
+    idx = np.flatnonzero(scored)
+    if len(idx) < 3:
+        return [None] * foot_height.shape[1]
+    h, cmd = foot_height[idx[0] : idx[-1] + 1], swing_cmd[idx[0] : idx[-1] + 1]
+    out = []
+    for f in range(h.shape[1]):
+        swing = np.concatenate([[False], cmd[:, f] > 0.0, [False]])
+        edges = np.flatnonzero(np.diff(swing.astype(np.int8)))  # starts (rises) and ends (falls), paired
+        ratios = [h[a:b, f].max() / cmd[a:b, f].max() for a, b in zip(edges[::2], edges[1::2])
+                  if a > 0 and b < len(h)]  # swings cut by the scored window's ends are left out
+        out.append(float(np.mean(ratios)) if ratios else None)
     return out
 
 
@@ -161,6 +184,32 @@ def plot_feet(trace: Trace, b: int, path: str) -> None:
     _save(fig, path)
 
 
+def conditions_line(recs: list[dict], perturbation: bool = True) -> str:
+    """A table's first lines naming what its records measured: the policies (``policy``: checkpoint, task,
+    iteration), the random starts per run, and what is not the default: the perturbation (not none; left out with
+    ``perturbation=False``, for a table with a row per perturbation), the ground (not the plane), runs cut short
+    by ``--max-duration`` (``cut``)."""
+    sources = list(dict.fromkeys(r["policy"] for r in recs if r.get("policy")))
+    per_run = defaultdict(int)
+    for r in recs:
+        per_run[(r.get("policy"), r["name"])] += 1
+    lines = [f"Policy: {'; '.join(sources)}."] if sources else []
+    if per_run:
+        lines.append(f"Random starts per run: {min(per_run.values())}.")
+    perturbed = sorted({r.get("perturbation", "none") for r in recs} - {"none"}) if perturbation else []
+    grounds = sorted({r.get("terrain", "plane") for r in recs} - {"plane"})
+    parts = ([f"under the perturbation {', '.join(perturbed)}"] if perturbed else []) + (
+        [f"on {', '.join(grounds)} ground"] if grounds else [])
+    if parts:
+        line = " and ".join(parts)
+        lines.append(f"{line[:1].upper()}{line[1:]}.")
+    cut = sorted({r["name"] for r in recs if r.get("cut")})
+    if cut:
+        lines.append(f"**Cut by --max-duration: {len(cut)} run(s) end before their path does "
+                     f"({', '.join(cut[:3])}{', ...' if len(cut) > 3 else ''}).**")
+    return "\n".join(lines) + "\n\n" if lines else ""
+
+
 def write_outputs(trace: Trace, out_dir: str, previous: list[dict] | None = None, extra: dict | None = None) -> list[dict]:
     """metrics.json, tables.md and the plots (of start 0 of every run) of a trace, merged with the records of
     earlier batches (``extra``: added to every record); each file is written atomically."""
@@ -173,7 +222,5 @@ def write_outputs(trace: Trace, out_dir: str, previous: list[dict] | None = None
         if run.state == "walking":
             plot_feet(trace, b, os.path.join(out_dir, f"{run.name}_feet.png"))
     write_json(recs, os.path.join(out_dir, "metrics.json"))
-    perturbed = {r.get("perturbation", "none") for r in recs} - {"none"}
-    header = f"Under the perturbation {', '.join(sorted(perturbed))}.\n\n" if perturbed else ""
-    write_text(os.path.join(out_dir, "tables.md"), header + markdown_tables(recs))
+    write_text(os.path.join(out_dir, "tables.md"), conditions_line(recs) + markdown_tables(recs))
     return recs

@@ -28,6 +28,7 @@ class Trace:
     pos_des: torch.Tensor  # (T, B, 3) desired
     quat_des: torch.Tensor  # (T, B, 4)
     foot_height: torch.Tensor  # (T, B, 4) [m]
+    swing_cmd: torch.Tensor  # (T, B, 4) [m] the commanded swing height of each foot (0 in stance)
     base_vel: torch.Tensor  # (T, B, 3) base linear velocity, base frame
     base_cmd: torch.Tensor  # (T, B, 3) the base velocity command (v_x, v_y, w_z) the step was taken under
     height: torch.Tensor  # (T, B) torso height above the ground [m]
@@ -35,6 +36,7 @@ class Trace:
     fell: torch.Tensor  # (B,) the run ended in a fall before its end (deploy.fall: the env's terminations in the
     #                     evaluation), or its simulation diverged
     fell_in_approach: torch.Tensor  # (B,) ... before its scored phase began
+    feet: tuple[str, ...] = ()  # the robot's feet, in the order of foot_height's last axis
 
 
 def progress_bar(k: int, total: int, width: int = 40) -> None:
@@ -79,8 +81,8 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
     steps = math.ceil(min(duration, max_duration or duration) / env.step_dt)
     ends = torch.tensor([r.total_duration for r in runs], device=env.device)
     start = APPROACH_S + SETTLE_S
-    rec = {k: [] for k in ("pos", "quat", "pos_des", "quat_des", "foot_height", "base_vel", "base_cmd", "height",
-                                                                                          "scored")}
+    rec = {k: [] for k in ("pos", "quat", "pos_des", "quat_des", "foot_height", "swing_cmd", "base_vel", "base_cmd",
+                           "height", "scored")}
     fell = torch.zeros(len(runs), dtype=torch.bool, device=env.device)
     fell_in_approach = torch.zeros_like(fell)
     for k in range(steps):
@@ -99,6 +101,7 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
         pos_des, quat_des = commander.desired(t, env.robot)
         for name, value in (("pos", env.robot.ee_pos_t), ("quat", env.robot.ee_quat_t),
                             ("pos_des", pos_des), ("quat_des", quat_des), ("foot_height", env.robot.foot_height),
+                            ("swing_cmd", env.commands.gait.swing_height),
                             ("base_vel", env.robot.base_lin_vel_b), ("base_cmd", base_cmd),
                             ("height", env.robot.base_height),
                             ("scored", (t >= start) & (t <= ends) & ~fell)):
@@ -114,4 +117,5 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
     stacked = {k: torch.stack(v) for k, v in rec.items()}
     time = torch.arange(1, steps + 1, dtype=torch.float32) * env.step_dt
     return Trace(runs=runs, dt=env.step_dt, time=time, fell=fell, fell_in_approach=fell_in_approach,
+                 feet=tuple(env.robot_desc.feet),
                  **{k: v for k, v in stacked.items() if k != "time"})

@@ -9,7 +9,8 @@ one row per target with what was measured, the target, the paper's simulation fi
 Inputs are the records of ``envs.eval.report.records`` (``metrics.json``: the policy's suites), of the
 robustness table (``robustness.json``: records with a ``perturbation``), the deploy loop's
 ``sim_to_sim.json`` (physics label -> records), the student's ``metrics.json`` and the student's robustness
-records (``TARGET_PERTURBATIONS`` and none: the push and latency targets hold for the deployed policy too).
+records (``TARGET_PERTURBATIONS`` and none: the push and latency targets hold for the deployed policy too) and
+the policy's walking records on the hardest rough terrain level (``rough``).
 Every number is a mean over runs and starts of the records it names; "worst" rows take the worst (suite, state)
 group or run.
 """
@@ -20,9 +21,11 @@ from collections import defaultdict
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
-PUSH = "push=0.5,every=3"  # the perturbation of the push target (in the standard robustness set)
+PUSH = "push=0.5,every=3"  # the perturbations of the push targets (in the standard robustness set),
+HARD_PUSH = "push=1,every=3"  # names as envs.eval.perturb.parse spells them (tested)
 LATENCY = "latency=1"  # one control step, 20 ms at 50 Hz
-TARGET_PERTURBATIONS = (PUSH, LATENCY)  # the perturbations the targets name (the student is run under these)
+TARGET_PERTURBATIONS = (PUSH, HARD_PUSH, LATENCY)  # the perturbations the targets name (the student runs them too)
+MIN_SWING_RATIO = 0.75  # each foot's peak swing height against the commanded (envs.eval.report.swing_peak_ratios)
 DEPLOY_REFERENCE, DEPLOY_FAST = "400 Hz newton", "1000 Hz newton"  # deploy.sim_loop.Physics labels
 PROTOCOL_STARTS = 32  # the evaluation protocol's random starts per path: fewer, and the table says so
 
@@ -34,6 +37,7 @@ class Evidence:
     sim_to_sim: dict[str, list[dict]] | None = None
     student: list[dict] = field(default_factory=list)
     student_robustness: list[dict] = field(default_factory=list)  # the student's robustness records
+    rough: list[dict] = field(default_factory=list)  # the policy's walking records on the hardest rough level
     nominal_height: float | None = None  # the robot description's nominal torso height [m]
 
 
@@ -74,22 +78,65 @@ def _limits(name: str, target: str, paper: str, recs: list[dict], limits: dict[s
 def tracking_rows(ev: Evidence) -> list[Row]:
     r = ev.recs
     return [
-        _limits("walking, linear dr / dtheta", "<= 0.04 m / <= 10 deg", "0.0093 m / 1.99 deg",
-                _where(r, suite="linear", state="walking"), {"dr": (0.04, ".4f"), "dtheta": (10.0, ".2f")}),
-        _limits("walking, circle dr", "<= 0.05 m", "0.0137 m", _where(r, suite="circle", state="walking"),
-                {"dr": (0.05, ".4f")}),
-        _limits("standing, linear dr / dtheta", "<= 0.02 m / <= 6 deg", "0.0095 m / 1.61 deg",
-                _where(r, suite="linear", state="standing"), {"dr": (0.02, ".4f"), "dtheta": (6.0, ".2f")}),
-        _limits("standing, semicircle (r 0.6 m) dr", "<= 0.08 m", "0.048 m",
-                _where(r, suite="semicircle", state="standing"), {"dr": (0.08, ".4f")}),
-        _worst_run("pure EE rotations (+-45 deg about each task axis), worst run", "<= 10 deg",
-                   _where(r, suite="rotation"), "dtheta", 10.0, ".2f"),
+        _limits("walking, linear dr / dtheta", "<= 0.020 m / <= 4 deg", "0.0093 m / 1.99 deg",
+                _where(r, suite="linear", state="walking"), {"dr": (0.020, ".4f"), "dtheta": (4.0, ".2f")}),
+        _limits("walking, circle dr", "<= 0.025 m", "0.0137 m", _where(r, suite="circle", state="walking"),
+                {"dr": (0.025, ".4f")}),
+        _limits("standing, linear dr / dtheta", "<= 0.015 m / <= 4 deg", "0.0095 m / 1.61 deg",
+                _where(r, suite="linear", state="standing"), {"dr": (0.015, ".4f"), "dtheta": (4.0, ".2f")}),
+        _limits("standing, semicircle (r 0.6 m) dr", "<= 0.05 m", "0.048 m",
+                _where(r, suite="semicircle", state="standing"), {"dr": (0.05, ".4f")}),
+        _limits("workspace sweep dr, standing", "<= 0.04 m", "0.0233 m",
+                _where(r, suite="workspace_sweep", state="standing"), {"dr": (0.04, ".4f")}),
+        _limits("workspace sweep dr, walking", "<= 0.06 m", "0.0408 m",
+                _where(r, suite="workspace_sweep", state="walking"), {"dr": (0.06, ".4f")}),
+        _worst_run("pure EE rotations (+-45 deg about each task axis), worst run", "<= 8 deg",
+                   _where(r, suite="rotation"), "dtheta", 8.0, ".2f"),
+        _worst_group("walking EE velocity error dr_dot (worst walking suite)", "<= 0.10 m/s",
+                     "0.056 m/s linear, 0.087 circle", _where(r, state="walking"), "dr_dot", 0.10, ".3f"),
+        _limits("chicken head: EE world drift, base +-0.2 m/s", "<= 0.030 m", "0.0156 m",
+                _where(r, suite="chicken_head"), {"dr": (0.030, ".4f")}),
         _limits("base velocity tracking while walking", "<= 0.08 m/s", "-", _where(r, state="walking"),
                 {"vel_error": (0.08, ".3f")}),
-        _limits("chicken head: EE world drift, base +-0.2 m/s", "<= 0.05 m", "-", _where(r, suite="chicken_head"),
-                {"dr": (0.05, ".4f")}),
-        height_row(ev), falls_row("falls, every suite (worst suite)", r, 0.01),
+        swing_row(ev), height_row(ev), falls_row("falls, every suite (worst suite), plane", r, 0.01),
     ]
+
+
+def rough_rows(ev: Evidence) -> list[Row]:
+    """Walking linear and circle on the hardest rough level: dr and falls."""
+    lines = _where(ev.rough, state="walking")
+    name = "rough terrain (hardest level), walking: linear / circle dr"
+    dr = {s: _mean(_where(lines, suite=s), "dr") for s in ("linear", "circle")}
+    row = (Row(name, "<= 0.03 m each", "-", f"{dr['linear']:.4f} / {dr['circle']:.4f} m",
+               max(dr.values()) <= 0.03) if None not in dr.values() else Row(name, "<= 0.03 m each", "-", "-", None))
+    return [row, falls_row("rough terrain (hardest level): falls (worst suite)", lines, 0.02)]
+
+
+def _worst_group(name: str, target: str, paper: str, recs: list[dict], key: str, limit: float, spec: str) -> Row:
+    """The (suite, state) group of ``recs`` with the largest mean ``key``."""
+    means = {k: _mean(rs, key) for k, rs in _groups(recs, "suite", "state").items()}
+    means = {k: v for k, v in means.items() if v is not None}
+    if not means:
+        return Row(name, target, paper, "-", None)
+    worst = max(means, key=means.get)
+    return Row(name, target, paper, f"{format(means[worst], spec)} ({' '.join(worst)})", means[worst] <= limit)
+
+
+def swing_row(ev: Evidence) -> Row:
+    """The foot and walking suite (the task's gait) with the lowest mean peak swing height against the commanded
+    (``swing_ratio``: per foot, over its complete swings)."""
+    name = "gait: each foot's peak swing height / commanded, every walking suite (worst foot)"
+    target = f">= {MIN_SWING_RATIO:.0%} every foot"
+    per = defaultdict(list)
+    for r in _where(ev.recs, state="walking"):
+        for foot, ratio in (r.get("swing_ratio") or {}).items():
+            if ratio is not None and r["suite"] != "gait_transfer":  # another gait than the trained one
+                per[(r["suite"], foot)].append(ratio)
+    if not per:
+        return Row(name, target, "-", "-", None)
+    means = {k: sum(v) / len(v) for k, v in per.items()}
+    (suite, foot), worst = min(means.items(), key=lambda kv: kv[1])
+    return Row(name, target, "-", f"{worst:.0%} ({foot}, {suite})", worst >= MIN_SWING_RATIO)
 
 
 def _worst_run(name: str, target: str, recs: list[dict], key: str, limit: float, spec: str) -> Row:
@@ -131,12 +178,13 @@ def robustness_rows(ev: Evidence) -> list[Row]:
 
 
 def perturbation_rows(recs: list[dict], who: str = "") -> list[Row]:
-    """The push row (falls under ``PUSH``) and the latency row (mean dr under ``LATENCY`` / unperturbed) of the
-    robustness records ``recs``; ``who`` prefixes the names (e.g. "distilled student: ")."""
-    push = _where(recs, perturbation=PUSH)
+    """The push rows (falls under ``PUSH`` and ``HARD_PUSH``) and the latency row (mean dr under ``LATENCY`` /
+    unperturbed) of the robustness records ``recs``; ``who`` prefixes the names (e.g. "distilled student: ")."""
+    rows = []
+    for spec, speed, limit in ((PUSH, 0.5, 0.02), (HARD_PUSH, 1.0, 0.05)):
+        push, name = _where(recs, perturbation=spec), f"{who}pushes of {speed} m/s every 3 s: falls (worst suite)"
+        rows.append(falls_row(name, push, limit) if push else Row(name, f"<= {limit:.0%} of starts", "-", "-", None))
     base, late = _where(recs, perturbation="none"), _where(recs, perturbation=LATENCY)
-    name = f"{who}pushes of 0.5 m/s every 3 s: falls (worst suite)"
-    rows = [falls_row(name, push, 0.05) if push else Row(name, "<= 5% of starts", "-", "-", None)]
     dr0, dr1 = _mean(base, "dr"), _mean(late, "dr")
     name = f"{who}20 ms latency (1 control step): dr / unperturbed dr"
     rows.append(Row(name, "<= 1.5x", "-", f"{dr1 / dr0:.2f}x ({dr1:.4f} / {dr0:.4f} m)", dr1 / dr0 <= 1.5)
@@ -180,7 +228,7 @@ def student_rows(ev: Evidence) -> list[Row]:
 
 
 ROW_BUILDERS: tuple[Callable[[Evidence], list[Row]], ...] = (
-    tracking_rows, robustness_rows, lambda ev: [deploy_row(ev)], student_rows)
+    tracking_rows, rough_rows, robustness_rows, lambda ev: [deploy_row(ev)], student_rows)
 
 
 def target_rows(ev: Evidence) -> list[Row]:

@@ -74,7 +74,7 @@ def env_record(pos, quat, pos_des, quat_des, height, scored, dtype):
     steps = len(pos)
     trace = Trace(runs=build_runs(["linear"], ["standing"])[:1], dt=0.02, time=torch.arange(1, steps + 1) * 0.02,
                   pos=tensor(pos), quat=tensor(quat), pos_des=tensor(pos_des), quat_des=tensor(quat_des),
-                  foot_height=torch.zeros(steps, 1, 4), base_vel=torch.zeros(steps, 1, 3),
+                  foot_height=torch.zeros(steps, 1, 4), swing_cmd=torch.zeros(steps, 1, 4), base_vel=torch.zeros(steps, 1, 3),
                   base_cmd=torch.zeros(steps, 1, 3), height=tensor(height), scored=torch.as_tensor(scored)[:, None],
                   fell=torch.tensor([False]), fell_in_approach=torch.tensor([False]))
     return records(trace)[0]

@@ -133,8 +133,26 @@ def test_bad_path_files_are_clear_errors(tmp_path):
                                                         "quat": [[1, 0, 0, 0]] * 3}))
     with pytest.raises(ValueError, match="rise strictly"):
         tr.load_path(str(tmp_path / "back.yaml"))
+    (tmp_path / "path.txt").write_text("0 0 0")
     with pytest.raises(ValueError, match="unknown path format"):
         tr.load_path(str(tmp_path / "path.txt"))
+    with pytest.raises(ValueError, match="missing.yaml: no such path file"):
+        tr.load_path(str(tmp_path / "missing.yaml"))
+    bad = {"nan.yaml": {"times": [0, 1], "xyz": [[0, 0, 0]] * 2, "quat": [[1, 0, 0, 0], [float("nan"), 0, 0, 0]]},
+           "zero.yaml": {"times": [0, 1], "xyz": [[0, 0, 0]] * 2, "quat": [[1, 0, 0, 0], [0, 0, 0, 0]]},
+           "list.yaml": [1, 2, 3]}
+    for name, doc in bad.items():
+        (tmp_path / name).write_text(yaml.safe_dump(doc))
+    for name, message in (("nan.yaml", "quaternions of sample 1 is not finite"),
+                          ("zero.yaml", "the quaternion of sample 1 is zero"), ("list.yaml", "is a mapping")):
+        with pytest.raises(ValueError, match=f"{name}: .*{message}"):
+            tr.load_path(str(tmp_path / name))
+    (tmp_path / "broken.yaml").write_text("times: [0, 1\nxyz: ]")
+    (tmp_path / "binary.csv").write_bytes(b"\xff\xfe\x00garbage")
+    (tmp_path / "fake.npz").write_text("not a zip")
+    for name in ("broken.yaml", "binary.csv", "fake.npz"):
+        with pytest.raises(ValueError, match=f"{name}: "):
+            tr.load_path(str(tmp_path / name))
 
 
 def test_a_python_callable_path_samples_its_poses():
