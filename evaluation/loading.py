@@ -11,6 +11,7 @@ task's; the checkpoint's iteration sets the curricula (a student's counts on fro
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -121,3 +122,14 @@ def iteration_text(runner, iteration: int) -> str:
     offset = runner.curriculum_offset
     own = f"iteration {iteration - offset}"
     return f"{own}, curricula at {iteration} = its teacher's {offset} + its own" if offset else own
+
+
+def check_legs(path: str) -> tuple[str, int]:
+    """(task, iteration) of the decoupled baseline's legs checkpoint, which must be a legs-only policy (trained
+    with env.actions.hold_arm): else a one-line error."""
+    legs_task, legs_iteration, _ = checkpoint_info(path)
+    trained = load_config(legs_task, os.path.dirname(os.path.abspath(path)), [], path)
+    if not trained.env.actions.hold_arm:
+        sys.exit(f"error: --legs {path} (task {legs_task}) was not trained with env.actions.hold_arm: "
+                 "the decoupled baseline needs a legs-only policy (e.g. the task anymal_d_arm_walk_cpu)")
+    return legs_task, legs_iteration

@@ -29,7 +29,7 @@ from envs.eval.perturb import Perturbation, parse, robustness_runs, robustness_t
 from envs.eval.report import conditions_line, write_json
 
 from .environment import Ground, commands_base_velocity, make_env
-from .loading import Loaded, checkpoint_info, load, load_config
+from .loading import Loaded, check_legs, checkpoint_info, load
 from .options import DEFAULT_DEPLOY_STARTS, DEFAULT_SUITES, Options
 
 TARGET_SUITES = "linear,circle,semicircle,workspace_sweep,rotation,chicken_head"  # what envs.eval.targets reads
@@ -140,11 +140,7 @@ def controller_policy(opts: Options, controller, loaded: Loaded):
         return loaded.cfg, loaded.iteration, lambda env: loaded.policy
     if controller.name == "wbik":
         return loaded.cfg, loaded.iteration, lambda env: ControllerPolicy(env, WholeBodyIk)
-    legs_task, legs_iteration, _ = checkpoint_info(opts.legs)
-    trained = load_config(legs_task, os.path.dirname(os.path.abspath(opts.legs)), [], opts.legs)
-    if not trained.env.actions.hold_arm:
-        sys.exit(f"error: --legs {opts.legs} (task {legs_task}) was not trained with env.actions.hold_arm: "
-                 "the decoupled baseline needs a legs-only policy (e.g. the task anymal_d_arm_walk_cpu)")
+    legs_task, legs_iteration = check_legs(opts.legs)
     legs = load(opts.legs, legs_task, ["env.actions.hold_arm=false"], opts.device,  # the arm IK moves the arm
                 opts.allow_task_mismatch)
     print(f"decoupled baseline: legs {opts.legs} (task {legs_task}, iteration {legs_iteration}) + DLS arm IK")

@@ -13,7 +13,7 @@ from envs.eval.perturb import Perturbation
 
 from .environment import Ground
 
-from .loading import DEFAULT_CHECKPOINT, DEFAULT_LEGS, DEFAULT_STUDENT, checkpoint_info
+from .loading import DEFAULT_CHECKPOINT, DEFAULT_LEGS, DEFAULT_STUDENT, check_legs, checkpoint_info
 
 DEFAULT_STARTS = 32  # random initial states per run: a 5 % fall rate shows as ~1.6 falls per path
 DEFAULT_DEPLOY_STARTS = 4  # the deployment loop: one env at a time, at two physics settings
@@ -196,8 +196,10 @@ def _controllers(args, legs: str) -> tuple:
     if args.onnx or args.robustness or args.video or args.viewer or args.export:
         sys.exit("error: --compare runs in the env on its own: leave out --onnx, --robustness, --video, "
                  "--viewer and --export")
-    if "decoupled" in args.compare.split(",") and not os.path.isfile(legs):
-        raise FileNotFoundError(f"--legs {legs}: no such file (the decoupled baseline's legs policy)")
+    if "decoupled" in args.compare.split(","):
+        if not os.path.isfile(legs):
+            raise FileNotFoundError(f"--legs {legs}: no such file (the decoupled baseline's legs policy)")
+        check_legs(legs)  # before the first controller runs
     return controllers
 
 

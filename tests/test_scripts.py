@@ -418,3 +418,28 @@ def test_reward_audit_rates_are_per_second_of_an_env(tmp_path, capsys):
         assert float(rates[names.index("mani/ee_orient_coarse")]) == 0.0  # weight 0 until iteration 500
     out = capsys.readouterr().out
     assert "| loco/is_alive |" in out and "| terminations per env-minute | 0.000 | 0.000 |" in out
+
+
+def test_convert_checkpoint_rewrites_an_old_file_as_plain_data_once(tmp_path):
+    import numpy as np
+    import torch
+
+    import convert_checkpoint
+    from multicritic_ppo.runner import CheckpointMismatch, read_checkpoint
+
+    old = tmp_path / "model_3.pt"
+    torch.save({"iterations": np.int64(4), "infos": {"mean": np.float64(0.5)}, "obs": np.arange(3.0),
+                "actor_state_dict": {"w": torch.ones(2)}}, old)
+    with pytest.raises(CheckpointMismatch, match="holds a Python object"):
+        read_checkpoint(str(old))
+    with pytest.raises(SystemExit, match="pass --trust"):
+        convert_checkpoint.main([str(old)])
+    convert_checkpoint.main([str(tmp_path), "--trust"])
+    new = read_checkpoint(str(old))
+    assert new["iterations"] == 4 and type(new["iterations"]) is int and new["infos"]["mean"] == 0.5
+    assert torch.equal(new["obs"], torch.tensor([0.0, 1.0, 2.0], dtype=torch.float64))
+    assert torch.equal(new["actor_state_dict"]["w"], torch.ones(2)) and (tmp_path / "model_3.pt.orig").exists()
+    with pytest.raises(TypeError, match=r"checkpoint\['infos'\]\['x'\] is a datetime.date, which has no plain form"):
+        import datetime
+
+        convert_checkpoint.plain({"infos": {"x": datetime.date(2026, 12, 24)}})

@@ -153,3 +153,9 @@ def test_a_path_beyond_the_goal_ball_is_warned_about(tmp_path, capsys):
     (warning,) = warn_unreachable(cfg, [load_path(str(far)), load_path(str(near))])
     # the shoulder site sits at (0.1425, 0, 0.3015) m in B: |(3.0, 0, 0.3) - it| = 2.8575 m
     assert "path 'far' goes 2.86 m from the shoulder" in warning and "radius 1 m" in warning
+
+
+def test_the_decoupled_baselines_legs_are_checked_before_any_controller_runs():
+    with pytest.raises(SystemExit, match="--legs .* was not trained with env.actions.hold_arm"):
+        options("--compare", "policy,decoupled", "--legs", os.path.join(STAND, "model.pt"))
+    assert options("--compare", "policy,decoupled", "--legs", WALK).legs == WALK
