@@ -6,7 +6,7 @@
 # a critic-only observation group, harder pushes and an action latency, the control frame from iteration 2200.
 # Why each setting: docs/experiments/walk_reach_recipe.md; the shipped run: docs/results/walk_and_reach.md.
 # These are the settings of iterations 0-5987 (run v7); the stages below then move the policy onto the paper's
-# plant and ground: the arm's whole weight on the feet, rough terrain, pushes of up to 1 m/s per axis.
+# plant and ground: the arm's whole weight on the feet, rough terrain, pushes of up to 0.7 m/s per axis.
 task: {gym_id: AnymalDArmCpu-v0, description: "the CPU recipe of the paper's task: walk (static walk) and track EE twists"}
 base: base.yaml
 env:
@@ -127,9 +127,10 @@ stages:  # settings a running env cannot change (envs/tasks.py); each goes on un
       env.terrain.curriculum: true
       env.rewards.cs.terms.feet_swing_height_fine: {func: feet_swing_height_exp, weight: 1.0, params: {s_height: 0.002}}
       train.max_minutes: 480.0  # the recipe's budget: v7's 360 min and 120 more
-  - name: hard_pushes  # once the plant is learned: pushes of U(+-1 m/s) per axis every 3-6 s (the evaluation's
-    #                   hardest: 1 m/s every 3 s)
+  - name: hard_pushes  # once the plant is learned: pushes of U(+-0.7 m/s) per axis (up to 1 m/s) every 3-6 s
+    #                   (the evaluation's hardest: 1 m/s every 3 s; U(+-1) per axis made 50-65 % of the episodes end
+    #                   in a fall for 200 iterations and stalled the terrain curriculum: docs/results/walk_and_reach.md)
     start_iteration: 6200
     overrides:
-      env.randomization.push_lin_vel: 1.0
+      env.randomization.push_lin_vel: 0.7
       env.randomization.push_interval_range: [3.0, 6.0]
