@@ -23,6 +23,7 @@ import onnxruntime as ort
 import robots
 
 from . import fall, se3
+from .ground import Ground, flat
 from .observations import TERMS
 
 CONTACT_THRESHOLD = 1.0  # [N] a foot is in contact above this vertical force (env.terminations.contact_force)
@@ -72,12 +73,13 @@ class Card:
 class Controller:
     """Policy + observation builder for one robot (``model``/``data`` of a plain MuJoCo simulation)."""
 
-    def __init__(self, onnx_path: str, model: mujoco.MjModel, dt: float = 0.02):
+    def __init__(self, onnx_path: str, model: mujoco.MjModel, dt: float = 0.02, ground: Ground | None = None):
         self.session = ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"])
         self.card = card = Card.from_session(self.session)
         env = card.env
         self.robot = robots.ROBOTS[env["robot"]["name"]]
         self.model, self.dt = model, dt
+        self.ground = ground or flat()  # what a robot's terrain estimate would give: the height below a point
         self.bad_actions = 0  # non-finite or huge policy outputs, replaced by holding the joints
         r = self.robot
         self.default = np.array(r.default_pose(env["robot"].get("default_arm_pos")))
@@ -160,9 +162,10 @@ class Controller:
         return self.fixed_base_pos, np.array([1.0, 0, 0, 0]), np.zeros(3), np.zeros(3)
 
     def frames(self, data: mujoco.MjData):
-        """Base pose, yaw quaternion and task-frame origin (flat ground at z = 0)."""
+        """Base pose, yaw quaternion and task-frame origin (task_height above the ground below the base)."""
         pos, quat, _, _ = self.base(data)
-        return pos, quat, se3.yaw_quat(quat), np.array([pos[0], pos[1], self.task_height])
+        ground = float(self.ground.height_at(pos[:2])) if self.floating else 0.0
+        return pos, quat, se3.yaw_quat(quat), np.array([pos[0], pos[1], ground + self.task_height])
 
     def ee_pose_t(self, data: mujoco.MjData):
         _, _, yaw, origin = self.frames(data)
@@ -171,12 +174,19 @@ class Controller:
         return se3.quat_apply_inv(yaw, ee_w - origin), se3.quat_mul(se3.quat_conj(yaw), q_w)
 
     def fell(self, data: mujoco.MjData) -> bool:
-        """The evaluation's fall (``deploy.fall``) on flat ground at z = 0; a fixed base never falls."""
+        """The evaluation's fall (``deploy.fall``), the torso height above the ground below it; a fixed base
+        never falls."""
         if not self.floating:
             return False
         roll, pitch = se3.roll_pitch(se3.normalize(data.qpos[3:7]))
         force = float(np.linalg.norm(data.sensordata[self.torso_contact + 1:self.torso_contact + 4]))
-        return bool(fall.is_fall(float(data.qpos[2]), roll, pitch, force))
+        return bool(fall.is_fall(self.base_height(data), roll, pitch, force))
+
+    def base_height(self, data: mujoco.MjData) -> float:
+        """Torso height above the ground below it [m]."""
+        if not self.floating:
+            return float(self.fixed_base_pos[2])
+        return float(data.qpos[2] - self.ground.height_at(data.qpos[:2]))
 
     # -------------------------------------------------------------------------------------- commands
     def set_commands(self, base_velocity, waypoint_pos, waypoint_quat, goal_pos, goal_quat) -> None:

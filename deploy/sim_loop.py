@@ -34,6 +34,7 @@ from robots.spec import SOLVERS, apply_physics, physics_timestep, robot_spec
 from . import trajectories as tr
 from .commander import Commander, Frames
 from .controller import Card, Controller
+from .ground import SPAWN_CLEARANCE, SPAWN_XY_JITTER, Ground, add_to_spec, from_settings
 from .metrics import tracking_metrics
 from .suites import Run, build_runs, path_suites, with_starts
 
@@ -60,18 +61,24 @@ class Physics:
         return Physics(physics_timestep(robot, sim.get("timestep")), solver, sim.get("iterations"), sim.get("tolerance"))
 
 
-def build_model(robot, physics: Physics, robot_cfg: dict) -> mujoco.MjModel:
-    """The robot as trained (``robot_cfg``: the card's ``env.robot``) under another ``physics``."""
+def build_model(robot, physics: Physics, robot_cfg: dict, ground: Ground | None = None) -> mujoco.MjModel:
+    """The robot as trained (``robot_cfg``: the card's ``env.robot``) under another ``physics``, on ``ground``
+    (default the plane)."""
     spec = robot_spec(robot, robot_cfg["fixed_base"], robot_cfg["fixed_base_height"],
                       robot_cfg.get("arm_gravity_compensation", 0.0))
+    if ground is not None:
+        add_to_spec(spec, ground)
     model = spec.compile()
     apply_physics(model, physics.timestep, physics.solver, physics.iterations, physics.tolerance)
     return model
 
 
-def initial_state(model: mujoco.MjModel, robot, robot_cfg: dict, seed: int, start: int) -> tuple[np.ndarray, np.ndarray]:
+def initial_state(model: mujoco.MjModel, robot, robot_cfg: dict, seed: int, start: int,
+                  ground: Ground | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(qpos, ctrl) of random start ``start``: default joints + U(+-init_joint_noise) (clipped to the joint
-    limits), base at the spawn height with a U(+-init_yaw_range) heading."""
+    limits), base at the spawn height with a U(+-init_yaw_range) heading; on rough ``ground`` on a random tile of
+    its middle row (an evaluation ground, ``envs.mdp.curriculum``) within U(+-SPAWN_XY_JITTER) of its centre,
+    dropped from SPAWN_CLEARANCE above the spawn height."""
     rng = np.random.default_rng([seed, start])
     default = robot.default_pose(robot_cfg.get("default_arm_pos"))
     noise = robot_cfg.get("init_joint_noise", 0.0)
@@ -81,39 +88,57 @@ def initial_state(model: mujoco.MjModel, robot, robot_cfg: dict, seed: int, star
     if robot_cfg["fixed_base"]:
         return joints, joints
     yaw = rng.uniform(-robot_cfg.get("init_yaw_range", 0.0), robot_cfg.get("init_yaw_range", 0.0))
-    base = [0.0, 0.0, robot.spawn_base_height, math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
+    xy, z = np.zeros(2), robot.spawn_base_height
+    if ground is not None and ground.heights is not None:  # drawn after the plane's draws: those stay as they were
+        levels, tiles = ground.tile_centers.shape[:2]
+        xy = ground.tile_centers[levels // 2, rng.integers(tiles), :2] + rng.uniform(-SPAWN_XY_JITTER,
+                                                                                  SPAWN_XY_JITTER, 2)
+        z += float(ground.height_at(xy)) + SPAWN_CLEARANCE
+    base = [xy[0], xy[1], z, math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
     return np.concatenate((base, joints)), joints
 
 
-def _simulation(onnx_path: str, run: Run, physics: Physics, controller: str):
+def evaluation_ground(card_env: dict, level: int | None) -> Ground | None:
+    """The deploy loop's ground: None (the plane), or every tile at ``level`` of the policy's terrain settings
+    (its card's ``env.terrain``) and seed, the ground ``play.py --terrain rough`` gives the env."""
+    if level is None:
+        return None
+    terrain = {**card_env.get("terrain", {}), "type": "rough", "fixed_level": level}
+    if not 0 <= level < terrain.get("num_levels", 5):
+        raise ValueError(f"terrain level {level}: the policy's terrain has levels 0..{terrain.get('num_levels', 5) - 1}")
+    return from_settings(terrain, card_env["sim"].get("seed", 0))
+
+
+def _simulation(onnx_path: str, run: Run, physics: Physics, controller: str, level: int | None = None):
     """(model, data, controller, control period [s], physics steps per tick) of a fresh simulation of the
-    ONNX's robot under ``physics`` at the run's random start."""
+    ONNX's robot under ``physics`` at the run's random start, on the plane or rough ``level``."""
     card = Card.from_session(ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"]))
     robot = robots.ROBOTS[card.env["robot"]["name"]]
-    model = build_model(robot, physics, card.env["robot"])
+    ground = evaluation_ground(card.env, level)
+    model = build_model(robot, physics, card.env["robot"], ground)
     data = mujoco.MjData(model)
     data.qpos[:], data.ctrl[:] = initial_state(model, robot, card.env["robot"], card.env["sim"].get("seed", 0),
-                                               run.start)
+                                               run.start, ground)
     mujoco.mj_forward(model, data)
     sim = card.env["sim"]  # the policy's control period: decimation x its training timestep (the MJCF's if unset)
     dt = sim["decimation"] * physics_timestep(robot, sim.get("timestep"))
     if controller == "policy":
-        ctrl = Controller(onnx_path, model, dt=dt)
+        ctrl = Controller(onnx_path, model, dt=dt, ground=ground)
     else:
         from .baselines.loop import BaselineController
 
-        ctrl = BaselineController(onnx_path, model, dt, controller)
+        ctrl = BaselineController(onnx_path, model, dt, controller, ground=ground)
     ctrl.reset_state(data)
     return model, data, ctrl, dt, max(1, round(dt / physics.timestep))
 
 
 def run_path(onnx_path: str, run: Run, physics: Physics, max_duration: float | None = None,
-             controller: str = "policy") -> dict:
+             controller: str = "policy", level: int | None = None) -> dict:
     """One evaluation run (a path suite's, ``deploy.suites``) from its random start in a fresh simulation (cut
     after ``max_duration`` s); the evaluation protocol's record with the torso height. ``controller``: the ONNX policy, or
     a baseline (``deploy.baselines.loop``: decoupled -- the ONNX is its legs policy --, wbik -- the ONNX's card
-    only)."""
-    model, data, ctrl, dt, decimation = _simulation(onnx_path, run, physics, controller)
+    only); on the plane, or with every tile at rough ``level`` (``evaluation_ground``)."""
+    model, data, ctrl, dt, decimation = _simulation(onnx_path, run, physics, controller, level)
     commander = Commander([run])
     commander.begin(*(x[None] for x in ctrl.ee_pose_t(data)))
     scored_from, total = tr.APPROACH_S + tr.SETTLE_S, run.total_duration
@@ -130,7 +155,7 @@ def run_path(onnx_path: str, run: Run, physics: Physics, max_duration: float | N
         ctrl.update_contacts(data)
         fell_at = t_next if ctrl.fell(data) else None
         # as envs.eval.rollout: the steps of the scored phase before any fall are scored
-        samples.append((*ctrl.ee_pose_t(data), pos_des, quat_des, float(data.qpos[2]),
+        samples.append((*ctrl.ee_pose_t(data), pos_des, quat_des, ctrl.base_height(data),
                         fell_at is None and scored_from <= t_next <= total))
         if fell_at is not None:
             break
@@ -140,7 +165,8 @@ def run_path(onnx_path: str, run: Run, physics: Physics, max_duration: float | N
             # as envs.eval.rollout: a fall before the scored phase (its first tick counts as scored)
             "approach_falls": int(fell_at is not None and fell_at < scored_from - 0.5 * dt),
             "duration_s": round(int(scored.sum()) * dt, 3), "name": f"{run.path.name}_{run.speed:g}",
-            "physics": physics.label, "controller": controller, **record_metrics(*zip(*samples), dt=dt)}
+            "physics": physics.label, "controller": controller,
+            "terrain": "plane" if level is None else f"rough level {level}", **record_metrics(*zip(*samples), dt=dt)}
 
 
 def record_metrics(pos, quat, pos_des, quat_des, height, scored, dt: float) -> dict:
@@ -163,13 +189,15 @@ def path_runs(suites, paths=()) -> list[Run]:
 
 
 def run_suites(onnx_path: str, suites, physics: Physics, max_runs: int | None = None,
-               max_duration: float | None = None, paths=(), starts: int = 1, controller: str = "policy") -> list[dict]:
+               max_duration: float | None = None, paths=(), starts: int = 1, controller: str = "policy",
+               level: int | None = None) -> list[dict]:
     """The runs of the path ``suites`` and of own ``paths`` (``path_runs``), each from ``starts`` random
     starts."""
     recs = []
     for run in path_runs(suites, paths)[:max_runs]:
         for r in with_starts([run], starts):
-            recs.append(run_path(onnx_path, r, physics, max_duration=max_duration, controller=controller))
+            recs.append(run_path(onnx_path, r, physics, max_duration=max_duration, controller=controller,
+                                 level=level))
             dr = "-" if recs[-1]["dr"] is None else f"{recs[-1]['dr']:.4f} m"
             print(f"  [{physics.label}] {recs[-1]['name']} start {r.start}: dr {dr}, falls {recs[-1]['falls']}",
                   flush=True)
@@ -183,18 +211,19 @@ def _cell(recs, key, spec) -> str:
 
 def sim_to_sim(onnx_path: str, suites, others=(Physics(),), out_dir: str | None = None, max_runs: int | None = None,
                max_duration: float | None = None, paths=(), starts: int = 1,
-               controller: str = "policy") -> dict[str, list[dict]]:
+               controller: str = "policy", level: int | None = None) -> dict[str, list[dict]]:
     """The runs at the policy's training physics (its card) and at each of ``others`` (the same starts): a
     side-by-side table of mean ± std over the starts and falls/starts per run, and per other setting the change
-    of the mean dr and dtheta over every run against the training physics."""
+    of the mean dr and dtheta over every run against the training physics; on the plane or rough ``level``."""
     card = Card.from_session(ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"]))
     trained = Physics.trained(card.env["sim"], robots.ROBOTS[card.env["robot"]["name"]])
     settings = list(dict.fromkeys((trained, *others)))
-    results = {p.label: run_suites(onnx_path, suites, p, max_runs, max_duration, paths, starts, controller)
+    results = {p.label: run_suites(onnx_path, suites, p, max_runs, max_duration, paths, starts, controller, level)
                for p in settings}
     labels = list(results)
     head = " | ".join(f"{q} {label}" for q in ("dr [m]", "dtheta [deg]") for label in labels)
     lines = [f"Policy: {onnx_path} ({card.describe()}), run as {controller}; {starts} random start(s) per run"
+             + (f"; on rough level {level}" if level is not None else "")
              + (f"; cut at {max_duration:g} s" if max_duration else "") + ".", "",
              f"| run | {head} | torso h min [m] {' / '.join(labels)} | falls/starts {' / '.join(labels)} |",
              "|---|" + "---|" * (2 * len(labels) + 2)]

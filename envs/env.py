@@ -27,6 +27,7 @@ import torch
 from tensordict import TensorDict
 
 import robots as robot_models
+from deploy.ground import SPAWN_CLEARANCE, SPAWN_XY_JITTER  # the deploy loop spawns alike
 
 from . import lie
 from .env_cfg import EnvCfg
@@ -44,8 +45,6 @@ from .physics import make_backend
 from .physics.backend import PhysicsState
 from .scene import RobotData, Scene
 
-SPAWN_CLEARANCE = 0.03  # [m] extra drop height on rough terrain
-SPAWN_XY_JITTER = 1.0  # [m] U(+-) around the tile centre
 HEIGHT_TERM = "base_height"  # the termination term whose min_height the curriculum's torso-height ramp sets
 
 

@@ -230,14 +230,23 @@ def targets(opts: Options, loaded: Loaded, out_dir: str) -> str:
 
 def deploy_loop(opts: Options, out_dir: str) -> dict[str, list[dict]]:
     """``--onnx``: the deployment loop at the training physics, at the paper's 400 Hz Newton and at
-    ``--timestep`` / ``--solver`` (default 1 kHz Newton): the sim-to-sim check, of ``--controller``."""
+    ``--timestep`` / ``--solver`` (default 1 kHz Newton): the sim-to-sim check, of ``--controller``, on
+    ``--terrain`` (rough: every tile at ``--terrain-level`` of the card's terrain, default its hardest)."""
+    from deploy.controller import Card
     from deploy.sim_loop import Physics, sim_to_sim
 
     paths = [load_path(f) for f in opts.paths]
     names = [s for s in (opts.suites or ("" if paths else "linear")).split(",") if s]
     others = (Physics(), Physics(timestep=opts.timestep, solver=opts.solver))
-    return sim_to_sim(opts.onnx, names, others, out_dir, max_duration=opts.max_duration, paths=paths,
-                      starts=opts.starts, controller=opts.controller)
+    level = None
+    if opts.ground.type == "rough":
+        levels = Card.from_file(opts.onnx).env.get("terrain", {}).get("num_levels", 5)
+        level = levels - 1 if opts.ground.level is None else opts.ground.level
+    try:
+        return sim_to_sim(opts.onnx, names, others, out_dir, max_duration=opts.max_duration, paths=paths,
+                          starts=opts.starts, controller=opts.controller, level=level)
+    except ValueError as err:  # a level the policy's terrain does not have
+        sys.exit(f"error: {err}")
 
 
 def export(loaded: Loaded, out_dir: str, formats) -> dict[str, str]:

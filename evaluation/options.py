@@ -158,9 +158,6 @@ def _ground(args) -> Ground:
         ground = Ground(args.terrain or "plane", args.terrain_level)
     except ValueError as err:
         sys.exit(f"error: {err}")
-    if ground.type != "plane" and args.onnx:
-        sys.exit("error: --terrain runs in the env (--run / --checkpoint / --compare); the --onnx deploy loop runs "
-                 "on the plane")
     if args.terrain and args.targets:
         sys.exit("error: --targets runs both grounds itself (the plane, and the hardest rough level for its "
                  "rough-terrain rows): leave out --terrain, or ask for --eval / --compare / --robustness")

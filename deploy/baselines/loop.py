@@ -41,10 +41,10 @@ def waypoint_twist(pos, quat, previous, dt: float) -> tuple[np.ndarray, np.ndarr
 class BaselineController(Controller):
     """``Controller`` with the tick of a baseline (``kind``: decoupled | wbik)."""
 
-    def __init__(self, onnx_path: str, model: mujoco.MjModel, dt: float, kind: str):
+    def __init__(self, onnx_path: str, model: mujoco.MjModel, dt: float, kind: str, ground=None):
         if kind not in KINDS:
             raise ValueError(f"unknown baseline '{kind}'; valid: {list(KINDS)}")
-        super().__init__(onnx_path, model, dt)
+        super().__init__(onnx_path, model, dt, ground=ground)
         if kind == "decoupled" and not self.held.any():
             raise ValueError(f"{onnx_path}: the decoupled baseline needs a legs-only policy (trained with "
                              "env.actions.hold_arm, e.g. the task anymal_d_arm_walk_cpu)")

@@ -72,8 +72,7 @@ def test_the_ground_is_checked_and_named_in_the_output_folder(tmp_path):
                           (["--terrain", "rough", "--terrain-level", "-1"], "--terrain-level must be >= 0")):
         with pytest.raises(SystemExit, match=message):
             options(*argv)
-    with pytest.raises(SystemExit, match="the --onnx deploy loop runs on the plane"):
-        resolve(play.parse_args(["--onnx", ONNX, "--terrain", "rough"]))
+    assert resolve(play.parse_args(["--onnx", ONNX, "--terrain", "rough"])).ground == Ground("rough")
 
 
 WALK_ONNX = os.path.join(os.path.dirname(STAND), "anymal_d_arm_walk_cpu", "exports", "policy.onnx")
