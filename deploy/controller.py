@@ -24,7 +24,7 @@ import robots
 
 from . import fall, se3
 from .ground import Ground, flat
-from .observations import TERMS
+from .observations import TERMS, EeObserved
 
 CONTACT_THRESHOLD = 1.0  # [N] a foot is in contact above this vertical force (env.terminations.contact_force)
 ACTION_LIMIT = 100.0  # [sigma_a] a larger action is a broken output (envs.mdp.actions.ACTION_LIMIT, tested equal)
@@ -204,21 +204,21 @@ class Controller:
         theta = np.mod(self.phase - self.offsets, 1.0)
         return np.where(theta < d, self.swing_height * np.sin(np.pi * theta / d), 0.0)
 
-    def ee_command_in_frame(self, data: mujoco.MjData) -> tuple[np.ndarray, ...]:
-        """EE twist command toward the waypoint and the goal pose, in the policy's command frame
+    def ee_command_in_frame(self, data: mujoco.MjData) -> EeObserved:
+        """EE twist command toward the waypoint, the goal and the waypoint pose, in the policy's command frame
         (envs.mdp.commands.manager)."""
         pos, quat, yaw, origin = self.frames(data)
         ee_pos, ee_quat = self.ee_pose_t(data)
         lin = _saturate((self.waypoint_pos - ee_pos) / self.dt, self.max_lin)
         ang = _saturate(se3.boxminus(self.waypoint_quat, ee_quat) / self.dt, self.max_ang)
-        goal_pos = self.goal_pos - np.array([0.0, 0.0, pos[2] - origin[2]])
-        goal_quat = self.goal_quat
+        torso_above_t = np.array([0.0, 0.0, pos[2] - origin[2]])
+        poses = [(self.goal_pos - torso_above_t, self.goal_quat), (self.waypoint_pos - torso_above_t, self.waypoint_quat)]
         if not self.card.use_control_frame:
             q_rp = se3.quat_mul(se3.quat_conj(yaw), quat)
             lin, ang = se3.quat_apply_inv(q_rp, lin), se3.quat_apply_inv(q_rp, ang)
-            goal_pos = se3.quat_apply_inv(q_rp, goal_pos)
-            goal_quat = se3.quat_mul(se3.quat_conj(q_rp), goal_quat)
-        return lin, ang, goal_pos, se3.quat_canonical(goal_quat)
+            poses = [(se3.quat_apply_inv(q_rp, p), se3.quat_mul(se3.quat_conj(q_rp), q)) for p, q in poses]
+        (goal_pos, goal_quat), (wp_pos, wp_quat) = poses
+        return EeObserved(lin, ang, goal_pos, se3.quat_canonical(goal_quat), wp_pos, se3.quat_canonical(wp_quat))
 
     # ---------------------------------------------------------------------------------- observation
     def observation(self, data: mujoco.MjData) -> np.ndarray:

@@ -8,7 +8,7 @@ deployment simulation knows: no disturbance is applied there, so they are zero.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import mujoco
 import numpy as np
@@ -19,6 +19,19 @@ if TYPE_CHECKING:
     from .controller import Controller
 
 Term = Callable[..., np.ndarray]
+
+
+class EeObserved(NamedTuple):
+    """The EE command in the policy's command frame, as its terms read it (numpy (3,) / (4,) here, torch (N, 3) /
+    (N, 4) in ``envs.mdp.commands.manager``): the observed (saturated) twist, the goal and the next control
+    step's waypoint (quaternions w x y z, w >= 0)."""
+
+    lin: Any
+    ang: Any
+    goal_pos: Any
+    goal_quat: Any
+    waypoint_pos: Any
+    waypoint_quat: Any
 
 
 def _joints(c: "Controller", joints) -> list[int]:
@@ -62,13 +75,18 @@ def base_velocity_command(c: "Controller", data: mujoco.MjData) -> np.ndarray:
 
 
 def ee_twist_command(c: "Controller", data: mujoco.MjData) -> np.ndarray:
-    lin, ang, _, _ = c.ee_observed
-    return np.concatenate((lin, ang))
+    ee = c.ee_observed
+    return np.concatenate((ee.lin, ee.ang))
 
 
 def ee_goal_pose_command(c: "Controller", data: mujoco.MjData) -> np.ndarray:
-    _, _, pos, quat = c.ee_observed
-    return np.concatenate((pos, quat))
+    ee = c.ee_observed
+    return np.concatenate((ee.goal_pos, ee.goal_quat))
+
+
+def ee_waypoint_pose_command(c: "Controller", data: mujoco.MjData) -> np.ndarray:
+    ee = c.ee_observed
+    return np.concatenate((ee.waypoint_pos, ee.waypoint_quat))
 
 
 def swing_height_command(c: "Controller", data: mujoco.MjData) -> np.ndarray:
@@ -117,5 +135,6 @@ def ee_mass(c: "Controller", data: mujoco.MjData) -> np.ndarray:
 
 TERMS: dict[str, Term] = {f.__name__: f for f in (
     joint_pos_history, projected_gravity, base_lin_vel, base_ang_vel, joint_pos, joint_vel, actions,
-    base_velocity_command, ee_twist_command, ee_goal_pose_command, swing_height_command, command,
+    base_velocity_command, ee_twist_command, ee_goal_pose_command, ee_waypoint_pose_command, swing_height_command,
+    command,
     feet_contact, feet_friction, feet_air_time, base_wrench, base_push, base_mass, ee_wrench, ee_mass)}

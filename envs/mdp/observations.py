@@ -15,6 +15,7 @@ policy (155)                                       privileged (32)
   base_velocity_command 3  v_b command                ee_mass             1  EE payload [kg]
   ee_twist_command      6  v_EE, w_EE in the command frame
   ee_goal_pose_command  7  goal position, quaternion (w x y z) in the command frame
+  ee_waypoint_pose_command 7  the next step's waypoint, as the goal (the pose-command variant, not the paper's)
   swing_height_command  F  h_f of the gait
   command               d  a further command term's (params: term), none in the paper's groups
   constant              d  a fixed value (params: value), a probe in place of a measured term
@@ -86,14 +87,21 @@ def base_velocity_command(env: "LocoManipEnv") -> torch.Tensor:
 
 def ee_twist_command(env: "LocoManipEnv") -> torch.Tensor:
     """The observed EE twist command (v_EE, w_EE) in each env's command frame (commands.manager)."""
-    lin, ang, _, _ = env.commands.ee_observed  # computed at stage 8 (commands.manager)
-    return torch.cat((lin, ang), dim=-1)
+    ee = env.commands.ee_observed  # computed at stage 8 (commands.manager)
+    return torch.cat((ee.lin, ee.ang), dim=-1)
 
 
 def ee_goal_pose_command(env: "LocoManipEnv") -> torch.Tensor:
     """The EE goal position and orientation (w x y z, w >= 0) in each env's command frame."""
-    _, _, pos, quat = env.commands.ee_observed
-    return torch.cat((pos, quat), dim=-1)
+    ee = env.commands.ee_observed
+    return torch.cat((ee.goal_pos, ee.goal_quat), dim=-1)
+
+
+def ee_waypoint_pose_command(env: "LocoManipEnv") -> torch.Tensor:
+    """The pose the EE is commanded to reach at the next control step (position, quaternion w x y z, w >= 0) in
+    each env's command frame: the pose-command variant's input in place of the twist (cfg/*_pose.yaml)."""
+    ee = env.commands.ee_observed
+    return torch.cat((ee.waypoint_pos, ee.waypoint_quat), dim=-1)
 
 
 def swing_height_command(env: "LocoManipEnv") -> torch.Tensor:

@@ -44,7 +44,28 @@ def test_metrics_of_a_constructed_trajectory_by_hand():
     expected = {"dr": 0.11 / 3, "dr_rmse": math.sqrt(0.0041 / 3), "dr_max": 0.04,
                 "dtheta": math.degrees(0.5 / 3), "dtheta_rmse": math.degrees(math.sqrt(0.09 / 3)),
                 "dr_dot": 0.05, "dr_dot_rmse": math.sqrt(0.01 / 2), "dtheta_dot": 0.5, "dtheta_dot_rmse": math.sqrt(0.5)}
+    assert m.pop("ee_jerk") is None and m.pop("ee_jerk_rmse") is None  # three scored steps: no jerk window
     assert m == pytest.approx(expected, rel=1e-9, abs=1e-12)
+
+
+def test_jerk_of_a_cubic_and_of_one_displaced_sample():
+    """x = a t^3 has the jerk 6a everywhere, and a backward third difference is exact on a cubic. One sample
+    displaced by d at step 5 of 10 (the rest at rest) enters the windows ending at steps 5..8 with the weights
+    1, -3, 3, -1: |j| = (1, 3, 3, 1) d / dt^3 there, 0 at steps 3, 4, 9 -> mean 8 d / (7 dt^3) over the seven
+    windows, rms sqrt(20 / 7) d / dt^3; with step 9 unscored, six windows: mean 8 d / (6 dt^3)."""
+    t = np.arange(10) * DT
+    cubic = np.stack((2.0 * t ** 3, 0 * t, 0 * t), -1)
+    bump = np.zeros((10, 3))
+    bump[5, 1] = 0.01
+    pos = np.stack((cubic, bump, bump), 1)
+    quat = np.tile(about_z([0.0]), (10, 3, 1))
+    valid = np.ones((10, 3), dtype=bool)
+    valid[9, 2] = False
+    smooth, once, cut = tracking_metrics(pos, quat, pos, quat, valid, DT)
+    assert smooth["ee_jerk"] == pytest.approx(12.0, rel=1e-9) and smooth["ee_jerk_rmse"] == pytest.approx(12.0, rel=1e-9)
+    scale = 0.01 / DT ** 3
+    assert once["ee_jerk"] == pytest.approx(8 / 7 * scale) and once["ee_jerk_rmse"] == pytest.approx(math.sqrt(20 / 7) * scale)
+    assert cut["ee_jerk"] == pytest.approx(8 / 6 * scale)
 
 
 def test_a_run_without_a_scored_step_has_no_metrics():
@@ -82,7 +103,8 @@ def env_record(pos, quat, pos_des, quat_des, height, scored, dtype):
 
 def test_the_env_rollout_and_the_deploy_loop_report_the_same_numbers():
     """One trajectory through both records: the same numbers (in float64 to rounding; the env's float32
-    tensors to float32 rounding), dr_max included."""
+    tensors to float32 rounding), dr_max included. The jerk's third difference of float32 positions of ~0.6 m
+    cancels: its rounding is up to 8 eps |r| / dt^3 = 8 x 6e-8 x 0.6 / 0.02^3 = 0.036 m/s^3."""
     samples = wavy()
     deployed = record_metrics(*samples, dt=0.02)
     assert set(deployed) >= {"dr", "dtheta", "dr_dot", "dtheta_dot", "dr_rmse", "dtheta_rmse", "dr_dot_rmse",
@@ -90,4 +112,7 @@ def test_the_env_rollout_and_the_deploy_loop_report_the_same_numbers():
     assert deployed["dr"] > 0.005 and deployed["dtheta_dot"] > 0.1  # errors worth comparing
     for dtype, rel in ((torch.float64, 1e-12), (torch.float32, 1e-4)):
         env = env_record(*samples, dtype=dtype)
+        jerk = {k: deployed.pop(k) for k in ("ee_jerk", "ee_jerk_rmse")}
         assert {k: env[k] for k in deployed} == pytest.approx(deployed, rel=rel), dtype
+        assert {k: env[k] for k in jerk} == pytest.approx(jerk, rel=rel, abs=0.0 if dtype == torch.float64 else 0.036)
+        deployed.update(jerk)

@@ -44,9 +44,9 @@ def test_observation_dimensions_and_order():
                                rtol=0)
     torch.testing.assert_close(p[:, POL["base_velocity_command"]], env.commands.base_velocity.command)
     torch.testing.assert_close(p[:, POL["swing_height_command"]], env.commands.gait.swing_height)
-    lin, ang, pos, quat = env.commands.ee_command_in_frame(robot, env.curriculum.use_control_frame)
-    torch.testing.assert_close(p[:, POL["ee_twist_command"]], torch.cat((lin, ang), -1))
-    torch.testing.assert_close(p[:, POL["ee_goal_pose_command"]], torch.cat((pos, quat), -1))
+    ee = env.commands.ee_command_in_frame(robot, env.curriculum.use_control_frame)
+    torch.testing.assert_close(p[:, POL["ee_twist_command"]], torch.cat((ee.lin, ee.ang), -1))
+    torch.testing.assert_close(p[:, POL["ee_goal_pose_command"]], torch.cat((ee.goal_pos, ee.goal_quat), -1))
     # right after the reset the history holds the reset pose
     torch.testing.assert_close(p[:, POL["joint_pos_history"]], (robot.joint_pos - env.scene.default_joint_pos).repeat(1, 4))
     actions = 0.1 * torch.randn(4, 18)

@@ -1,18 +1,19 @@
 """The command manager (docs/design.md, "Commands"): base velocity, EE trajectory/twist, gait, then any
 further command terms of the config (``commands.terms``). The policy observes them through the observation terms
 ``base_velocity_command`` (v_b, 3), ``ee_twist_command`` (v_EE, w_EE, 6), ``ee_goal_pose_command`` (goal
-position 3, quaternion w x y z 4), ``swing_height_command`` (one per foot) and ``command`` (a further term's).
+position 3, quaternion w x y z 4), ``ee_waypoint_pose_command`` (the next step's waypoint, 7: the pose-command
+variant's input in place of the twist), ``swing_height_command`` (one per foot) and ``command`` (a further term's).
 
 A further command term is a small class (``CommandTerm``): built as ``Class(num_envs, dt, gen, device,
 **params)``, it holds ``command`` (N, d), and ``reset(ids, robot)`` / ``step(advance, robot)`` draw and
 advance it (``advance`` (N,): the envs whose time moves this step).
 
-The base velocity is always in the base frame B. The EE twist and goal pose are computed in the task
-frame T and expressed in the command frame F of each env: the control frame C or the base frame B
+The base velocity is always in the base frame B. The EE twist and the goal and waypoint poses are computed in
+the task frame T and expressed in the command frame F of each env: the control frame C or the base frame B
 (chosen per env by the curriculum manager, passed as ``use_control_frame``). T and C share the torso yaw, so vectors are
 the same in both; B differs from C by the torso roll and pitch q_rp (q_base = q_yaw q_rp):
-    x_C = x_T,   x_B = R(q_rp)^T x_C,   goal position in C = p_T - (0, 0, z_torso - z_T),
-    goal orientation in C = q_T,  in B = q_rp^-1 q_T.
+    x_C = x_T,   x_B = R(q_rp)^T x_C,   a position in C = p_T - (0, 0, z_torso - z_T),
+    an orientation in C = q_T,  in B = q_rp^-1 q_T.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from typing import Protocol
 import torch
 
 from cfg.loader import closest
+from deploy.observations import EeObserved
 
 from ... import lie
 from ...env_cfg import CommandsCfg, CommandTermCfg
@@ -81,8 +83,8 @@ class CommandManager:
         self.base_velocity = BaseVelocityCommand(cfg.base_velocity, num_envs, dt, gen, device)
         self.gait = GaitCommand(cfg.gait, feet, num_envs, dt, gen, device)
         self.stand_when_zero = cfg.gait.stand_when_zero_command
-        z = torch.zeros(num_envs, 3, device=device)
-        self.ee_observed = (z, z.clone(), z.clone(), torch.tensor([1.0, 0, 0, 0], device=device).repeat(num_envs, 1))
+        z, unit = torch.zeros(num_envs, 3, device=device), torch.tensor([1.0, 0, 0, 0], device=device)
+        self.ee_observed = EeObserved(z, z.clone(), z.clone(), unit.repeat(num_envs, 1), z.clone(), unit.repeat(num_envs, 1))
         self.terms: dict[str, CommandTerm] = {
             name: build_command_term(t, num_envs, dt, gen, device, f"commands.terms.{name}")
             for name, t in cfg.terms.items()}
@@ -118,16 +120,22 @@ class CommandManager:
             term.step(advance, robot)
         self.ee_observed = self.ee_command_in_frame(robot, use_control_frame)
 
-    def ee_command_in_frame(self, robot: RobotData, use_control_frame: torch.Tensor) -> tuple[torch.Tensor, ...]:
-        """Observed EE linear and angular velocity, goal position and orientation in each env's command frame
+    def ee_command_in_frame(self, robot: RobotData, use_control_frame: torch.Tensor) -> EeObserved:
+        """The observed EE twist, the goal and the waypoint pose in each env's command frame
         (``use_control_frame`` (N,): C, else B)."""
         ee, q_rp = self.ee, robot.roll_pitch_quat
-        lin_t, ang_t = ee.observed_twist
-        goal_pos_c = ee.goal_pos.clone()
-        goal_pos_c[:, 2] -= robot.base_pos_w[:, 2] - robot.task_origin_w[:, 2]
         to_b = ~use_control_frame.unsqueeze(-1)
-        lin = torch.where(to_b, lie.quat_apply_inv(q_rp, lin_t), lin_t)
-        ang = torch.where(to_b, lie.quat_apply_inv(q_rp, ang_t), ang_t)
-        pos = torch.where(to_b, lie.quat_apply_inv(q_rp, goal_pos_c), goal_pos_c)
-        quat = torch.where(to_b, lie.quat_mul(lie.quat_conj(q_rp), ee.goal_quat), ee.goal_quat)
-        return lin, ang, pos, lie.quat_canonical(quat)
+        torso_above_t = robot.base_pos_w[:, 2] - robot.task_origin_w[:, 2]
+
+        def vector(x_t: torch.Tensor) -> torch.Tensor:  # x_C = x_T, x_B = R(q_rp)^T x_C
+            return torch.where(to_b, lie.quat_apply_inv(q_rp, x_t), x_t)
+
+        def pose(pos_t: torch.Tensor, quat_t: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+            pos_c = pos_t.clone()
+            pos_c[:, 2] -= torso_above_t  # C is at the torso, T at the task-frame origin below it
+            quat = torch.where(to_b, lie.quat_mul(lie.quat_conj(q_rp), quat_t), quat_t)
+            return vector(pos_c), lie.quat_canonical(quat)
+
+        lin_t, ang_t = ee.observed_twist
+        return EeObserved(vector(lin_t), vector(ang_t), *pose(ee.goal_pos, ee.goal_quat),
+                          *pose(ee.waypoint_pos, ee.waypoint_quat))

@@ -133,17 +133,37 @@ def test_same_command_in_base_and_control_frame_differs_by_roll_and_pitch():
     manager = CommandManager(CommandsCfg(), FEET, n, SHOULDER, 0.538, DT, gen())
     manager.reset(torch.arange(n), robot)
     manager.step(robot, torch.ones(n, dtype=torch.bool), torch.zeros(n, dtype=torch.bool))
-    for name in ("lin_vel", "ang_vel", "goal_pos", "goal_quat"):  # the same command in both envs
+    for name in ("lin_vel", "ang_vel", "goal_pos", "goal_quat", "waypoint_pos", "waypoint_quat"):  # one command in both
         getattr(manager.ee, name)[1] = getattr(manager.ee, name)[0]
-    lin, ang, pos, quat = manager.ee_command_in_frame(robot, torch.tensor([False, True]))  # env 0 in B, env 1 in C
+    ee = manager.ee_command_in_frame(robot, torch.tensor([False, True]))  # env 0 in B, env 1 in C
     q_rp = lie.quat_from_euler_xyz(roll[:1], pitch[:1], torch.zeros(1))
-    torch.testing.assert_close(lin[1], manager.ee.lin_vel[1])  # C shares T's axes
-    torch.testing.assert_close(lin[0], lie.quat_apply_inv(q_rp, lin[1:])[0], atol=1e-5, rtol=1e-5)
-    torch.testing.assert_close(ang[0], lie.quat_apply_inv(q_rp, ang[1:])[0], atol=1e-5, rtol=1e-5)
-    torch.testing.assert_close(pos[0], lie.quat_apply_inv(q_rp, pos[1:])[0], atol=1e-5, rtol=1e-5)
-    assert lie.quat_angle(quat[0:1], lie.quat_mul(lie.quat_conj(q_rp), quat[1:])).item() < 1e-4
-    # the goal position in C is measured from the torso, which is 0.062 m above the task frame origin
-    torch.testing.assert_close(pos[1], manager.ee.goal_pos[1] - torch.tensor([0.0, 0.0, 0.062]))
+    torch.testing.assert_close(ee.lin[1], manager.ee.lin_vel[1])  # C shares T's axes
+    for vector in (ee.lin, ee.ang, ee.goal_pos, ee.waypoint_pos):
+        torch.testing.assert_close(vector[0], lie.quat_apply_inv(q_rp, vector[1:])[0], atol=1e-5, rtol=1e-5)
+    for quat in (ee.goal_quat, ee.waypoint_quat):
+        assert lie.quat_angle(quat[0:1], lie.quat_mul(lie.quat_conj(q_rp), quat[1:])).item() < 1e-4
+    # a position in C is measured from the torso, which is 0.062 m above the task frame origin
+    torch.testing.assert_close(ee.goal_pos[1], manager.ee.goal_pos[1] - torch.tensor([0.0, 0.0, 0.062]))
+    torch.testing.assert_close(ee.waypoint_pos[1], manager.ee.waypoint_pos[1] - torch.tensor([0.0, 0.0, 0.062]))
+    assert lie.quat_angle(ee.waypoint_quat[1:], manager.ee.waypoint_quat[1:]).item() < 1e-5
+
+
+def test_waypoint_pose_in_control_frame_by_hand():
+    """A torso pitched by 90 deg nose-down, yaw 0: B's x axis is the world's -z, so a waypoint 0.3 m ahead of the
+    torso in C (T shifted up 0.062 m) lies at x_B = 0, z_B = 0.3; its identity orientation is Ry(-90 deg) in B."""
+    base_quat = lie.quat_from_euler_xyz(torch.zeros(1), torch.tensor([math.pi / 2]), torch.zeros(1))
+    robot = _robot(1, base_quat)
+    manager = CommandManager(CommandsCfg(), FEET, 1, SHOULDER, 0.538, DT, gen())
+    manager.reset(torch.arange(1), robot)
+    manager.step(robot, torch.ones(1, dtype=torch.bool), torch.ones(1, dtype=torch.bool))
+    manager.ee.waypoint_pos = torch.tensor([[0.3, 0.0, 0.062]])
+    manager.ee.waypoint_quat = torch.tensor([[1.0, 0.0, 0.0, 0.0]])
+    in_c = manager.ee_command_in_frame(robot, torch.tensor([True]))
+    in_b = manager.ee_command_in_frame(robot, torch.tensor([False]))
+    torch.testing.assert_close(in_c.waypoint_pos, torch.tensor([[0.3, 0.0, 0.0]]), atol=1e-6, rtol=0)
+    torch.testing.assert_close(in_b.waypoint_pos, torch.tensor([[0.0, 0.0, 0.3]]), atol=1e-6, rtol=0)
+    half = math.sqrt(0.5)  # Ry(-90 deg) = (cos 45, 0, -sin 45, 0), w >= 0
+    torch.testing.assert_close(in_b.waypoint_quat, torch.tensor([[half, 0.0, -half, 0.0]]), atol=1e-6, rtol=0)
 
 
 def test_trajectory_timing_hold_and_resample():

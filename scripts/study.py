@@ -1,0 +1,261 @@
+"""Rerun a study of the paper's claims (docs/results/claims.md): its training runs one after another, the
+protocol evaluation of each, then a table of the mean and spread over seeds.
+
+    python scripts/study.py twist_vs_pose              # train what is missing or unfinished, evaluate, summarise
+    python scripts/study.py twist_vs_pose --dry-run    # the commands it would run, and nothing else
+    python scripts/study.py --list                     # the studies and their training time
+
+A study is a file ``cfg/studies/<name>.yaml`` (``StudyCfg``): the variants (a task and overrides each), the
+seeds, each run's training wall time, ``play.py``'s arguments and the metrics of the table. The run of variant
+``v`` and seed ``s`` is named ``<v>_s<s>`` (a variant may list its own seeds, or name a trained ``checkpoint`` that
+is evaluated as it is, e.g. the shipped policy as a baseline) and lives in ``logs/studies/<task>/<timestamp>_<v>_s<s>`` (train.py's
+folder), found again by its name, so two studies that name the same run share it. Its ``study_run.json`` records
+what it is (task, overrides, seed) and whether train.py finished its budget: a run of that name with another
+task, overrides or seed is an error; a larger ``minutes`` trains it on.
+
+Resumable: an unfinished run is resumed from its last checkpoint (train.py saves every ``save_interval``
+iterations and on Ctrl-C or SIGTERM: exit 75, the study stops there); an evaluation is skipped once its
+``metrics.json`` is written (``<run>/eval_<study>/``). The summary goes to ``logs/studies/<study>.md`` and is
+printed: per variant, suite and state, the metric's mean over each seed's starts, then the mean and sample
+standard deviation of those over the seeds, and falls/starts summed over every seed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import json
+import math
+import os
+import subprocess
+import sys
+from dataclasses import dataclass
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+from cfg.files import write_text  # noqa: E402
+from cfg.loader import ConfigError, closest, from_dict, load_yaml  # noqa: E402
+
+STUDY_DIR = os.path.join(ROOT, "cfg", "studies")
+LOG_ROOT = os.path.join("logs", "studies")
+EXIT_STOPPED = 75  # train.py: stopped by a signal, saved
+
+
+@dataclass(frozen=True)
+class VariantCfg:
+    task: str
+    overrides: tuple[str, ...] = ()
+    seeds: tuple[int, ...] | None = None  # this variant's seeds (default: the study's)
+    checkpoint: str | None = None  # a trained policy evaluated as it is (e.g. a shipped one): nothing is trained
+
+
+@dataclass(frozen=True)
+class StudyCfg:
+    description: str
+    variants: dict[str, VariantCfg]
+    seeds: tuple[int, ...]
+    minutes: float  # each run's training wall time (train.max_minutes)
+    evaluate: tuple[str, ...]  # play.py's arguments
+    metrics: tuple[str, ...] = ("dr", "dtheta", "dr_dot")
+    train_args: tuple[str, ...] = ()  # further train.py arguments of every run
+
+    def __post_init__(self) -> None:
+        if not self.variants or not self.seeds:
+            raise ValueError("a study needs at least one variant and one seed")
+        if not self.minutes > 0:
+            raise ValueError(f"minutes must be > 0, got {self.minutes}")
+
+
+@dataclass
+class Run:
+    variant: str
+    seed: int
+    spec: VariantCfg
+    folder: str | None = None  # None: not started
+
+    @property
+    def name(self) -> str:
+        return f"{self.variant}_s{self.seed}"
+
+    @property
+    def fixed(self) -> bool:
+        return self.spec.checkpoint is not None
+
+    @property
+    def identity(self) -> dict:
+        return {"task": self.spec.task, "overrides": list(self.spec.overrides), "seed": self.seed}
+
+
+def studies() -> list[str]:
+    return sorted(os.path.splitext(os.path.basename(p))[0] for p in glob.glob(os.path.join(STUDY_DIR, "*.yaml")))
+
+
+def load_study(name: str, check_variants: bool = False) -> StudyCfg:
+    """The study's file, checked; with ``check_variants`` every variant's task and overrides are loaded too (a
+    typo is an error before any training starts)."""
+    path = os.path.join(STUDY_DIR, f"{name}.yaml")
+    if not os.path.isfile(path):
+        raise ConfigError(f"no study '{name}' in cfg/studies/; closest: {closest(name, studies())} (all: {studies()})")
+    study = from_dict(StudyCfg, load_yaml(path), f"cfg/studies/{name}.yaml")
+    if check_variants:
+        from envs.tasks import load_task
+
+        for variant, spec in study.variants.items():
+            if spec.checkpoint and not os.path.isfile(os.path.join(ROOT, spec.checkpoint)):
+                raise ConfigError(f"cfg/studies/{name}.yaml, variant '{variant}': no checkpoint {spec.checkpoint}")
+            try:
+                load_task(spec.task, list(spec.overrides))
+            except ConfigError as err:
+                raise ConfigError(f"cfg/studies/{name}.yaml, variant '{variant}': {err}") from None
+    return study
+
+
+def find_folder(log_root: str, run: Run) -> str | None:
+    """The run's folder (the newest of that name), checked against what its study_run.json records; a fixed
+    checkpoint's evaluations go to ``<log_root>/<task>/<run name>``."""
+    if run.fixed:
+        return os.path.join(log_root, run.spec.task, run.name)
+    found = sorted(glob.glob(os.path.join(log_root, run.spec.task, f"*_{run.name}")))
+    if not found:
+        return None
+    recorded = read_record(found[-1])
+    if recorded and {k: recorded.get(k) for k in run.identity} != run.identity:
+        raise ConfigError(f"{found[-1]} is the run '{run.name}' of {recorded}, not of {run.identity}: rename the "
+                          "variant or move that folder away")
+    return found[-1]
+
+
+def read_record(folder: str) -> dict:
+    path = os.path.join(folder, "study_run.json")
+    return json.load(open(path)) if os.path.isfile(path) else {}
+
+
+def train_command(study: StudyCfg, run: Run, log_root: str) -> list[str]:
+    common = ["--seed", str(run.seed), "--max_minutes", str(study.minutes), *study.train_args, *run.spec.overrides]
+    if run.folder is None:
+        return [sys.executable, os.path.join(ROOT, "train.py"), "--task", run.spec.task, "--log_root", log_root,
+                "--run_name", run.name, *common]
+    return [sys.executable, os.path.join(ROOT, "train.py"), "--task", run.spec.task, "--resume", run.folder, *common]
+
+
+def trained(study: StudyCfg, run: Run) -> bool:
+    if run.fixed:
+        return True
+    record = read_record(run.folder) if run.folder else {}
+    return bool(record.get("done")) and record.get("minutes", 0) >= study.minutes
+
+
+def train(study: StudyCfg, run: Run, log_root: str, dry_run: bool) -> int:
+    """Train (or resume) one run to its budget; its exit status (0 done)."""
+    cmd = train_command(study, run, log_root)
+    print(" ".join(cmd), flush=True)
+    if dry_run:
+        return 0
+    status = subprocess.call(cmd, cwd=ROOT)
+    run.folder = run.folder or find_folder(log_root, run)
+    if run.folder is not None:
+        write_text(os.path.join(run.folder, "study_run.json"),
+                   json.dumps({**run.identity, "minutes": study.minutes, "done": status == 0}, indent=1))
+    return status
+
+
+def evaluate(study_name: str, study: StudyCfg, run: Run, dry_run: bool) -> str | None:
+    """The run's protocol records (metrics.json), evaluated once."""
+    out = os.path.join(run.folder or "<run>", f"eval_{study_name}")
+    metrics = os.path.join(out, "metrics.json")
+    if os.path.isfile(metrics):
+        return metrics
+    policy = ["--checkpoint", run.spec.checkpoint] if run.fixed else ["--run", run.folder or "<run>"]
+    cmd = [sys.executable, os.path.join(ROOT, "play.py"), *policy, "--out", out, "--overwrite", "--no-progress",
+           *study.evaluate]
+    print(" ".join(cmd), flush=True)
+    if dry_run:
+        return None
+    return metrics if subprocess.call(cmd, cwd=ROOT) == 0 and os.path.isfile(metrics) else None
+
+
+def metric_value(record: dict, metric: str) -> float | None:
+    """A record's metric; ``a.b`` reads ``record["a"]["b"]`` (e.g. ``swing_ratio.LH``, one foot's peak swing
+    height against the commanded)."""
+    value = record
+    for key in metric.split("."):
+        value = value.get(key) if isinstance(value, dict) else None
+    return value
+
+
+def mean_sd(values: list[float]) -> tuple[float, float]:
+    """Mean and sample standard deviation (0 for one value)."""
+    mean = sum(values) / len(values)
+    sd = math.sqrt(sum((v - mean) ** 2 for v in values) / (len(values) - 1)) if len(values) > 1 else 0.0
+    return mean, sd
+
+
+def summary(study_name: str, study: StudyCfg, records: dict[tuple[str, int], list[dict]]) -> str:
+    """The study's table: per variant, suite and state, each metric's mean +- sd over seeds (n seeds) of the
+    per-seed means over starts, and falls/starts over all seeds."""
+    head = "| variant | suite | state | " + " | ".join(study.metrics) + " | seeds | falls/starts |"
+    lines = [f"# {study_name}", "", study.description.strip(), "", head, "|" + "---|" * (len(study.metrics) + 5)]
+    for variant in study.variants:
+        keys = sorted({(r["suite"], r["state"]) for (v, _), rs in records.items() if v == variant for r in rs})
+        for suite, state in keys:
+            cells, falls, starts, seeds = [], 0, 0, 0
+            per_seed = {s: [r for r in rs if (r["suite"], r["state"]) == (suite, state)]
+                        for (v, s), rs in records.items() if v == variant}
+            for metric in study.metrics:
+                means = [sum(vals) / len(vals) for rs in per_seed.values()
+                         if (vals := [v for r in rs if (v := metric_value(r, metric)) is not None])]
+                cells.append("n/a" if not means else "{:.4g} +- {:.2g}".format(*mean_sd(means)))
+            for rs in per_seed.values():
+                falls += sum(int(r.get("falls", 0)) for r in rs)
+                starts += len(rs)
+                seeds += bool(rs)
+            lines.append(f"| {variant} | {suite} | {state} | " + " | ".join(cells) + f" | {seeds} | {falls}/{starts} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("study", nargs="?", help="a file cfg/studies/<study>.yaml")
+    p.add_argument("--list", action="store_true", help="list the studies")
+    p.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
+    p.add_argument("--log_root", default=LOG_ROOT)
+    args = p.parse_args(argv)
+    if args.list or not args.study:
+        for name in studies():
+            s = load_study(name)
+            runs = sum(len(v.seeds or s.seeds) for v in s.variants.values() if v.checkpoint is None)
+            print(f"{name}: {runs} runs x {s.minutes:g} min = {runs * s.minutes / 60:.1f} h -- {s.description.strip()}")
+        return 0
+    study = load_study(args.study, check_variants=True)
+    runs = [Run(v, s, spec) for v, spec in study.variants.items() for s in (spec.seeds or study.seeds)]
+    failed, records = [], {}
+    for i, run in enumerate(runs):
+        run.folder = find_folder(args.log_root, run)
+        print(f"[{i + 1}/{len(runs)}] {run.name} ({run.spec.task})", flush=True)
+        if not trained(study, run):
+            status = train(study, run, args.log_root, args.dry_run)
+            if status == EXIT_STOPPED:
+                print(f"stopped during {run.name}: run the same command again to go on", flush=True)
+                return EXIT_STOPPED
+            if status != 0:
+                failed.append(f"{run.name}: train.py exited {status}")
+                continue
+        metrics = evaluate(args.study, study, run, args.dry_run)
+        if metrics is None:
+            failed.append(f"{run.name}: not evaluated") if not args.dry_run else None
+            continue
+        records[(run.variant, run.seed)] = json.load(open(metrics))
+    if not args.dry_run:
+        text = summary(args.study, study, records)
+        write_text(os.path.join(args.log_root, f"{args.study}.md"), text)
+        print(text)
+    if failed:
+        print(f"{len(failed)} of {len(runs)} runs incomplete:\n  " + "\n  ".join(failed))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    from cfg.cli import run_cli
+
+    run_cli(main)

@@ -1,0 +1,123 @@
+"""scripts/study.py: a study's runs are trained once, resumed where they stopped, evaluated once, and summarised
+as the mean and spread over seeds of the per-seed means."""
+
+import json
+import math
+import os
+import sys
+
+import pytest
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts"))
+import study  # noqa: E402
+
+from cfg import ConfigError  # noqa: E402
+
+STUDY = """
+description: "a test study"
+minutes: 1
+seeds: [1, 2]
+variants:
+  multi: {task: anymal_d_arm_stand_cpu}
+  single: {task: anymal_d_arm_stand_cpu, overrides: [train.algorithm.multi_critic=false, "train.algorithm.group_weights={}"]}
+evaluate: [--eval, linear, --starts, "2"]
+metrics: [dr, ee_jerk]
+"""
+
+
+def rec(suite, dr, falls=0, jerk=None, state="standing"):
+    return {"suite": suite, "state": state, "dr": dr, "ee_jerk": jerk, "falls": falls}
+
+
+def test_summary_is_the_spread_over_seeds_of_the_per_seed_means():
+    """multi, linear: seed 1 has dr 0.01 and 0.03 (mean 0.02), seed 2 has 0.04 -> mean 0.03, sample sd
+    sqrt((0.01^2 + 0.01^2) / 1) = 0.0141; one fall in three starts. The jerk is None in seed 1 (no window) and
+    5.0 in seed 2: one seed's value, sd 0. A suite a variant never ran gets no row."""
+    cfg = study.StudyCfg(description="d", variants={"multi": study.VariantCfg("t")}, seeds=(1, 2), minutes=1.0,
+                         evaluate=(), metrics=("dr", "ee_jerk"))
+    records = {("multi", 1): [rec("linear", 0.01), rec("linear", 0.03, falls=1)],
+               ("multi", 2): [rec("linear", 0.04, jerk=5.0)]}
+    table = study.summary("s", cfg, records)
+    row = next(line for line in table.splitlines() if line.startswith("| multi | linear"))
+    assert row == "| multi | linear | standing | 0.03 +- 0.014 | 5 +- 0 | 2 | 1/3 |"
+    assert study.mean_sd([0.02, 0.04]) == pytest.approx((0.03, math.sqrt(2e-4)))
+    assert "circle" not in table
+
+
+def test_a_dotted_metric_reads_one_foot_of_a_per_foot_record():
+    walking = {"swing_ratio": {"LF": 0.9, "LH": 0.4}}
+    assert study.metric_value(walking, "swing_ratio.LH") == 0.4
+    assert study.metric_value({"swing_ratio": None}, "swing_ratio.LH") is None  # standing: no swing
+    assert study.metric_value(walking, "swing_ratio.XX") is None
+
+
+@pytest.fixture
+def fake_tools(tmp_path, monkeypatch):
+    """A study file in a temporary cfg/studies, train.py and play.py replaced by fakes that make the run folder
+    and write metrics.json (train.py stops once with exit 75 when ``stop_once`` is set)."""
+    studies = tmp_path / "studies"
+    studies.mkdir()
+    (studies / "demo.yaml").write_text(STUDY)
+    monkeypatch.setattr(study, "STUDY_DIR", str(studies))
+    calls, state = [], {"stop_once": False}
+
+    def call(cmd, cwd=None):
+        calls.append(cmd)
+        if cmd[1].endswith("train.py"):
+            if "--resume" not in cmd:
+                root, name = cmd[cmd.index("--log_root") + 1], cmd[cmd.index("--run_name") + 1]
+                os.makedirs(os.path.join(root, "anymal_d_arm_stand_cpu", f"2026-01-01_00-00-00_{name}"))
+            if state["stop_once"]:
+                state["stop_once"] = False
+                return study.EXIT_STOPPED
+            return 0
+        out = cmd[cmd.index("--out") + 1]
+        os.makedirs(out, exist_ok=True)
+        seed = int(cmd[cmd.index("--run") + 1].rsplit("_s", 1)[1])
+        with open(os.path.join(out, "metrics.json"), "w") as f:
+            json.dump([rec("linear", 0.01 * seed)], f)
+        return 0
+
+    monkeypatch.setattr(study.subprocess, "call", call)
+    return tmp_path, calls, state
+
+
+def test_a_study_trains_each_run_once_and_resumes_a_stopped_one(fake_tools, capsys):
+    tmp_path, calls, state = fake_tools
+    root = str(tmp_path / "logs")
+    state["stop_once"] = True
+    assert study.main(["demo", "--log_root", root]) == study.EXIT_STOPPED  # the first run stopped: nothing more ran
+    assert len(calls) == 1 and "--run_name" in calls[0]
+    first = os.path.join(root, "anymal_d_arm_stand_cpu", "2026-01-01_00-00-00_multi_s1")
+    assert json.load(open(os.path.join(first, "study_run.json")))["done"] is False
+    calls.clear()
+    assert study.main(["demo", "--log_root", root]) == 0
+    train = [c for c in calls if c[1].endswith("train.py")]
+    assert train[0][train[0].index("--resume") + 1] == first  # the stopped run goes on in its folder
+    assert len(train) == 4 and sum("--run_name" in c for c in train) == 3
+    assert "train.algorithm.multi_critic=false" in train[-1] and train[-1][train[-1].index("--seed") + 1] == "2"
+    assert len(calls) == 8  # and each of the four is evaluated
+    calls.clear()
+    assert study.main(["demo", "--log_root", root]) == 0
+    assert calls == []  # all trained and evaluated: nothing runs again
+    summary = open(os.path.join(root, "demo.md")).read()
+    assert "| single | linear | standing | 0.015 +- 0.0071 | n/a | 2 | 0/2 |" in summary
+
+
+def test_a_run_name_taken_by_another_spec_is_an_error(fake_tools):
+    tmp_path, _, _ = fake_tools
+    root = str(tmp_path / "logs")
+    folder = os.path.join(root, "anymal_d_arm_stand_cpu", "2026-01-01_00-00-00_multi_s1")
+    os.makedirs(folder)
+    with open(os.path.join(folder, "study_run.json"), "w") as f:
+        json.dump({"task": "anymal_d_arm_stand_cpu", "overrides": ["env.rewards.mani.scale=5"], "seed": 1}, f)
+    with pytest.raises(ConfigError, match="is the run 'multi_s1' of"):
+        study.main(["demo", "--log_root", root])
+
+
+def test_a_study_with_a_bad_override_fails_before_training(fake_tools):
+    tmp_path, calls, _ = fake_tools
+    (tmp_path / "studies" / "demo.yaml").write_text(STUDY.replace("multi_critic=false", "multi_critc=false"))
+    with pytest.raises(ConfigError, match="variant 'single'"):
+        study.main(["demo", "--log_root", str(tmp_path / "logs")])
+    assert calls == []
