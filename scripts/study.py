@@ -14,10 +14,12 @@ what it is (task, overrides, seed) and whether train.py finished its budget: a r
 task, overrides or seed is an error; a larger ``minutes`` trains it on.
 
 Resumable: an unfinished run is resumed from its last checkpoint (train.py saves every ``save_interval``
-iterations and on Ctrl-C or SIGTERM: exit 75, the study stops there); an evaluation is skipped once its
-``metrics.json`` is written (``<run>/eval_<study>/``). The summary goes to ``logs/studies/<study>.md`` and is
-printed: per variant, suite and state, the metric's mean over each seed's starts, then the mean and sample
-standard deviation of those over the seeds, and falls/starts summed over every seed.
+iterations, and on Ctrl-C or SIGTERM, which the study passes on and waits out: exit 75, the study stops there; a
+run stopped before its first checkpoint starts again); an evaluation (``<run>/eval_<study>/``, play.py on the
+run's newest checkpoint) is done once per checkpoint and arguments (``study_eval.json`` is written when it has
+finished). The summary goes to ``logs/studies/<study>.md`` and is printed: per variant, suite, state and speed,
+the metric's mean over each seed's runs and starts, then the mean and sample standard deviation of those over
+the seeds, and falls/starts summed over every seed.
 """
 
 from __future__ import annotations
@@ -27,6 +29,8 @@ import glob
 import json
 import math
 import os
+import re
+import signal
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -38,8 +42,8 @@ from cfg.files import write_text  # noqa: E402
 from cfg.loader import ConfigError, closest, from_dict, load_yaml  # noqa: E402
 
 STUDY_DIR = os.path.join(ROOT, "cfg", "studies")
-LOG_ROOT = os.path.join("logs", "studies")
-EXIT_STOPPED = 75  # train.py: stopped by a signal, saved
+LOG_ROOT = os.path.join(ROOT, "logs", "studies")
+EXIT_STOPPED = 75  # train.py: stopped by a signal, saved (128 + N: stopped at once by signal N; --resume goes on)
 
 
 @dataclass(frozen=True)
@@ -119,11 +123,25 @@ def find_folder(log_root: str, run: Run) -> str | None:
     found = sorted(glob.glob(os.path.join(log_root, run.spec.task, f"*_{run.name}")))
     if not found:
         return None
-    recorded = read_record(found[-1])
-    if recorded and {k: recorded.get(k) for k in run.identity} != run.identity:
-        raise ConfigError(f"{found[-1]} is the run '{run.name}' of {recorded}, not of {run.identity}: rename the "
+    folder = found[-1]
+    if not checkpoint(folder):
+        return None  # stopped before its first checkpoint: nothing to resume, the run starts again
+    recorded = read_record(folder)
+    if not recorded:
+        raise ConfigError(f"{folder} holds checkpoints but no study_run.json (not a study's run, or its study was "
+                          f"killed before train.py returned): write study_run.json {json.dumps(run.identity)} into "
+                          "it to adopt it as this run, or move it away")
+    if {k: recorded.get(k) for k in run.identity} != run.identity:
+        raise ConfigError(f"{folder} is the run '{run.name}' of {recorded}, not of {run.identity}: rename the "
                           "variant or move that folder away")
-    return found[-1]
+    return folder
+
+
+def checkpoint(folder: str) -> str | None:
+    """The run folder's newest checkpoint ``model_<it>.pt`` (None: none yet)."""
+    found = [(int(m.group(1)), p) for p in glob.glob(os.path.join(folder, "model_*.pt"))
+             if (m := re.fullmatch(r"model_(\d+)\.pt", os.path.basename(p)))]
+    return max(found)[1] if found else None
 
 
 def read_record(folder: str) -> dict:
@@ -146,33 +164,63 @@ def trained(study: StudyCfg, run: Run) -> bool:
     return bool(record.get("done")) and record.get("minutes", 0) >= study.minutes
 
 
+def call(cmd: list[str]) -> int:
+    """Run a tool to its end: Ctrl-C (which the tool receives too: train.py saves, then exits 75) and SIGTERM
+    (passed on to it) wait until it has stopped, so its files are whole."""
+    child = subprocess.Popen(cmd, cwd=ROOT)
+    previous = signal.signal(signal.SIGTERM, lambda *_: child.send_signal(signal.SIGTERM))
+    try:
+        while True:
+            try:
+                return child.wait()
+            except KeyboardInterrupt:
+                continue  # the child got the same SIGINT: let it save and exit
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def stopped(status: int) -> bool:
+    """train.py / play.py stopped by a signal (its run resumes from its last checkpoint)."""
+    return status == EXIT_STOPPED or status > 128 or status < 0
+
+
 def train(study: StudyCfg, run: Run, log_root: str, dry_run: bool) -> int:
-    """Train (or resume) one run to its budget; its exit status (0 done)."""
+    """Train (or resume) one run to its budget; its exit status (0 done). The run folder records what it is
+    (``study_run.json``) as soon as train.py has returned."""
     cmd = train_command(study, run, log_root)
     print(" ".join(cmd), flush=True)
     if dry_run:
         return 0
-    status = subprocess.call(cmd, cwd=ROOT)
-    run.folder = run.folder or find_folder(log_root, run)
+    status = call(cmd)
+    if run.folder is None:
+        found = sorted(glob.glob(os.path.join(log_root, run.spec.task, f"*_{run.name}")))
+        run.folder = found[-1] if found and checkpoint(found[-1]) else None
     if run.folder is not None:
         write_text(os.path.join(run.folder, "study_run.json"),
                    json.dumps({**run.identity, "minutes": study.minutes, "done": status == 0}, indent=1))
     return status
 
 
-def evaluate(study_name: str, study: StudyCfg, run: Run, dry_run: bool) -> str | None:
-    """The run's protocol records (metrics.json), evaluated once."""
+def evaluate(study_name: str, study: StudyCfg, run: Run, dry_run: bool) -> tuple[str | None, int]:
+    """The run's protocol records (metrics.json) and play.py's exit status. Evaluated once per checkpoint and
+    arguments: ``study_eval.json``, written after play.py finished, names both; a run trained on since, changed
+    arguments or an evaluation that did not finish (play.py writes metrics.json batch by batch) evaluate again."""
     out = os.path.join(run.folder or "<run>", f"eval_{study_name}")
-    metrics = os.path.join(out, "metrics.json")
-    if os.path.isfile(metrics):
-        return metrics
-    policy = ["--checkpoint", run.spec.checkpoint] if run.fixed else ["--run", run.folder or "<run>"]
-    cmd = [sys.executable, os.path.join(ROOT, "play.py"), *policy, "--out", out, "--overwrite", "--no-progress",
-           *study.evaluate]
+    metrics, marker = os.path.join(out, "metrics.json"), os.path.join(out, "study_eval.json")
+    policy = run.spec.checkpoint if run.fixed else (checkpoint(run.folder) if run.folder else None) or "<checkpoint>"
+    done = {"checkpoint": os.path.relpath(os.path.join(ROOT, policy), ROOT), "evaluate": list(study.evaluate)}
+    if os.path.isfile(marker) and os.path.isfile(metrics) and json.load(open(marker)) == done:
+        return metrics, 0
+    cmd = [sys.executable, os.path.join(ROOT, "play.py"), "--checkpoint", policy, "--out", out, "--overwrite",
+           "--no-progress", *study.evaluate]
     print(" ".join(cmd), flush=True)
     if dry_run:
-        return None
-    return metrics if subprocess.call(cmd, cwd=ROOT) == 0 and os.path.isfile(metrics) else None
+        return None, 0
+    status = call(cmd)
+    if status != 0 or not os.path.isfile(metrics):
+        return None, status
+    write_text(marker, json.dumps(done, indent=1))
+    return metrics, 0
 
 
 def metric_value(record: dict, metric: str) -> float | None:
@@ -191,26 +239,32 @@ def mean_sd(values: list[float]) -> tuple[float, float]:
     return mean, sd
 
 
+def cell(means: list[float]) -> str:
+    """``mean +- sd (n)`` of per-seed means; one seed has no spread."""
+    if not means:
+        return "n/a"
+    mean, sd = mean_sd(means)
+    return f"{mean:.4g} +- {sd:.2g} ({len(means)})" if len(means) > 1 else f"{mean:.4g} (1)"
+
+
 def summary(study_name: str, study: StudyCfg, records: dict[tuple[str, int], list[dict]]) -> str:
-    """The study's table: per variant, suite and state, each metric's mean +- sd over seeds (n seeds) of the
-    per-seed means over starts, and falls/starts over all seeds."""
-    head = "| variant | suite | state | " + " | ".join(study.metrics) + " | seeds | falls/starts |"
-    lines = [f"# {study_name}", "", study.description.strip(), "", head, "|" + "---|" * (len(study.metrics) + 5)]
+    """The study's table: per variant, suite, state and speed, each metric's mean +- sample sd over seeds of the
+    per-seed means over that row's runs and starts (in brackets the number of seeds with a value), and
+    falls/starts over all seeds."""
+    head = "| variant | suite | state | speed | " + " | ".join(study.metrics) + " | falls/starts |"
+    lines = [f"# {study_name}", "", study.description.strip(), "", "Each cell: mean +- sd over seeds (seeds).", "",
+             head, "|" + "---|" * (len(study.metrics) + 5)]
+    row = lambda r: (r["suite"], r["state"], r.get("speed"))  # noqa: E731
     for variant in study.variants:
-        keys = sorted({(r["suite"], r["state"]) for (v, _), rs in records.items() if v == variant for r in rs})
-        for suite, state in keys:
-            cells, falls, starts, seeds = [], 0, 0, 0
-            per_seed = {s: [r for r in rs if (r["suite"], r["state"]) == (suite, state)]
-                        for (v, s), rs in records.items() if v == variant}
-            for metric in study.metrics:
-                means = [sum(vals) / len(vals) for rs in per_seed.values()
-                         if (vals := [v for r in rs if (v := metric_value(r, metric)) is not None])]
-                cells.append("n/a" if not means else "{:.4g} +- {:.2g}".format(*mean_sd(means)))
-            for rs in per_seed.values():
-                falls += sum(int(r.get("falls", 0)) for r in rs)
-                starts += len(rs)
-                seeds += bool(rs)
-            lines.append(f"| {variant} | {suite} | {state} | " + " | ".join(cells) + f" | {seeds} | {falls}/{starts} |")
+        keys = sorted({row(r) for (v, _), rs in records.items() if v == variant for r in rs}, key=str)
+        for key in keys:
+            per_seed = [[r for r in rs if row(r) == key] for (v, _), rs in records.items() if v == variant]
+            cells = [cell([sum(vals) / len(vals) for rs in per_seed
+                           if (vals := [x for r in rs if (x := metric_value(r, metric)) is not None])])
+                     for metric in study.metrics]
+            falls, starts = sum(int(r.get("falls", 0)) for rs in per_seed for r in rs), sum(map(len, per_seed))
+            suite, state, speed = key
+            lines.append(f"| {variant} | {suite} | {state} | {speed} | " + " | ".join(cells) + f" | {falls}/{starts} |")
     return "\n".join(lines) + "\n"
 
 
@@ -221,6 +275,7 @@ def main(argv=None) -> int:
     p.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
     p.add_argument("--log_root", default=LOG_ROOT)
     args = p.parse_args(argv)
+    args.log_root = os.path.abspath(args.log_root)  # train.py and play.py run in the repository root
     if args.list or not args.study:
         for name in studies():
             s = load_study(name)
@@ -235,15 +290,18 @@ def main(argv=None) -> int:
         print(f"[{i + 1}/{len(runs)}] {run.name} ({run.spec.task})", flush=True)
         if not trained(study, run):
             status = train(study, run, args.log_root, args.dry_run)
-            if status == EXIT_STOPPED:
+            if stopped(status):
                 print(f"stopped during {run.name}: run the same command again to go on", flush=True)
                 return EXIT_STOPPED
             if status != 0:
                 failed.append(f"{run.name}: train.py exited {status}")
                 continue
-        metrics = evaluate(args.study, study, run, args.dry_run)
+        metrics, status = evaluate(args.study, study, run, args.dry_run)
+        if stopped(status):
+            print(f"stopped while evaluating {run.name}: run the same command again to go on", flush=True)
+            return EXIT_STOPPED
         if metrics is None:
-            failed.append(f"{run.name}: not evaluated") if not args.dry_run else None
+            failed.append(f"{run.name}: not evaluated (play.py exited {status})") if not args.dry_run else None
             continue
         records[(run.variant, run.seed)] = json.load(open(metrics))
     if not args.dry_run:

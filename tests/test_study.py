@@ -25,23 +25,30 @@ metrics: [dr, ee_jerk]
 """
 
 
-def rec(suite, dr, falls=0, jerk=None, state="standing"):
-    return {"suite": suite, "state": state, "dr": dr, "ee_jerk": jerk, "falls": falls}
+def rec(suite, dr, falls=0, jerk=None, state="standing", speed=0.1):
+    return {"suite": suite, "state": state, "speed": speed, "dr": dr, "ee_jerk": jerk, "falls": falls}
 
 
 def test_summary_is_the_spread_over_seeds_of_the_per_seed_means():
     """multi, linear: seed 1 has dr 0.01 and 0.03 (mean 0.02), seed 2 has 0.04 -> mean 0.03, sample sd
     sqrt((0.01^2 + 0.01^2) / 1) = 0.0141; one fall in three starts. The jerk is None in seed 1 (no window) and
-    5.0 in seed 2: one seed's value, sd 0. A suite a variant never ran gets no row."""
+    5.0 in seed 2: one seed's value, no spread. Another speed is another row; a suite a variant never ran gets
+    no row."""
     cfg = study.StudyCfg(description="d", variants={"multi": study.VariantCfg("t")}, seeds=(1, 2), minutes=1.0,
                          evaluate=(), metrics=("dr", "ee_jerk"))
-    records = {("multi", 1): [rec("linear", 0.01), rec("linear", 0.03, falls=1)],
+    records = {("multi", 1): [rec("linear", 0.01), rec("linear", 0.03, falls=1), rec("linear", 0.5, speed=0.05)],
                ("multi", 2): [rec("linear", 0.04, jerk=5.0)]}
     table = study.summary("s", cfg, records)
-    row = next(line for line in table.splitlines() if line.startswith("| multi | linear"))
-    assert row == "| multi | linear | standing | 0.03 +- 0.014 | 5 +- 0 | 2 | 1/3 |"
+    rows = [line for line in table.splitlines() if line.startswith("| multi | linear")]
+    assert rows == ["| multi | linear | standing | 0.05 | 0.5 (1) | n/a | 0/1 |",
+                    "| multi | linear | standing | 0.1 | 0.03 +- 0.014 (2) | 5 (1) | 1/3 |"]
     assert study.mean_sd([0.02, 0.04]) == pytest.approx((0.03, math.sqrt(2e-4)))
     assert "circle" not in table
+
+
+def test_a_signal_stop_ends_the_study_and_an_error_does_not():
+    assert study.stopped(study.EXIT_STOPPED) and study.stopped(130) and study.stopped(143) and study.stopped(-9)
+    assert not study.stopped(0) and not study.stopped(1) and not study.stopped(2)
 
 
 def test_a_dotted_metric_reads_one_foot_of_a_per_foot_record():
@@ -61,24 +68,27 @@ def fake_tools(tmp_path, monkeypatch):
     monkeypatch.setattr(study, "STUDY_DIR", str(studies))
     calls, state = [], {"stop_once": False}
 
-    def call(cmd, cwd=None):
+    def call(cmd):
         calls.append(cmd)
         if cmd[1].endswith("train.py"):
             if "--resume" not in cmd:
                 root, name = cmd[cmd.index("--log_root") + 1], cmd[cmd.index("--run_name") + 1]
-                os.makedirs(os.path.join(root, "anymal_d_arm_stand_cpu", f"2026-01-01_00-00-00_{name}"))
+                folder = os.path.join(root, "anymal_d_arm_stand_cpu", f"2026-01-01_00-00-00_{name}")
+                os.makedirs(folder)
+                open(os.path.join(folder, "model_50.pt"), "w").close()
             if state["stop_once"]:
                 state["stop_once"] = False
                 return study.EXIT_STOPPED
             return 0
-        out = cmd[cmd.index("--out") + 1]
+        out, ckpt = cmd[cmd.index("--out") + 1], cmd[cmd.index("--checkpoint") + 1]
+        assert os.path.basename(ckpt) == "model_50.pt"  # the run's newest checkpoint
         os.makedirs(out, exist_ok=True)
-        seed = int(cmd[cmd.index("--run") + 1].rsplit("_s", 1)[1])
+        seed = int(os.path.basename(os.path.dirname(ckpt)).rsplit("_s", 1)[1])
         with open(os.path.join(out, "metrics.json"), "w") as f:
             json.dump([rec("linear", 0.01 * seed)], f)
-        return 0
+        return state.get("play_status", 0)
 
-    monkeypatch.setattr(study.subprocess, "call", call)
+    monkeypatch.setattr(study, "call", call)
     return tmp_path, calls, state
 
 
@@ -101,7 +111,13 @@ def test_a_study_trains_each_run_once_and_resumes_a_stopped_one(fake_tools, caps
     assert study.main(["demo", "--log_root", root]) == 0
     assert calls == []  # all trained and evaluated: nothing runs again
     summary = open(os.path.join(root, "demo.md")).read()
-    assert "| single | linear | standing | 0.015 +- 0.0071 | n/a | 2 | 0/2 |" in summary
+    assert "| single | linear | standing | 0.1 | 0.015 +- 0.0071 (2) | n/a | 0/2 |" in summary
+    # trained on: a newer checkpoint is evaluated again; a failed evaluation's metrics.json is not taken
+    folder = os.path.join(root, "anymal_d_arm_stand_cpu", "2026-01-01_00-00-00_multi_s2")
+    os.rename(os.path.join(folder, "model_50.pt"), os.path.join(folder, "model_60.pt"))
+    state["play_status"] = 1
+    with pytest.raises(AssertionError):  # the fake play.py checks which checkpoint it is given
+        study.main(["demo", "--log_root", root])
 
 
 def test_a_run_name_taken_by_another_spec_is_an_error(fake_tools):
@@ -109,10 +125,21 @@ def test_a_run_name_taken_by_another_spec_is_an_error(fake_tools):
     root = str(tmp_path / "logs")
     folder = os.path.join(root, "anymal_d_arm_stand_cpu", "2026-01-01_00-00-00_multi_s1")
     os.makedirs(folder)
+    open(os.path.join(folder, "model_50.pt"), "w").close()
+    with pytest.raises(ConfigError, match="holds checkpoints but no study_run.json"):  # whose is it?
+        study.main(["demo", "--log_root", root])
     with open(os.path.join(folder, "study_run.json"), "w") as f:
         json.dump({"task": "anymal_d_arm_stand_cpu", "overrides": ["env.rewards.mani.scale=5"], "seed": 1}, f)
     with pytest.raises(ConfigError, match="is the run 'multi_s1' of"):
         study.main(["demo", "--log_root", root])
+
+
+def test_a_run_stopped_before_its_first_checkpoint_starts_again(fake_tools):
+    tmp_path, calls, _ = fake_tools
+    root = str(tmp_path / "logs")
+    os.makedirs(os.path.join(root, "anymal_d_arm_stand_cpu", "2025-01-01_00-00-00_multi_s1"))  # no checkpoint
+    assert study.main(["demo", "--log_root", root]) == 0
+    assert "--run_name" in calls[0] and "--resume" not in calls[0]
 
 
 def test_a_study_with_a_bad_override_fails_before_training(fake_tools):

@@ -3,6 +3,7 @@
 # stand recipe (15 min).
 description: "each reward group's scale x1 / x5 / x10, single vs multi critic, stand recipe"
 minutes: 15
+train_args: [--max_iterations, "100000"]  # equal wall time: the recipe's 751-iteration cap (about 15 min here) off
 seeds: [1, 2, 3]
 variants:
   multi: {task: anymal_d_arm_stand_cpu}

@@ -2,6 +2,7 @@
 # reward group (the shipped recipe's), the same schedule otherwise; scored by the protocol (32 random starts).
 description: "single vs multi critic on the stand recipe, 15 min each"
 minutes: 15
+train_args: [--max_iterations, "100000"]  # equal wall time: the recipe's 751-iteration cap (about 15 min here) off
 seeds: [1, 2, 3]
 variants:
   multi: {task: anymal_d_arm_stand_cpu}

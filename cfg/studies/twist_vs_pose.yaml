@@ -4,6 +4,7 @@
 # the workspace sweep, standing, 32 random starts per path.
 description: "twist vs pose commands: the stand recipe observing the twist or the next waypoint's pose"
 minutes: 15
+train_args: [--max_iterations, "100000"]  # equal wall time: the recipe's 751-iteration cap (about 15 min here) off
 seeds: [1, 2, 3]
 variants:
   multi: {task: anymal_d_arm_stand_cpu}
