@@ -83,7 +83,8 @@ def test_viewer_without_display_says_so(checkpoint, capsys, monkeypatch):
 def test_same_starts_give_the_same_records_across_invocations(tmp_path):
     """The shipped policy, two invocations, and a third whose batch holds other runs too: start k is the same
     initial state, and the records are the same (bit for bit; in another batch to float32 rounding, which the
-    finite-difference velocities amplify to ~1e-4 relative: kernels round differently for other batch sizes)."""
+    finite-difference velocities amplify to ~1e-4 relative: kernels round differently for other batch sizes; the
+    jerk's third difference amplifies it ten times more, 1.3e-3 measured)."""
     args = ["--max-duration", "7.2", "--starts", "2", "--no-progress"]
     outs = []
     for k, suites in enumerate(("circle", "circle", "semicircle,circle")):
@@ -94,7 +95,10 @@ def test_same_starts_give_the_same_records_across_invocations(tmp_path):
     assert len(outs[0]) == 6
     for key, rec in outs[0].items():
         numbers = {k for k, v in rec.items() if isinstance(v, float)}
-        assert {k: outs[2][key][k] for k in numbers} == pytest.approx({k: rec[k] for k in numbers}, rel=1e-3), key
+        jerk = {"ee_jerk", "ee_jerk_rmse"} & numbers
+        assert {k: outs[2][key][k] for k in numbers - jerk} == pytest.approx(
+            {k: rec[k] for k in numbers - jerk}, rel=1e-3), key
+        assert {k: outs[2][key][k] for k in jerk} == pytest.approx({k: rec[k] for k in jerk}, rel=1e-2), key
         assert {k: v for k, v in outs[2][key].items() if k not in numbers} == {
             k: v for k, v in rec.items() if k not in numbers}
     first, second = outs[0][("circle_standing_0.1", 0)], outs[0][("circle_standing_0.1", 1)]
