@@ -393,7 +393,7 @@ train:
   num_steps_per_env: 24
   max_iterations: 5988
   save_interval: 50
-  max_minutes: 455.0
+  max_minutes: 480.0
   seed: 0
   device: cpu
   torch_threads: 1
