@@ -120,12 +120,9 @@ def find_folder(log_root: str, run: Run) -> str | None:
     checkpoint's evaluations go to ``<log_root>/<task>/<run name>``."""
     if run.fixed:
         return os.path.join(log_root, run.spec.task, run.name)
-    found = sorted(glob.glob(os.path.join(log_root, run.spec.task, f"*_{run.name}")))
-    if not found:
+    folder = newest_started(log_root, run)
+    if folder is None:
         return None
-    folder = found[-1]
-    if not checkpoint(folder):
-        return None  # stopped before its first checkpoint: nothing to resume, the run starts again
     recorded = read_record(folder)
     if not recorded:
         raise ConfigError(f"{folder} holds checkpoints but no study_run.json (not a study's run, or its study was "
@@ -135,6 +132,13 @@ def find_folder(log_root: str, run: Run) -> str | None:
         raise ConfigError(f"{folder} is the run '{run.name}' of {recorded}, not of {run.identity}: rename the "
                           "variant or move that folder away")
     return folder
+
+
+def newest_started(log_root: str, run: Run) -> str | None:
+    """The newest folder of the run's name that holds a checkpoint (one stopped before its first checkpoint has
+    nothing to resume: the run starts again)."""
+    found = sorted(glob.glob(os.path.join(log_root, run.spec.task, f"*_{run.name}")))
+    return found[-1] if found and checkpoint(found[-1]) else None
 
 
 def checkpoint(folder: str) -> str | None:
@@ -192,9 +196,7 @@ def train(study: StudyCfg, run: Run, log_root: str, dry_run: bool) -> int:
     if dry_run:
         return 0
     status = call(cmd)
-    if run.folder is None:
-        found = sorted(glob.glob(os.path.join(log_root, run.spec.task, f"*_{run.name}")))
-        run.folder = found[-1] if found and checkpoint(found[-1]) else None
+    run.folder = run.folder or newest_started(log_root, run)
     if run.folder is not None:
         write_text(os.path.join(run.folder, "study_run.json"),
                    json.dumps({**run.identity, "minutes": study.minutes, "done": status == 0}, indent=1))
