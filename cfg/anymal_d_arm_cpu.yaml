@@ -129,8 +129,24 @@ stages:  # settings a running env cannot change (envs/tasks.py); each goes on un
       train.max_minutes: 480.0  # the recipe's budget: v7's 360 min and 120 more
   - name: hard_pushes  # once the plant is learned: pushes of U(+-0.7 m/s) per axis (up to 1 m/s) every 3-6 s
     #                   (the evaluation's hardest: 1 m/s every 3 s; U(+-1) per axis made 50-65 % of the episodes end
-    #                   in a fall for 200 iterations and stalled the terrain curriculum: docs/results/walk_and_reach.md)
+    #                   in a fall for 200 iterations and stalled the terrain curriculum:
+    #                   docs/results/walk_and_reach_plant.md)
     start_iteration: 6200
     overrides:
       env.randomization.push_lin_vel: 0.7
       env.randomization.push_interval_range: [3.0, 6.0]
+  - name: push_recovery  # past the 8 h budget (480 min at 7539; this stage's 120 more are over it): the
+    #                   evaluation's pushes (1 m/s in a random direction, here every 3-5 s), a standing env's feet
+    #                   off the contact schedule for 1 s after a push (free to step: at 7539 47 of 96 standing runs
+    #                   fell under 1 m/s pushes), an EE velocity kernel against the walking gait's EE shake (the
+    #                   protocol's dr_dot: 0.22-0.34 m/s at 7539; the position kernels see a 0.2 m/s shake as 4 mm
+    #                   per step), the hind feet's swing kernel twice as heavy (they lift 53-71 % of the command)
+    start_iteration: 7540
+    overrides:
+      env.randomization.push_lin_speed: 1.0
+      env.randomization.push_interval_range: [3.0, 5.0]
+      env.rewards.cs.terms.feet_contact_schedule.params: {s_force: 1.0, s_height: 0.05, s_slip: 0.01, free_after_push: 1.0}
+      env.rewards.cs.terms.feet_air_time_variance.params: {max_time: 0.5, free_after_push: 1.0}
+      env.rewards.cs.terms.feet_swing_height_fine.weight: 2.0
+      env.rewards.mani.terms.ee_path_vel_exp: {weight: 2.0, params: {s: 0.01}}
+      train.max_minutes: 600.0

@@ -163,7 +163,7 @@ class LocoManipEnv:
         actions = actions.to(self.device)
         bad_action = bad_actions(actions, self.cfg.actions.sigma)
         actions = self.action.observed(torch.where(bad_action.unsqueeze(-1), 0.0, actions))
-        self.buffers.begin_step(actions, self.robot)
+        self.buffers.begin_step(actions, self.robot, self.commands.ee.waypoint_pos)
         targets = self.action.targets(actions, self.robot.joint_pos)
         self.randomization.step()
         # 2. physics (the targets that reach the drives this step: mdp.actions.TargetDelay)

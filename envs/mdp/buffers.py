@@ -1,6 +1,7 @@
 """State that reward and observation terms read, beyond the robot state. Written in two stages of the step
-(and at reset): stage 1 records what the step starts from (``begin_step``: the action a_t and the EE pose the
-current twist command was made from), stage 4 what the step did (``update``: contact timers, joint history).
+(and at reset): stage 1 records what the step starts from (``begin_step``: the action a_t, the EE pose the
+current twist command was made from and the waypoint it aims at), stage 4 what the step did (``update``: contact
+timers, joint history).
 
 Foot contact timers follow the usual convention: a foot is in contact when the vertical contact force on
 it exceeds ``contact_force`` [N];
@@ -18,7 +19,8 @@ from ..scene import RobotData
 
 
 class MdpBuffers:
-    """Contact timers, joint-position history, last actions and the previous EE pose (N envs)."""
+    """Contact timers, joint-position history, last actions, the previous EE pose and the last two waypoints
+    (N envs)."""
 
     def __init__(self, num_envs: int, num_joints: int, num_feet: int, history_length: int, contact_force: float,
                  device: torch.device):
@@ -38,14 +40,21 @@ class MdpBuffers:
         self.prev_ee_quat_t = zeros(n, 4)
         self.prev_ee_quat_t[:, 0] = 1.0
         self.prev_joint_pos = zeros(n, num_joints)
+        # the waypoint (in T) the twist command of this step aims at, and the previous step's: the path's velocity
+        # (waypoint_pos_t - prev_waypoint_pos_t) / dt
+        self.waypoint_pos_t = zeros(n, 3)
+        self.prev_waypoint_pos_t = zeros(n, 3)
 
-    def begin_step(self, actions: torch.Tensor, robot: RobotData) -> None:
+    def begin_step(self, actions: torch.Tensor, robot: RobotData, waypoint_pos_t: torch.Tensor) -> None:
         """Stage 1: a_{t-1} <- a_t, a_t <- actions; the EE pose (in T) before the physics step, from which the
-        current twist command was computed (read by the tracking rewards and metrics)."""
+        current twist command was computed, and the waypoint it aims at (read by the tracking rewards and
+        metrics)."""
         self.prev_actions.copy_(self.actions)
         self.actions.copy_(actions)
         self.prev_ee_pos_t = robot.ee_pos_t.clone()
         self.prev_ee_quat_t = robot.ee_quat_t.clone()
+        self.prev_waypoint_pos_t = self.waypoint_pos_t
+        self.waypoint_pos_t = waypoint_pos_t.clone()
 
     def update(self, robot: RobotData, dt: float) -> None:
         """Stage 4: contact timers and the joint-position history, from the new state."""
@@ -74,3 +83,5 @@ class MdpBuffers:
         self.prev_joint_pos[ids] = robot.joint_pos[ids]
         self.prev_ee_pos_t[ids] = robot.ee_pos_t[ids]
         self.prev_ee_quat_t[ids] = robot.ee_quat_t[ids]
+        # a new episode's path starts at its EE: its first step's path velocity is the twist toward the waypoint
+        self.waypoint_pos_t[ids] = robot.ee_pos_t[ids]

@@ -129,6 +129,13 @@ def ee_orient_exp(env: "LocoManipEnv", s: float = 0.01) -> torch.Tensor:
     return phi(errors.ee_step_error(env)[1], s)
 
 
+def ee_path_vel_exp(env: "LocoManipEnv", s: float = 0.01) -> torch.Tensor:
+    """Phi((r_EE,t - r_EE,t-1) / dt - (p_t - p_t-1) / dt): the EE velocity against the path's (waypoints p),
+    task frame [m/s] (mdp.errors); the protocol's dr_dot, which the position kernels barely see (a 0.2 m/s
+    shake is 4 mm per 50 Hz step: Phi(4 mm, 0.001) = 0.98). Not in the paper."""
+    return phi(errors.ee_path_vel_error(env), s)
+
+
 def undesired_arm_contacts(env: "LocoManipEnv", threshold: float = 1.0) -> torch.Tensor:
     """Number of arm links in contact (ground, torso or legs) above ``threshold`` [N]."""
     return (env.robot.arm_contact_force > threshold).sum(dim=-1).float()
@@ -178,8 +185,9 @@ def action_out_of_range(env: "LocoManipEnv", joints: Joints = "arm") -> torch.Te
 
 # -------------------------------------------------------------------------------- contact schedule
 def feet_contact_schedule(env: "LocoManipEnv", s_force: float = 1.0, s_height: float = 0.05,
-                          s_slip: float = 0.01, threshold: float = 1.0) -> torch.Tensor:
-    """sum_f (1 - C_f) Phi(F_f, s_force) Phi(h_hat_f - h_f, s_height) + sum_f C_f [F_f,z > threshold] Phi(v_f,xy, s_slip).
+                          s_slip: float = 0.01, threshold: float = 1.0, free_after_push: float = 0.0) -> torch.Tensor:
+    """sum_f (1 - C_f) Phi(F_f, s_force) Phi(h_hat_f - h_f, s_height) + sum_f C_f [F_f,z > threshold] Phi(v_f,xy, s_slip),
+    times ``_on_schedule`` (0 for a standing env pushed less than ``free_after_push`` s ago).
 
     Swing feet are rewarded for no force and the commanded height; stance feet for being loaded without
     slipping. F [N], h [m], v [m/s].
@@ -187,7 +195,15 @@ def feet_contact_schedule(env: "LocoManipEnv", s_force: float = 1.0, s_height: f
     desired = env.commands.gait.desired_contact  # C_f (N, F)
     loaded = (env.robot.foot_force_w[..., 2] > threshold).float()
     stance = desired * loaded * phi(env.robot.foot_vel_w[..., :2], s_slip)
-    return _swing_per_foot(env, s_force, s_height).sum(dim=-1) + stance.sum(dim=-1)
+    schedule = _swing_per_foot(env, s_force, s_height).sum(dim=-1) + stance.sum(dim=-1)
+    return schedule * _on_schedule(env, free_after_push)
+
+
+def _on_schedule(env: "LocoManipEnv", free_after_push: float) -> torch.Tensor:
+    """(N,) 1 where the contact schedule binds; 0 where the env's gait has no swing phase (the stand gait) and
+    its torso was pushed less than ``free_after_push`` [s] ago: its feet may step to recover (0: never free)."""
+    pushed = env.randomized.push_age < free_after_push
+    return (~(pushed & ~env.commands.gait.stepping)).float()
 
 
 def feet_swing_height_exp(env: "LocoManipEnv", s_height: float, s_force: float = 1.0) -> torch.Tensor:
@@ -204,11 +220,12 @@ def _swing_per_foot(env: "LocoManipEnv", s_force: float, s_height: float) -> tor
     return (1 - env.commands.gait.desired_contact) * force * phi_scalar(height_error, s_height)
 
 
-def feet_air_time_variance(env: "LocoManipEnv", max_time: float = 0.5) -> torch.Tensor:
-    """Var_f(last air time) + Var_f(last contact time), times clipped at ``max_time`` [s^2]."""
+def feet_air_time_variance(env: "LocoManipEnv", max_time: float = 0.5, free_after_push: float = 0.0) -> torch.Tensor:
+    """Var_f(last air time) + Var_f(last contact time), times clipped at ``max_time`` [s^2]; times
+    ``_on_schedule`` (a recovery step of a pushed standing env is not penalised)."""
     air = env.buffers.last_air_time.clamp(max=max_time)
     contact = env.buffers.last_contact_time.clamp(max=max_time)
-    return air.var(dim=-1) + contact.var(dim=-1)
+    return (air.var(dim=-1) + contact.var(dim=-1)) * _on_schedule(env, free_after_push)
 
 
 def feet_air_time(env: "LocoManipEnv") -> torch.Tensor:

@@ -9,6 +9,7 @@ import envs
 from cfg import TASKS
 from envs.tasks import load_task
 from envs import lie
+from envs.mdp import errors
 from envs.env import LocoManipEnv
 
 POLICY = ["joint_pos_history", "projected_gravity", "base_lin_vel", "base_ang_vel", "joint_pos", "joint_vel", "actions",
@@ -287,6 +288,22 @@ def test_tracking_metrics_are_the_errors_the_rewards_see():
     assert log["metrics/ee_pos_error"].item() == pytest.approx(0.05, abs=1e-5)
     assert log["metrics/ee_orient_error"].item() == pytest.approx(0.3, abs=1e-5)
     assert log["metrics/base_vel_error"].item() == pytest.approx(0.5, abs=1e-5)
+
+
+def test_the_path_velocity_error_reads_the_waypoints_of_two_consecutive_commands():
+    """After two steps the buffers hold the waypoints the two commands aimed at, and the error is the measured
+    EE step minus the waypoint step, over dt (the protocol's dr_dot per step)."""
+    env = make_env(n=2)
+    zero = torch.zeros(2, env.num_actions)
+    waypoints, ee = [], [env.robot.ee_pos_t.clone()]
+    for _ in range(2):
+        waypoints.append(env.commands.ee.waypoint_pos.clone())
+        env.step(zero)
+        ee.append(env.robot.ee_pos_t.clone())
+    torch.testing.assert_close(env.buffers.waypoint_pos_t, waypoints[1])
+    torch.testing.assert_close(env.buffers.prev_waypoint_pos_t, waypoints[0])
+    expected = ((ee[2] - ee[1]) - (waypoints[1] - waypoints[0])) / env.step_dt
+    torch.testing.assert_close(errors.ee_path_vel_error(env), expected)
 
 
 def test_configured_default_arm_pose_is_the_reset_pose_and_the_observation_reference():

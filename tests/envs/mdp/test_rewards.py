@@ -41,6 +41,8 @@ def make_env(**over):
         prev_actions=torch.zeros(n, 18),
         prev_ee_pos_t=torch.tensor([[0.5, 0.0, 0.3], [0.5, 0.0, 0.3]]),
         prev_ee_quat_t=unit.clone(),
+        waypoint_pos_t=torch.tensor([[0.512, 0.0, 0.3], [0.5, 0.0, 0.3]]),
+        prev_waypoint_pos_t=torch.tensor([[0.5, 0.0, 0.3], [0.5, 0.0, 0.3]]),
         last_air_time=torch.tensor([[0.2, 0.4, 0.6, 0.4], [0.0] * 4]),
         last_contact_time=torch.tensor([[1.0, 1.0, 1.0, 1.0], [0.1, 0.2, 0.3, 0.4]]),
         first_contact=torch.tensor([[True, False, True, False], [False] * 4]),
@@ -52,7 +54,9 @@ def make_env(**over):
         gait=NS(desired_contact=torch.ones(n, 4), swing_height=torch.zeros(n, 4),
                 stepping=torch.tensor([True, False])),
     )
-    env = NS(robot=robot, buffers=buffers, commands=commands, terminated=torch.tensor([False, True]),
+    randomized = NS(push_age=torch.tensor([1e9, 1e9]))  # [s] since the last push: none yet
+    env = NS(robot=robot, buffers=buffers, commands=commands, randomized=randomized,
+             terminated=torch.tensor([False, True]),
              step_dt=DT, scene=NS(robot=NS(nominal_base_height=0.538), joint_ids=JOINT_IDS.__getitem__))
     for k, v in over.items():
         setattr(env, k, v)
@@ -97,6 +101,14 @@ def test_term_values(term, params, expected):
     torch.testing.assert_close(value, torch.tensor(expected, dtype=torch.float32), rtol=1e-5, atol=1e-6)
 
 
+def test_ee_path_vel_exp():
+    """Env 0: the EE moved 0.01 m in 0.02 s (0.5 m/s), the path 0.012 m (0.6 m/s) -> |e_v| = 0.1 m/s,
+    exp(-0.01 / 0.01); env 1: neither moved -> 1. (Float32 differences of positions near 0.5 m: ~1e-5
+    relative.)"""
+    value = R.ee_path_vel_exp(make_env(), s=0.01)
+    torch.testing.assert_close(value, torch.tensor([E(-1.0), 1.0]), rtol=1e-4, atol=1e-6)
+
+
 def test_feet_contact_schedule():
     env = make_env()
     # env 0: LF swings (C=0) at the desired height 0.05 with no force -> 1 * 1;
@@ -116,6 +128,24 @@ def test_feet_contact_schedule():
     env.robot.foot_force_w[0, 0, 2] = 3.0
     value = R.feet_contact_schedule(env, s_force=1.0, s_height=0.05, s_slip=0.01, threshold=1.0)
     torch.testing.assert_close(value[0], torch.tensor(E(-9.0) + E(-1.0) + 1.0))
+
+
+def test_a_pushed_standing_env_is_off_its_contact_schedule_for_free_after_push_seconds():
+    """Env 0 walks (its gait steps), env 1 stands; both have four loaded, still feet (4 stance rewards of 1) and
+    the air-time variances of test_term_values. Pushed 0.1 s ago with free_after_push 0.5 s, the standing env's
+    schedule and variance are 0, the walking env's unchanged; 0.6 s after the push, or with free_after_push 0
+    (the default), both count."""
+    env = make_env()
+    env.robot.foot_force_w[..., 2] = 50.0
+    schedule = lambda **kw: R.feet_contact_schedule(env, s_force=1.0, s_height=0.05, s_slip=0.01, **kw)  # noqa: E731
+    variance = lambda **kw: R.feet_air_time_variance(env, max_time=0.5, **kw)  # noqa: E731
+    env.randomized.push_age = torch.tensor([0.1, 0.1])
+    torch.testing.assert_close(schedule(free_after_push=0.5), torch.tensor([4.0, 0.0]))
+    torch.testing.assert_close(variance(free_after_push=0.5), torch.tensor([0.0475 / 3, 0.0]))
+    torch.testing.assert_close(schedule(), torch.tensor([4.0, 4.0]))
+    env.randomized.push_age = torch.tensor([0.6, 0.6])
+    torch.testing.assert_close(schedule(free_after_push=0.5), torch.tensor([4.0, 4.0]))
+    torch.testing.assert_close(variance(free_after_push=0.5), torch.tensor([0.0475 / 3, 0.05 / 3]))
 
 
 def test_feet_swing_height_exp_scores_the_swing_feet_alone():

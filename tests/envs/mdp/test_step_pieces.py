@@ -106,3 +106,18 @@ def test_contact_and_air_time_timers_over_time():
         ([True, True], [True, False], 0.0, 0.02, 0.04, 0.02, 0.08),  # touch-down after 0.04 s in the air
         ([True, True], [False, False], 0.0, 0.04, 0.04, 0.02, 0.1),
     ]
+
+
+def test_waypoint_buffers_give_the_path_step_from_the_episode_start():
+    """At reset the path starts at the EE (0.5, 0, 0.3); each step's begin_step shifts the waypoints: the
+    first step's path step is waypoint - EE, the next ones waypoint to waypoint."""
+    buffers = MdpBuffers(1, 1, 4, 2, contact_force=1.0, device=torch.device("cpu"))
+    ee = torch.tensor([[0.5, 0.0, 0.3]])
+    robot = NS(foot_force_w=torch.zeros(1, 4, 3), joint_pos=torch.zeros(1, 1), ee_pos_t=ee,
+               ee_quat_t=torch.tensor([[1.0, 0, 0, 0]]))
+    buffers.reset(torch.tensor([0]), robot)
+    steps = []
+    for wp in ([0.51, 0.0, 0.3], [0.52, 0.01, 0.3]):
+        buffers.begin_step(torch.zeros(1, 1), robot, torch.tensor([wp]))
+        steps.append((buffers.waypoint_pos_t - buffers.prev_waypoint_pos_t)[0].tolist())
+    torch.testing.assert_close(torch.tensor(steps), torch.tensor([[0.01, 0.0, 0.0], [0.01, 0.01, 0.0]]))
