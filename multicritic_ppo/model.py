@@ -83,3 +83,10 @@ class MultiCriticModel(MLPModel):
         if self.batched:
             return self.critics(latent).squeeze(-1)
         return torch.cat([critic(latent) for critic in self.critics], dim=-1)
+
+    def critic_parameters(self, g: int) -> list[tuple[nn.Parameter, int | None]]:
+        """Critic g's parameters as (parameter, index): in the batched layout each stacked tensor with g (its
+        slice), else critic g's own tensors with None (the whole tensor)."""
+        if self.batched:
+            return [(p, g) for p in (*self.critics.weights, *self.critics.biases)]
+        return [(p, None) for p in self.critics[g].parameters()]

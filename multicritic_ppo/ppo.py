@@ -19,7 +19,10 @@ gradient clipping and all-reduce, ``save`` / ``load``, ``construct_algorithm`` -
   * ``process_env_step``: records the (N, G) group rewards and bootstraps each group with its own critic;
   * ``compute_returns``: per-group GAE and the (weighted) sum of the per-group normalised advantages;
   * ``update``: calls ``PPO.update`` unchanged (and reports the KL the whole update moved the policy by,
-    ``update_kl``). Its value term is the mean of the clipped squared error over
+    ``update_kl``, and each critic's gradient norm before rsl-rl clips all critics together to
+    ``max_grad_norm``: ``Critics/grad_norm_<name>``, and that clip's factor ``Critics/clip_coef`` =
+    mean over mini-batches of min(1, max_grad_norm / (sqrt(sum_g |grad_g|^2) + 1e-6)): a critic whose loss
+    grows, e.g. under a scaled reward group, shrinks every other critic's step). Its value term is the mean of the clipped squared error over
     the (B, G) values, i.e. (1/G) sum_g L_g, so the coefficient it uses is ``value_loss_coef * G``, which
     makes the term value_loss_coef * L_V. Each critic's own L_g is recorded for logging by a forward hook
     on the critic during the update (the values of the very forward pass the loss is computed from) and the
@@ -132,17 +135,19 @@ class MultiCriticPPO(PPO):
         add each group's mean step reward, return and advantage spread over the rollout."""
         stats = self.group_stats()  # before PPO.update clears the storage
         self._value_loss_sums = torch.zeros(self.num_groups)
+        grads = CriticGradNorms(self._raw_critic, self.optimizer, self.max_grad_norm)
         hook = self._raw_critic.register_forward_hook(self._record_value_losses)  # only while updating
         try:
             losses, upstream_stats = super().update()
             per_critic = self._value_loss_sums / (self.num_learning_epochs * self.num_mini_batches)
         finally:
             hook.remove()
+            grads.remove()
             self._value_loss_sums = None
             self.storage.current_batch = None
         losses["value"] = float(per_critic.sum())
         losses.update({f"value_{name}": float(per_critic[g]) for g, name in enumerate(self.group_names)})
-        return losses, {**upstream_stats, **stats, "Policy/update_kl": self.update_kl()}
+        return losses, {**upstream_stats, **stats, **grads.stats(self.group_names), "Policy/update_kl": self.update_kl()}
 
     @torch.no_grad()
     def update_kl(self) -> float:
@@ -195,3 +200,45 @@ class MultiCriticPPO(PPO):
         cfg["algorithm"] = {**cfg["algorithm"], "group_names": names}
         cfg["critic"] = {**cfg["critic"], "num_critics": len(names)}
         return PPO.construct_algorithm(obs, env, cfg, device)
+
+
+class CriticGradNorms:
+    """Each critic's gradient norm |grad_g| per optimizer step, read before rsl-rl's clip: every critic
+    parameter's post-accumulate-grad hook adds its squared gradient (its critic's slice of a batched tensor) to
+    the step's (G,) sums as backward produces it; the optimizer's step pre-hook, which runs after the clip,
+    closes the step. ``remove`` takes the hooks off."""
+
+    def __init__(self, critic: MultiCriticModel, optimizer: torch.optim.Optimizer, max_grad_norm: float | None):
+        self.max_grad_norm = max_grad_norm
+        self.num, self.device = critic.num_critics, next(critic.parameters()).device
+        self.sums = torch.zeros(self.num, device=self.device)  # this step's sum_params |grad|^2 per critic
+        self.norms: list[torch.Tensor] = []  # (G,) per finished step
+        self.handles = [optimizer.register_step_pre_hook(self._close_step)]
+        for g in range(self.num):
+            for param, index in critic.critic_parameters(g):
+                self.handles.append(param.register_post_accumulate_grad_hook(self._adder(g, index)))
+
+    def _adder(self, g: int, index: int | None):
+        def add(param: torch.Tensor) -> None:
+            grad = param.grad if index is None else param.grad[index]
+            self.sums[g] += grad.detach().float().pow(2).sum()
+        return add
+
+    def _close_step(self, optimizer, args, kwargs) -> None:
+        self.norms.append(self.sums.sqrt())
+        self.sums = torch.zeros(self.num, device=self.device)
+
+    def remove(self) -> None:
+        for handle in self.handles:
+            handle.remove()
+
+    def stats(self, names: list[str]) -> dict[str, float]:
+        """Means over the update's steps: ``Critics/grad_norm_<name>`` and ``Critics/clip_coef``."""
+        if not self.norms:
+            return {}
+        norms = torch.stack(self.norms).cpu()  # (steps, G)
+        out = {f"Critics/grad_norm_{name}": float(norms[:, g].mean()) for g, name in enumerate(names)}
+        if self.max_grad_norm is not None:
+            total = norms.pow(2).sum(dim=1).sqrt()
+            out["Critics/clip_coef"] = float((self.max_grad_norm / (total + 1e-6)).clamp(max=1.0).mean())
+        return out

@@ -7,8 +7,9 @@ hooks:
     teacher's last iteration (``curriculum_offset``, kept in the checkpoint): the student learns, and is
     evaluated, on the commands, frames and terminations the teacher ended its training with;
   * per-group logs come from ``MultiCriticPPO``: ``Groups/<name>/{step_reward,return,advantage_std,
-    episode_reward}``, ``Loss/value_<name>`` and ``Policy/update_kl`` beside rsl-rl's usual logs; the env's
-    curriculum state comes through its ``extras["log"]``; ``Perf/rss_mb`` is the resident memory of the process;
+    episode_reward}``, ``Loss/value_<name>``, ``Critics/grad_norm_<name>``, ``Critics/clip_coef`` and
+    ``Policy/update_kl`` beside rsl-rl's usual logs; the env's curriculum state comes through its
+    ``extras["log"]``; ``Perf/rss_mb`` is the resident memory of the process;
   * an interrupted run (Ctrl-C / SIGINT; ``train.py`` turns SIGTERM into the same) saves its last completed
     iteration before it stops;
   * a wall-time budget (``max_minutes``): the run's training wall time, summed over its sittings, is kept in

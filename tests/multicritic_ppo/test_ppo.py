@@ -212,6 +212,41 @@ def test_per_critic_losses_average_the_mini_batches(synthetic):
     assert alg._value_loss_sums is None
 
 
+@pytest.mark.parametrize("batched", [False, True])
+def test_critic_grad_norms_are_each_critics_gradient_before_the_joint_clip(synthetic, monkeypatch, batched):
+    """rsl-rl clips all critics together; the logged norms are each critic's, read from the gradients that
+    clip receives, and the clip factor min(1, max / (total + 1e-6)) of the total it returns (max 1e-3: every
+    step clipped)."""
+    alg = make_mc(batched=batched, max_grad_norm=1e-3)
+    alg.compute_returns(fill(alg, synthetic))
+    critic_params = {id(p) for p in alg.critic.parameters()}
+    seen, totals = [], []
+    clip = torch.nn.utils.clip_grad_norm_
+
+    def clip_and_record(params, max_norm, *a, **k):
+        params = list(params)
+        if id(params[0]) in critic_params:
+            c = alg.critic.critics
+            if batched:
+                grads = [[p.grad[g] for p in (*c.weights, *c.biases)] for g in range(G)]
+            else:
+                grads = [[p.grad for p in c[g].parameters()] for g in range(G)]
+            seen.append(torch.stack([torch.sqrt(sum((x ** 2).sum() for x in gr)) for gr in grads]))
+            totals.append(clip(params, max_norm, *a, **k))
+            return totals[-1]
+        return clip(params, max_norm, *a, **k)
+
+    monkeypatch.setattr(torch.nn.utils, "clip_grad_norm_", clip_and_record)
+    _, stats = alg.update()
+    assert len(seen) == 4  # 2 epochs x 2 mini-batches
+    mean = torch.stack(seen).mean(0)
+    for g in range(G):
+        assert stats[f"Critics/grad_norm_g{g}"] == pytest.approx(mean[g].item(), rel=1e-5)
+    coef = torch.stack([(1e-3 / (t + 1e-6)).clamp(max=1.0) for t in totals]).mean()
+    assert stats["Critics/clip_coef"] == pytest.approx(coef.item(), rel=1e-5)
+    assert stats["Critics/clip_coef"] < 1.0
+
+
 def test_batched_critics_are_the_same_function():
     plain, batched = make_mc(), make_mc(batched=True)
     c_plain, c_batched = plain.critic, batched.critic
