@@ -183,12 +183,13 @@ def learn_stages(args, overrides: list[str], task_cfg, runner, run_dir: str | No
     at a stage's first iteration the env and runner are rebuilt with that stage's settings and resume from the
     checkpoint the last stage ended with (its sitting config written as a resume's is). Returns the runner of the
     last stage."""
-    from envs.tasks import current_stage, load_task, next_stage_start
+    from envs.tasks import next_boundary, stage_names
 
     left = task_cfg.train.max_iterations
+    teacher = last_trained(runner.curriculum_offset) if args.distill else None  # a student's: its teacher's stage
     while True:
         done = runner.completed_iterations
-        end = next_stage_start(task_cfg.stages, done)
+        end = next_boundary(task_cfg, done, args.distill)
         part = left if end is None else min(left, end - done)
         with stop.learning():
             runner.learn(part, init_at_random_ep_len=True)
@@ -198,9 +199,9 @@ def learn_stages(args, overrides: list[str], task_cfg, runner, run_dir: str | No
         if int(os.environ.get("WORLD_SIZE", "1")) > 1:  # the ranks would rebuild apart; a --resume starts the stage
             print(f"stage boundary at iteration {end}: under torchrun, resume the run to go on with the next stage")
             return runner
-        task_cfg = load_task(args.task, overrides, iteration=end)
+        task_cfg = load_config(args, overrides, end, teacher)
         checkpoint = latest_checkpoint(run_dir) if run_dir else None
-        print(f"stage '{current_stage(task_cfg.stages, end)}' from iteration {end}: rebuilding the env"
+        print(f"stage '{stage_names(task_cfg, end, teacher)}' from iteration {end}: rebuilding the env"
               + (f", resuming {checkpoint}" if checkpoint else ""))
         writer = runner.logger.writer
         if writer is not None and hasattr(writer, "close"):
@@ -214,12 +215,38 @@ def learn_stages(args, overrides: list[str], task_cfg, runner, run_dir: str | No
             runner.logger.log_dir = run_dir
 
 
-def load_config(args, overrides: list[str], iteration: int):
-    """The task config of this invocation at ``iteration`` (its stage), checked: exits 2 on a bad one."""
+def start_iterations(args, resume: str | None) -> tuple[int, int | None]:
+    """(the run's own completed iterations, for a student the last iteration its teacher trained, else None),
+    read before the runner exists: a resumed run's from its checkpoint, a student's teacher's from its own."""
+    from multicritic_ppo.runner import completed_iterations, curriculum_iteration, read_checkpoint
+
+    own = completed_iterations(read_checkpoint(resume)) if resume else 0
+    if not args.distill:
+        return own, None
+    return own, last_trained(curriculum_iteration(read_checkpoint(teacher_checkpoint(args))))
+
+
+def last_trained(completed: int) -> int:
+    """The index of the last iteration of ``completed`` ones: the stage a teacher ended in is that iteration's
+    (its completed count is the next iteration's, which may start a stage it never trained in)."""
+    return max(completed - 1, 0)
+
+
+def teacher_checkpoint(args) -> str:
+    return latest_checkpoint(resolve_run(args.teacher, args.log_root, args.task))
+
+
+def load_config(args, overrides: list[str], iteration: int, teacher_iteration: int | None = None):
+    """The task config of this invocation at its own ``iteration``: its stage, or a student's (with its
+    teacher's ``teacher_iteration``) its teacher's stage and its own distillation stage; checked: exits 2 on a
+    bad one."""
     from envs.tasks import load_task
 
     try:
-        task_cfg = load_task(args.task, overrides, iteration=iteration)
+        if teacher_iteration is None:
+            task_cfg = load_task(args.task, overrides, iteration=iteration)
+        else:
+            task_cfg = load_task(args.task, overrides, iteration=teacher_iteration, student_iteration=iteration)
     except (ConfigError, FileNotFoundError) as err:
         sys.exit(f"error: {err}")
     if args.print_config:
@@ -245,7 +272,7 @@ def start_runner(args, task_cfg, resume: str | None):
         std = task_cfg.train.init_action_std
         print(f"warm start: actor and critics of {init}" + (f", action std {std}" if std is not None else ""))
     if args.distill:
-        teacher = latest_checkpoint(resolve_run(args.teacher, args.log_root, args.task))
+        teacher = teacher_checkpoint(args)
         runner.load_teacher(teacher)
         print(f"teacher: {teacher}")
     return runner
@@ -273,12 +300,10 @@ def main(argv=None) -> str | None:
     ``SystemExit(EXIT_STOPPED)`` once the save and the exports are written (``SignalStop``)."""
     args = parse_args(argv)
     check_flags(args)
-    from multicritic_ppo.runner import completed_iterations, read_checkpoint
-
     overrides = [*args.overrides, *flag_overrides(args), *distributed_overrides(args)]
     resume = resume_checkpoint(resolve_run(args.resume, args.log_root, args.task)) if args.resume else None
-    start = completed_iterations(read_checkpoint(resume)) if resume else 0  # the task's stage at this iteration
-    task_cfg = load_config(args, overrides, start)
+    start, teacher = start_iterations(args, resume)  # the task's stage at this iteration
+    task_cfg = load_config(args, overrides, start, teacher)
     if args.print_config:
         print(dump_yaml(task_cfg), end="")
         return None

@@ -150,3 +150,22 @@ stages:  # settings a running env cannot change (envs/tasks.py); each goes on un
       env.rewards.cs.terms.feet_swing_height_fine.weight: 2.0
       env.rewards.mani.terms.ee_path_vel_exp: {weight: 2.0, params: {s: 0.01}}
       train.max_minutes: 600.0
+distillation_stages:  # `train.py --distill`: the student's own schedule by its own iterations, over its teacher's
+  #                     last stage (the plant, ground and pushes it ended with); the shipped student's sittings
+  #                     (docs/results/walk_and_reach.md, "The student's stages"): 150 minutes in all
+  - name: student_budget
+    start_iteration: 0
+    overrides:
+      train.max_minutes: 150.0
+  - name: no_payload  # the payload's bias on the nominal precision: 25 more minutes without it fixed the student
+    start_iteration: 2286
+    overrides:
+      env.randomization.ee_mass: [0.0, 0.0]
+  - name: frequent_pushes  # pushes twice as often: the student learns recovery only from the states it visits
+    start_iteration: 3051
+    overrides:
+      env.randomization.push_interval_range: [2.0, 4.0]
+  - name: low_lr
+    start_iteration: 4315
+    overrides:
+      train.distillation.learning_rate: 0.0003

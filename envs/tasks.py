@@ -6,6 +6,7 @@ and a ``train`` section (``multicritic_ppo.train_cfg.TrainCfg``).
 
     cfg = load_task("anymal_d_arm_stand", ["env.sim.num_envs=64"])
     cfg = load_task("anymal_d_arm_cpu", iteration=5988)   # the settings of the stage that runs from 5988
+    cfg = load_task("anymal_d_arm_cpu", iteration=7539, student_iteration=100)   # a student of 7539, see below
     cfg = task_from_dict(yaml_load(open("logs/.../config.yaml")), ["train.max_iterations=10"])
 
 A task may list ``stages``: from its ``start_iteration`` on, a stage's ``overrides`` (dotted paths, as on the
@@ -13,6 +14,10 @@ command line) apply over the file; a stage goes on until the next one starts. Se
 running env (the plant, the terrain) change this way, between two iterations of one run: ``train.py`` ends a
 stage with a checkpoint, rebuilds the env and runner with the next stage's settings and resumes from it. The
 order is file, then every stage started at ``iteration``, then the command line's overrides.
+
+A distilled student learns on its teacher's stage: ``iteration`` is then the teacher's last (the plant, ground
+and pushes it ended with, for the student's whole run); the task's ``distillation_stages`` (by the student's own
+``student_iteration``, 0 allowed) apply over it: a student's own schedule (its randomization, its budget).
 """
 
 from __future__ import annotations
@@ -37,31 +42,42 @@ class StageCfg:
     start_iteration: int
     overrides: dict[str, Any] = field(default_factory=dict)
 
-    def __post_init__(self) -> None:
-        if self.start_iteration < 1:
-            raise ValueError(f"stage '{self.name}': start_iteration must be >= 1 (the file's settings are the "
-                             f"first stage), got {self.start_iteration}")
+
+
+def _check_starts(stages: Sequence[StageCfg], key: str, first: int, why: str) -> None:
+    for stage in stages:
+        if stage.start_iteration < first:
+            raise ValueError(f"{key}: stage '{stage.name}': start_iteration must be >= {first} ({why}), got "
+                             f"{stage.start_iteration}")
+    starts = [s.start_iteration for s in stages]
+    if starts != sorted(set(starts)):
+        raise ValueError(f"{key} must start at increasing iterations, got {starts}")
 
 
 @dataclass(frozen=True)
 class TaskCfg:
     env: EnvCfg
     train: TrainCfg = TrainCfg()
-    stages: tuple[StageCfg, ...] = ()
+    stages: tuple[StageCfg, ...] = ()  # by learning iteration (a student's: its curriculum iteration)
+    distillation_stages: tuple[StageCfg, ...] = ()  # by a student's own iteration, for --distill runs only
 
     def __post_init__(self) -> None:
-        starts = [s.start_iteration for s in self.stages]
-        if starts != sorted(set(starts)):
-            raise ValueError(f"stages must start at increasing iterations, got {starts}")
+        _check_starts(self.stages, "stages", 1, "the file's settings are the first stage")
+        _check_starts(self.distillation_stages, "distillation_stages", 0, "a student's first iteration is 0")
 
 
-def load_task(name: str, overrides: Sequence[str] = (), iteration: int = 0) -> TaskCfg:
+def load_task(name: str, overrides: Sequence[str] = (), iteration: int = 0,
+              student_iteration: int | None = None) -> TaskCfg:
     """The frozen typed config of a registered task at learning iteration ``iteration`` (its stages that
-    started by then applied), with dotted overrides (shorthands qualified) over it."""
-    if not iteration:
+    started by then applied) and, for a student, at its own ``student_iteration`` (its distillation stages
+    that started by then over them), with dotted overrides (shorthands qualified) over it."""
+    if not iteration and student_iteration is None:
         return TASKS.load(name, TaskCfg, overrides)
-    stages = TASKS.load(name, TaskCfg, overrides).stages
-    return TASKS.load(name, TaskCfg, [*stage_overrides(stages, iteration), *overrides])
+    plain = TASKS.load(name, TaskCfg, overrides)
+    staged = stage_overrides(plain.stages, iteration)
+    if student_iteration is not None:
+        staged += stage_overrides(plain.distillation_stages, student_iteration)
+    return TASKS.load(name, TaskCfg, [*staged, *overrides])
 
 
 def stage_overrides(stages: Sequence[StageCfg], iteration: int) -> list[str]:
@@ -83,6 +99,21 @@ def next_stage_start(stages: Sequence[StageCfg], iteration: int) -> int | None:
     """The first iteration of the next stage after ``iteration`` (None: no stage follows)."""
     later = [s.start_iteration for s in stages if s.start_iteration > iteration]
     return min(later) if later else None
+
+
+def next_boundary(cfg: TaskCfg, done: int, student: bool) -> int | None:
+    """The run's own iteration after ``done`` at which its next stage starts (None: none follows): of its
+    ``stages``, or for a student of its ``distillation_stages`` (its teacher's stage holds throughout)."""
+    return next_stage_start(cfg.distillation_stages if student else cfg.stages, done)
+
+
+def stage_names(cfg: TaskCfg, done: int, teacher_iteration: int | None) -> str | None:
+    """The stages running at the run's own iteration ``done``: "<stage>", for a student (``teacher_iteration``
+    given) "<its teacher's stage> + <its distillation stage>" (either may be missing)."""
+    if teacher_iteration is None:
+        return current_stage(cfg.stages, done)
+    names = [current_stage(cfg.stages, teacher_iteration), current_stage(cfg.distillation_stages, done)]
+    return " + ".join(n for n in names if n) or None
 
 
 def task_from_dict(raw: Mapping, overrides: Sequence[str] = ()) -> TaskCfg:

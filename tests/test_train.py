@@ -459,6 +459,34 @@ def test_a_resume_inside_a_stage_takes_its_settings_and_the_command_line_wins(tm
     assert "env.rewards.mani.scale: 1.0 -> 5.0" in capsys.readouterr().out  # the stage, named in the resume report
 
 
+def test_a_student_learns_on_its_teachers_stage_and_its_own_distillation_stages(tmp_path, capsys):
+    """The teacher ends in the stage 'louder' (mani scale 5 from iteration 2, 3 iterations); the student (two
+    iterations) takes that stage for its whole run, not the file's scale 1 nor a later stage of the teacher's
+    ('later', from 4: the student's curriculum iterations are 3 and 4), and its own distillation stage 'quiet'
+    (learning rate 2e-4) from its own iteration 1, by a rebuild in the same invocation."""
+    from evaluation import load_config
+
+    stages = ("stages=[{name: louder, start_iteration: 2, overrides: {env.rewards.mani.scale: 5.0}}, "
+              "{name: later, start_iteration: 4, overrides: {env.rewards.mani.scale: 7.0}}]")
+    quiet = "distillation_stages=[{name: quiet, start_iteration: 1, overrides: {train.distillation.learning_rate: 2.0e-4}}]"
+    teacher = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "3", "--log_root", str(tmp_path),
+                          "--run_name", "teacher", *TINY, stages.replace("4,", "9,")])
+    student = train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "2", "--log_root", str(tmp_path),
+                          "--distill", "--teacher", teacher, "--run_name", "student", *TINY, stages, quiet])
+    assert "stage 'louder + quiet' from iteration 1: rebuilding the env" in capsys.readouterr().out
+    def settings(ckpt):
+        cfg = load_config("anymal_d_arm_fixed", student, [], os.path.join(student, ckpt))
+        return cfg.env.rewards["mani"].scale, cfg.train.distillation.learning_rate
+
+    lr = settings("model_0.pt")[1]
+    assert lr != 2.0e-4 and (settings("model_0.pt"), settings("model_1.pt")) == ((5.0, lr), (5.0, 2.0e-4))
+    # --print-config of a student prints its first iteration's config
+    train.main(["--task", "anymal_d_arm_fixed", "--print-config", "--distill", "--teacher", teacher, stages,
+                quiet.replace("1,", "0,")])
+    printed = yaml.safe_load(capsys.readouterr().out)
+    assert (printed["env"]["rewards"]["mani"]["scale"], printed["train"]["distillation"]["learning_rate"]) == (5.0, 2.0e-4)
+
+
 def test_stages_must_start_after_iteration_0_in_order():
     with pytest.raises(SystemExit, match="start_iteration must be >= 1"):
         train.main(["--task", "anymal_d_arm_fixed", "--print-config",
@@ -466,3 +494,6 @@ def test_stages_must_start_after_iteration_0_in_order():
     with pytest.raises(SystemExit, match=r"stages must start at increasing iterations, got \[5, 3\]"):
         train.main(["--task", "anymal_d_arm_fixed", "--print-config", "stages=[{name: a, start_iteration: 5}, "
                     "{name: b, start_iteration: 3}]"])
+    with pytest.raises(SystemExit, match="distillation_stages: stage 'a': start_iteration must be >= 0"):
+        train.main(["--task", "anymal_d_arm_fixed", "--print-config",
+                    "distillation_stages=[{name: a, start_iteration: -1}]"])
