@@ -217,12 +217,16 @@ def learn_stages(args, overrides: list[str], task_cfg, runner, run_dir: str | No
 
 def start_iterations(args, resume: str | None) -> tuple[int, int | None]:
     """(the run's own completed iterations, for a student the last iteration its teacher trained, else None),
-    read before the runner exists: a resumed run's from its checkpoint, a student's teacher's from its own."""
+    read before the runner exists: a resumed run's from its checkpoint (a resumed student keeps the teacher
+    iteration it started from), a new student's teacher's from the teacher's checkpoint."""
     from multicritic_ppo.runner import completed_iterations, curriculum_iteration, read_checkpoint
 
-    own = completed_iterations(read_checkpoint(resume)) if resume else 0
+    resumed = read_checkpoint(resume) if resume else None
+    own = completed_iterations(resumed) if resumed else 0
     if not args.distill:
         return own, None
+    if resumed:
+        return own, last_trained(int(resumed.get("curriculum_offset", 0)))
     return own, last_trained(curriculum_iteration(read_checkpoint(teacher_checkpoint(args))))
 
 
@@ -272,9 +276,13 @@ def start_runner(args, task_cfg, resume: str | None):
         std = task_cfg.train.init_action_std
         print(f"warm start: actor and critics of {init}" + (f", action std {std}" if std is not None else ""))
     if args.distill:
-        teacher = teacher_checkpoint(args)
+        teacher, kept = teacher_checkpoint(args), runner.curriculum_offset if resume else None
         runner.load_teacher(teacher)
         print(f"teacher: {teacher}")
+        if kept is not None and kept != runner.curriculum_offset:
+            print(f"warning: the teacher has {runner.curriculum_offset} iterations now, this student started from "
+                  f"its {kept}: the student keeps the curricula and stage of {kept}")
+            runner.curriculum_offset = kept
     return runner
 
 

@@ -137,8 +137,8 @@ stages:  # settings a running env cannot change (envs/tasks.py); each goes on un
       env.randomization.push_interval_range: [3.0, 6.0]
   - name: push_recovery  # past the 8 h budget (480 min at 7539; this stage's 120 more are over it): the
     #                   evaluation's pushes (1 m/s in a random direction, here every 3-5 s), a standing env's feet
-    #                   off the contact schedule for 1 s after a push (free to step: at 7539 47 of 96 standing runs
-    #                   fell under 1 m/s pushes), an EE velocity kernel against the walking gait's EE shake (the
+    #                   off the contact schedule for 1 s after a push and off the air-time variance (free to step:
+    #                   at 7539 47 of 96 standing runs fell under 1 m/s pushes), an EE velocity kernel against the walking gait's EE shake (the
     #                   protocol's dr_dot: 0.22-0.34 m/s at 7539; the position kernels see a 0.2 m/s shake as 4 mm
     #                   per step), the hind feet's swing kernel twice as heavy (they lift 53-71 % of the command)
     start_iteration: 7540
@@ -146,7 +146,8 @@ stages:  # settings a running env cannot change (envs/tasks.py); each goes on un
       env.randomization.push_lin_speed: 1.0
       env.randomization.push_interval_range: [3.0, 5.0]
       env.rewards.cs.terms.feet_contact_schedule.params: {s_force: 1.0, s_height: 0.05, s_slip: 0.01, free_after_push: 1.0}
-      env.rewards.cs.terms.feet_air_time_variance.params: {max_time: 0.5, free_after_push: 1.0}
+      env.observations.push_report_s: 1.0  # the critics see the push as long as the feet are free (0.5 before)
+      env.rewards.cs.terms.feet_air_time_variance.params: {max_time: 0.5, stepping_only: true}
       env.rewards.cs.terms.feet_swing_height_fine.weight: 2.0
       env.rewards.mani.terms.ee_path_vel_exp: {weight: 2.0, params: {s: 0.01}}
       train.max_minutes: 600.0
@@ -161,7 +162,8 @@ distillation_stages:  # `train.py --distill`: the student's own schedule by its 
     start_iteration: 2286
     overrides:
       env.randomization.ee_mass: [0.0, 0.0]
-  - name: frequent_pushes  # pushes twice as often: the student learns recovery only from the states it visits
+  - name: frequent_pushes  # pushes every 2-4 s (the v7 teacher's: 4-8 s): the student learns recovery only from
+    #                        the states it visits
     start_iteration: 3051
     overrides:
       env.randomization.push_interval_range: [2.0, 4.0]

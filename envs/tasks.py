@@ -43,7 +43,6 @@ class StageCfg:
     overrides: dict[str, Any] = field(default_factory=dict)
 
 
-
 def _check_starts(stages: Sequence[StageCfg], key: str, first: int, why: str) -> None:
     for stage in stages:
         if stage.start_iteration < first:
@@ -58,7 +57,7 @@ def _check_starts(stages: Sequence[StageCfg], key: str, first: int, why: str) ->
 class TaskCfg:
     env: EnvCfg
     train: TrainCfg = TrainCfg()
-    stages: tuple[StageCfg, ...] = ()  # by learning iteration (a student's: its curriculum iteration)
+    stages: tuple[StageCfg, ...] = ()  # by learning iteration (a student: its teacher's last trained one's)
     distillation_stages: tuple[StageCfg, ...] = ()  # by a student's own iteration, for --distill runs only
 
     def __post_init__(self) -> None:

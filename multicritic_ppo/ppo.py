@@ -34,6 +34,7 @@ gradient clipping and all-reduce, ``save`` / ``load``, ``construct_algorithm`` -
 
 from __future__ import annotations
 
+import contextlib
 import difflib
 
 import torch
@@ -76,6 +77,7 @@ class MultiCriticPPO(PPO):
             raise ValueError(f"{len(self.group_names)} group names for {self.num_groups} critics")
         self.group_weights = self._weights(group_weights or {})  # (G,)
         self._value_loss_sums: torch.Tensor | None = None  # (G,) while update() runs
+        self._critic_grads: CriticGradNorms | None = None  # while update() runs
 
     def process_env_step(self, obs: TensorDict, rewards: torch.Tensor, dones: torch.Tensor,
                          extras: dict) -> dict[str, torch.Tensor]:
@@ -135,19 +137,27 @@ class MultiCriticPPO(PPO):
         add each group's mean step reward, return and advantage spread over the rollout."""
         stats = self.group_stats()  # before PPO.update clears the storage
         self._value_loss_sums = torch.zeros(self.num_groups)
-        grads = CriticGradNorms(self._raw_critic, self.optimizer, self.max_grad_norm)
-        hook = self._raw_critic.register_forward_hook(self._record_value_losses)  # only while updating
-        try:
-            losses, upstream_stats = super().update()
-            per_critic = self._value_loss_sums / (self.num_learning_epochs * self.num_mini_batches)
-        finally:
-            hook.remove()
-            grads.remove()
-            self._value_loss_sums = None
-            self.storage.current_batch = None
+        with contextlib.ExitStack() as hooks:  # every hook is off again when the update ends, however it ends
+            hooks.enter_context(self._raw_critic.register_forward_hook(self._record_value_losses))
+            self._critic_grads = hooks.enter_context(
+                CriticGradNorms(self._raw_critic, self.optimizer, self.max_grad_norm))
+            try:
+                losses, upstream_stats = super().update()
+                per_critic = self._value_loss_sums / (self.num_learning_epochs * self.num_mini_batches)
+            finally:
+                grads, self._critic_grads = self._critic_grads, None
+                self._value_loss_sums = None
+                self.storage.current_batch = None
         losses["value"] = float(per_critic.sum())
         losses.update({f"value_{name}": float(per_critic[g]) for g, name in enumerate(self.group_names)})
         return losses, {**upstream_stats, **stats, **grads.stats(self.group_names), "Policy/update_kl": self.update_kl()}
+
+    def reduce_parameters(self) -> None:
+        """rsl-rl's all-reduce of the gradients (torchrun), between backward and the clip; the critics' gradient
+        norms are then read again from the averaged gradients the clip receives."""
+        super().reduce_parameters()
+        if self._critic_grads is not None:
+            self._critic_grads.recount()
 
     @torch.no_grad()
     def update_kl(self) -> float:
@@ -205,30 +215,45 @@ class MultiCriticPPO(PPO):
 class CriticGradNorms:
     """Each critic's gradient norm |grad_g| per optimizer step, read before rsl-rl's clip: every critic
     parameter's post-accumulate-grad hook adds its squared gradient (its critic's slice of a batched tensor) to
-    the step's (G,) sums as backward produces it; the optimizer's step pre-hook, which runs after the clip,
-    closes the step. ``remove`` takes the hooks off."""
+    the step's (G,) sums as backward produces it; under torchrun ``recount`` reads them again after the
+    all-reduce; the optimizer's step pre-hook, which runs after the clip, closes the step. A context manager:
+    its hooks are removed on exit."""
 
     def __init__(self, critic: MultiCriticModel, optimizer: torch.optim.Optimizer, max_grad_norm: float | None):
         self.max_grad_norm = max_grad_norm
         self.num, self.device = critic.num_critics, next(critic.parameters()).device
+        self.params = [(g, param, index) for g in range(self.num) for param, index in critic.critic_parameters(g)]
         self.sums = torch.zeros(self.num, device=self.device)  # this step's sum_params |grad|^2 per critic
         self.norms: list[torch.Tensor] = []  # (G,) per finished step
         self.handles = [optimizer.register_step_pre_hook(self._close_step)]
-        for g in range(self.num):
-            for param, index in critic.critic_parameters(g):
-                self.handles.append(param.register_post_accumulate_grad_hook(self._adder(g, index)))
+        for g, param, index in self.params:
+            self.handles.append(param.register_post_accumulate_grad_hook(self._adder(g, index)))
+
+    @staticmethod
+    def _squared(param: torch.Tensor, index: int | None) -> torch.Tensor:
+        grad = param.grad if index is None else param.grad[index]
+        return grad.detach().float().pow(2).sum()
 
     def _adder(self, g: int, index: int | None):
         def add(param: torch.Tensor) -> None:
-            grad = param.grad if index is None else param.grad[index]
-            self.sums[g] += grad.detach().float().pow(2).sum()
+            self.sums[g] += self._squared(param, index)
         return add
+
+    def recount(self) -> None:
+        """The step's sums from the gradients as they are now (after an all-reduce)."""
+        self.sums = torch.zeros(self.num, device=self.device)
+        for g, param, index in self.params:
+            if param.grad is not None:
+                self.sums[g] += self._squared(param, index)
 
     def _close_step(self, optimizer, args, kwargs) -> None:
         self.norms.append(self.sums.sqrt())
         self.sums = torch.zeros(self.num, device=self.device)
 
-    def remove(self) -> None:
+    def __enter__(self) -> "CriticGradNorms":
+        return self
+
+    def __exit__(self, *exc) -> None:
         for handle in self.handles:
             handle.remove()
 

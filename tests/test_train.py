@@ -480,6 +480,16 @@ def test_a_student_learns_on_its_teachers_stage_and_its_own_distillation_stages(
 
     lr = settings("model_0.pt")[1]
     assert lr != 2.0e-4 and (settings("model_0.pt"), settings("model_1.pt")) == ((5.0, lr), (5.0, 2.0e-4))
+    # the teacher trains on (4 iterations): the resumed student keeps the teacher iteration it started from
+    train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path), "--resume",
+                teacher, *TINY, stages.replace("4,", "9,")])
+    capsys.readouterr()
+    train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path), "--distill",
+                "--teacher", teacher, "--resume", student, *TINY, stages, quiet])
+    assert "warning: the teacher has 4 iterations now, this student started from its 3" in capsys.readouterr().out
+    from multicritic_ppo.runner import read_checkpoint
+
+    assert read_checkpoint(os.path.join(student, "model_2.pt"))["curriculum_offset"] == 3
     # --print-config of a student prints its first iteration's config
     train.main(["--task", "anymal_d_arm_fixed", "--print-config", "--distill", "--teacher", teacher, stages,
                 quiet.replace("1,", "0,")])

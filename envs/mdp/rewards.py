@@ -187,7 +187,9 @@ def action_out_of_range(env: "LocoManipEnv", joints: Joints = "arm") -> torch.Te
 def feet_contact_schedule(env: "LocoManipEnv", s_force: float = 1.0, s_height: float = 0.05,
                           s_slip: float = 0.01, threshold: float = 1.0, free_after_push: float = 0.0) -> torch.Tensor:
     """sum_f (1 - C_f) Phi(F_f, s_force) Phi(h_hat_f - h_f, s_height) + sum_f C_f [F_f,z > threshold] Phi(v_f,xy, s_slip),
-    times ``_on_schedule`` (0 for a standing env pushed less than ``free_after_push`` s ago).
+    times ``_on_schedule``: 0 for a standing env pushed less than ``free_after_push`` s ago (its stance reward is
+    off whatever its feet do, so stepping costs nothing; keep it within ``env.observations.push_report_s``, the
+    time the critic sees the push, or the reward changes unobserved).
 
     Swing feet are rewarded for no force and the commanded height; stance feet for being loaded without
     slipping. F [N], h [m], v [m/s].
@@ -220,12 +222,14 @@ def _swing_per_foot(env: "LocoManipEnv", s_force: float, s_height: float) -> tor
     return (1 - env.commands.gait.desired_contact) * force * phi_scalar(height_error, s_height)
 
 
-def feet_air_time_variance(env: "LocoManipEnv", max_time: float = 0.5, free_after_push: float = 0.0) -> torch.Tensor:
-    """Var_f(last air time) + Var_f(last contact time), times clipped at ``max_time`` [s^2]; times
-    ``_on_schedule`` (a recovery step of a pushed standing env is not penalised)."""
+def feet_air_time_variance(env: "LocoManipEnv", max_time: float = 0.5, stepping_only: bool = False) -> torch.Tensor:
+    """Var_f(last air time) + Var_f(last contact time), times clipped at ``max_time`` [s^2]; with
+    ``stepping_only`` 0 where the env's gait has no swing phase (the stand gait: its timers are the last walk's,
+    and one recovery step would be charged on every step until the env walks again)."""
     air = env.buffers.last_air_time.clamp(max=max_time)
     contact = env.buffers.last_contact_time.clamp(max=max_time)
-    return (air.var(dim=-1) + contact.var(dim=-1)) * _on_schedule(env, free_after_push)
+    variance = air.var(dim=-1) + contact.var(dim=-1)
+    return variance * env.commands.gait.stepping.float() if stepping_only else variance
 
 
 def feet_air_time(env: "LocoManipEnv") -> torch.Tensor:

@@ -272,6 +272,25 @@ def test_every_task_steps_through_both_adapters(task):
         assert terminated.dtype == bool and truncated.shape == (3,)
 
 
+def stage_points(task):
+    """(iteration, student iteration) at which each stage of the task starts: its stages, then its distillation
+    stages over the last stage's settings."""
+    plain = load_task(task)
+    points = [(st.start_iteration, None) for st in plain.stages]
+    last = points[-1][0] if points else 0
+    return points + [(last, st.start_iteration) for st in plain.distillation_stages]
+
+
+@pytest.mark.parametrize("task, point", [(t, p) for t in TASKS.names() for p in stage_points(t)])
+def test_every_stage_of_every_task_builds_its_env(task, point):
+    """A stage's settings (and its terms' parameters) are checked when its env is built: a typo would otherwise
+    stop a run hours in, at the stage's first iteration."""
+    iteration, student = point
+    env = LocoManipEnv(load_task(task, ["env.sim.num_envs=1"], iteration=iteration, student_iteration=student).env)
+    env.reset()
+    env.step(torch.zeros(1, env.num_actions))
+
+
 def test_tracking_metrics_are_the_errors_the_rewards_see():
     # Constructed state: the EE stands still (commanded twist 0) but was 5 cm (3-4-5) and 0.3 rad about z away
     # one step ago, so the step errors are exactly 0.05 m and 0.3 rad; plus |v_xy - v_hat| = |(0.3, 0.4)| = 0.5.

@@ -247,6 +247,31 @@ def test_critic_grad_norms_are_each_critics_gradient_before_the_joint_clip(synth
     assert stats["Critics/clip_coef"] < 1.0
 
 
+def test_critic_grad_norms_are_read_again_after_the_all_reduce(monkeypatch):
+    """Under torchrun rsl-rl averages the gradients between backward and the clip: a stand-in for the all-reduce
+    that halves every gradient halves the norms the step records (critic g's loss: (g + 1) times its values)."""
+    from rsl_rl.algorithms import PPO
+
+    from multicritic_ppo.ppo import CriticGradNorms
+
+    alg = make_mc()
+
+    def halve(self):
+        for p in self.critic.parameters():
+            p.grad.mul_(0.5)
+
+    monkeypatch.setattr(PPO, "reduce_parameters", halve)
+    with CriticGradNorms(alg.critic, alg.optimizer, None) as grads:
+        alg._critic_grads = grads
+        alg.optimizer.zero_grad()
+        (alg.critic(obs_batch()) * torch.arange(1.0, G + 1)).sum().backward()
+        local = torch.stack([torch.sqrt(sum((p.grad ** 2).sum() for p in c.parameters())) for c in alg.critic.critics])
+        alg.reduce_parameters()
+        alg.optimizer.step()
+    torch.testing.assert_close(grads.norms[0], 0.5 * local, rtol=1e-5, atol=0.0)
+    assert grads.stats(["a", "b", "c"])["Critics/grad_norm_c"] == pytest.approx(0.5 * float(local[2]), rel=1e-5)
+
+
 def test_batched_critics_are_the_same_function():
     plain, batched = make_mc(), make_mc(batched=True)
     c_plain, c_batched = plain.critic, batched.critic

@@ -131,21 +131,23 @@ def test_feet_contact_schedule():
 
 
 def test_a_pushed_standing_env_is_off_its_contact_schedule_for_free_after_push_seconds():
-    """Env 0 walks (its gait steps), env 1 stands; both have four loaded, still feet (4 stance rewards of 1) and
-    the air-time variances of test_term_values. Pushed 0.1 s ago with free_after_push 0.5 s, the standing env's
-    schedule and variance are 0, the walking env's unchanged; 0.6 s after the push, or with free_after_push 0
-    (the default), both count."""
+    """Env 0 walks (its gait steps), env 1 stands; both have four loaded, still feet (4 stance rewards of 1).
+    Pushed 0.1 s ago with free_after_push 0.5 s, the standing env's schedule is 0, the walking env's unchanged;
+    0.6 s after the push, or with free_after_push 0 (the default), both count."""
     env = make_env()
     env.robot.foot_force_w[..., 2] = 50.0
     schedule = lambda **kw: R.feet_contact_schedule(env, s_force=1.0, s_height=0.05, s_slip=0.01, **kw)  # noqa: E731
-    variance = lambda **kw: R.feet_air_time_variance(env, max_time=0.5, **kw)  # noqa: E731
     env.randomized.push_age = torch.tensor([0.1, 0.1])
     torch.testing.assert_close(schedule(free_after_push=0.5), torch.tensor([4.0, 0.0]))
-    torch.testing.assert_close(variance(free_after_push=0.5), torch.tensor([0.0475 / 3, 0.0]))
     torch.testing.assert_close(schedule(), torch.tensor([4.0, 4.0]))
     env.randomized.push_age = torch.tensor([0.6, 0.6])
     torch.testing.assert_close(schedule(free_after_push=0.5), torch.tensor([4.0, 4.0]))
-    torch.testing.assert_close(variance(free_after_push=0.5), torch.tensor([0.0475 / 3, 0.05 / 3]))
+
+
+def test_air_time_variance_stepping_only_leaves_the_standing_env_out():
+    """The variances of test_term_values (env 0 walks, env 1 stands): with stepping_only the standing env's is 0."""
+    value = R.feet_air_time_variance(make_env(), max_time=0.5, stepping_only=True)
+    torch.testing.assert_close(value, torch.tensor([0.0475 / 3, 0.0]))
 
 
 def test_feet_swing_height_exp_scores_the_swing_feet_alone():
