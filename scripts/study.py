@@ -4,6 +4,8 @@ protocol evaluation of each, then a table of the mean and spread over seeds.
     python scripts/study.py twist_vs_pose              # train what is missing or unfinished, evaluate, summarise
     python scripts/study.py twist_vs_pose --dry-run    # the commands it would run, and nothing else
     python scripts/study.py --list                     # the studies and their training time
+    python scripts/study.py twist_vs_pose --archive checkpoints/studies   # keep its runs in the repository
+    cp -rn checkpoints/studies/. logs/studies/         # ... and put them back in a fresh clone
 
 A study is a file ``cfg/studies/<name>.yaml`` (``StudyCfg``): the variants (a task and overrides each), the
 seeds, each run's training wall time, ``play.py``'s arguments and the metrics of the table. The run of variant
@@ -20,16 +22,24 @@ run's newest checkpoint) is done once per checkpoint and arguments (``study_eval
 finished). The summary goes to ``logs/studies/<study>.md`` and is printed: per variant, suite, state and speed,
 the metric's mean over each seed's runs and starts, then the mean and sample standard deviation of those over
 the seeds, and falls/starts summed over every seed.
+
+``--archive DIR`` copies what resuming, re-evaluating and re-summarising the study need and nothing more into
+``DIR/<task>/<run folder>/`` (study_run.json, the configs, the newest checkpoint, the TensorBoard events
+gzipped, and each ``eval_*/``'s metrics.json, tables and study_eval.json), plus the summary: logs/ is not in
+the repository and a study spans sessions. A run archived before is replaced whole (written beside, then
+renamed over it).
 """
 
 from __future__ import annotations
 
 import argparse
 import glob
+import gzip
 import json
 import math
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -270,12 +280,64 @@ def summary(study_name: str, study: StudyCfg, records: dict[tuple[str, int], lis
     return "\n".join(lines) + "\n"
 
 
+KEEP_IN_EVAL = ("metrics.json", "study_eval.json", "*.md")
+
+
+def archive_run(folder: str, dest_root: str) -> str:
+    """Copy the run folder's kept files into ``dest_root/<task>/<folder name>`` (see the module's docstring)."""
+    task, name = os.path.basename(os.path.dirname(folder)), os.path.basename(folder)
+    dest = os.path.join(dest_root, task, name)
+    tmp = f"{dest}.archiving-{os.getpid()}"
+    shutil.rmtree(tmp, ignore_errors=True)
+    os.makedirs(tmp)
+    keep = [*glob.glob(os.path.join(folder, "config*.yaml")), os.path.join(folder, "study_run.json")]
+    if (newest := checkpoint(folder)) is not None:
+        keep.append(newest)
+    for path in keep:
+        shutil.copy2(path, tmp)
+    for events in glob.glob(os.path.join(folder, "events.out.tfevents.*")):
+        target = os.path.join(tmp, os.path.basename(events) + ("" if events.endswith(".gz") else ".gz"))
+        with open(events, "rb") as src, gzip.open(target, "wb") as out:
+            shutil.copyfileobj(src, out)
+    for evaluation in glob.glob(os.path.join(folder, "eval_*")):
+        os.makedirs(os.path.join(tmp, os.path.basename(evaluation)))
+        for pattern in KEEP_IN_EVAL:
+            for path in glob.glob(os.path.join(evaluation, pattern)):
+                shutil.copy2(path, os.path.join(tmp, os.path.basename(evaluation)))
+    old = f"{dest}.replaced-{os.getpid()}"
+    if os.path.lexists(dest):
+        os.replace(dest, old)
+    os.replace(tmp, dest)
+    shutil.rmtree(old, ignore_errors=True)
+    return dest
+
+
+def archive(study_name: str, runs: list[Run], log_root: str, dest_root: str) -> int:
+    """Archive every started run of the study and its summary; a run that is not the study's yet (training,
+    before its study_run.json) is left out and named; returns 0."""
+    for run in runs:
+        try:
+            folder = None if run.fixed else find_folder(log_root, run)
+        except ConfigError as err:
+            print(f"{run.name}: not archived: {err}")
+            continue
+        if folder is not None:
+            print(f"{run.name}: {archive_run(folder, dest_root)}")
+    summary_file = os.path.join(log_root, f"{study_name}.md")
+    if os.path.isfile(summary_file):
+        os.makedirs(dest_root, exist_ok=True)
+        shutil.copy2(summary_file, os.path.join(dest_root, f"{study_name}.md"))
+    return 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("study", nargs="?", help="a file cfg/studies/<study>.yaml")
     p.add_argument("--list", action="store_true", help="list the studies")
     p.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
     p.add_argument("--log_root", default=LOG_ROOT)
+    p.add_argument("--archive", metavar="DIR", help="copy the study's runs (what resuming and summarising need) and "
+                   "its summary into DIR, e.g. checkpoints/studies; trains and evaluates nothing")
     args = p.parse_args(argv)
     args.log_root = os.path.abspath(args.log_root)  # train.py and play.py run in the repository root
     if args.list or not args.study:
@@ -286,6 +348,8 @@ def main(argv=None) -> int:
         return 0
     study = load_study(args.study, check_variants=True)
     runs = [Run(v, s, spec) for v, spec in study.variants.items() for s in (spec.seeds or study.seeds)]
+    if args.archive:
+        return archive(args.study, runs, args.log_root, os.path.abspath(args.archive))
     failed, records = [], {}
     for i, run in enumerate(runs):
         run.folder = find_folder(args.log_root, run)

@@ -1,9 +1,11 @@
 """scripts/study.py: a study's runs are trained once, resumed where they stopped, evaluated once, and summarised
 as the mean and spread over seeds of the per-seed means."""
 
+import gzip
 import json
 import math
 import os
+import shutil
 import sys
 
 import pytest
@@ -148,3 +150,33 @@ def test_a_study_with_a_bad_override_fails_before_training(fake_tools):
     with pytest.raises(ConfigError, match="variant 'single'"):
         study.main(["demo", "--log_root", str(tmp_path / "logs")])
     assert calls == []
+
+
+def test_archive_keeps_what_a_fresh_clone_resumes_and_summarises_from(fake_tools, capsys):
+    """The archived runs, copied back into an empty log root, need no training and no evaluation: the study
+    finds each run done and evaluated and writes the same summary. Only the newest checkpoint, the configs,
+    study_run.json, the events (gzipped) and the evaluations' metrics, markers and tables are kept."""
+    tmp_path, calls, _ = fake_tools
+    root, kept = str(tmp_path / "logs"), str(tmp_path / "kept")
+    assert study.main(["demo", "--log_root", root]) == 0
+    first = os.path.join(root, "anymal_d_arm_stand_cpu", "2026-01-01_00-00-00_multi_s1")
+    for extra in ("model_0.pt", "config.yaml", "events.out.tfevents.1.vm.2.0", "eval_demo/linear_x.png"):
+        with open(os.path.join(first, extra), "w") as f:
+            f.write("x" * 100)
+    summary = open(os.path.join(root, "demo.md")).read()
+    calls.clear()
+    assert study.main(["demo", "--log_root", root, "--archive", kept]) == 0 and calls == []
+    archived = os.path.join(kept, "anymal_d_arm_stand_cpu", "2026-01-01_00-00-00_multi_s1")
+    assert sorted(os.listdir(archived)) == ["config.yaml", "eval_demo", "events.out.tfevents.1.vm.2.0.gz",
+                                            "model_50.pt", "study_run.json"]
+    assert sorted(os.listdir(os.path.join(archived, "eval_demo"))) == ["metrics.json", "study_eval.json"]
+    assert gzip.open(os.path.join(archived, "events.out.tfevents.1.vm.2.0.gz")).read() == b"x" * 100
+    assert study.main(["demo", "--log_root", root, "--archive", kept]) == 0  # again: replaced whole
+    assert sorted(os.listdir(os.path.join(kept, "anymal_d_arm_stand_cpu"))) == sorted(
+        os.listdir(os.path.join(root, "anymal_d_arm_stand_cpu")))
+    shutil.rmtree(root)  # a fresh clone: the archive copied back where the runs were
+    shutil.copytree(kept, root)
+    os.remove(os.path.join(root, "demo.md"))
+    calls.clear()
+    assert study.main(["demo", "--log_root", root]) == 0
+    assert calls == [] and open(os.path.join(root, "demo.md")).read() == summary
