@@ -259,10 +259,17 @@ def cell(means: list[float]) -> str:
     return f"{mean:.4g} +- {sd:.2g} ({len(means)})" if len(means) > 1 else f"{mean:.4g} (1)"
 
 
-def summary(study_name: str, study: StudyCfg, records: dict[tuple[str, int], list[dict]]) -> str:
+def trained_iterations(folder: str | None) -> int | None:
+    """The iterations the run trained: its newest checkpoint's number + 1 (model_<it>.pt is iteration it's)."""
+    newest = checkpoint(folder) if folder else None
+    return int(re.fullmatch(r"model_(\d+)\.pt", os.path.basename(newest)).group(1)) + 1 if newest else None
+
+
+def summary(study_name: str, study: StudyCfg, records: dict[tuple[str, int], list[dict]],
+            iterations: dict[tuple[str, int], int] | None = None) -> str:
     """The study's table: per variant, suite, state and speed, each metric's mean +- sample sd over seeds of the
     per-seed means over that row's runs and starts (in brackets the number of seeds with a value), and
-    falls/starts over all seeds."""
+    falls/starts over all seeds; then the iterations each run trained in its wall time (``iterations``)."""
     head = "| variant | suite | state | speed | " + " | ".join(study.metrics) + " | falls/starts |"
     lines = [f"# {study_name}", "", study.description.strip(), "", "Each cell: mean +- sd over seeds (seeds).", "",
              head, "|" + "---|" * (len(study.metrics) + 5)]
@@ -277,6 +284,12 @@ def summary(study_name: str, study: StudyCfg, records: dict[tuple[str, int], lis
             falls, starts = sum(int(r.get("falls", 0)) for rs in per_seed for r in rs), sum(map(len, per_seed))
             suite, state, speed = key
             lines.append(f"| {variant} | {suite} | {state} | {speed} | " + " | ".join(cells) + f" | {falls}/{starts} |")
+    if iterations:
+        lines += ["", f"Iterations trained in {study.minutes:g} min, per seed:"]
+        for variant in study.variants:
+            done = sorted((seed, n) for (v, seed), n in iterations.items() if v == variant)
+            if done:
+                lines.append(f"- {variant}: " + ", ".join(f"{n} (seed {seed})" for seed, n in done))
     return "\n".join(lines) + "\n"
 
 
@@ -350,7 +363,7 @@ def main(argv=None) -> int:
     runs = [Run(v, s, spec) for v, spec in study.variants.items() for s in (spec.seeds or study.seeds)]
     if args.archive:
         return archive(args.study, runs, args.log_root, os.path.abspath(args.archive))
-    failed, records = [], {}
+    failed, records, iterations = [], {}, {}
     for i, run in enumerate(runs):
         run.folder = find_folder(args.log_root, run)
         print(f"[{i + 1}/{len(runs)}] {run.name} ({run.spec.task})", flush=True)
@@ -370,8 +383,10 @@ def main(argv=None) -> int:
             failed.append(f"{run.name}: not evaluated (play.py exited {status})") if not args.dry_run else None
             continue
         records[(run.variant, run.seed)] = json.load(open(metrics))
+        if not run.fixed and (n := trained_iterations(run.folder)) is not None:
+            iterations[(run.variant, run.seed)] = n
     if not args.dry_run:
-        text = summary(args.study, study, records)
+        text = summary(args.study, study, records, iterations)
         write_text(os.path.join(args.log_root, f"{args.study}.md"), text)
         print(text)
     if failed:

@@ -46,6 +46,8 @@ def test_summary_is_the_spread_over_seeds_of_the_per_seed_means():
                     "| multi | linear | standing | 0.1 | 0.03 +- 0.014 (2) | 5 (1) | 1/3 |"]
     assert study.mean_sd([0.02, 0.04]) == pytest.approx((0.03, math.sqrt(2e-4)))
     assert "circle" not in table
+    table = study.summary("s", cfg, records, {("multi", 2): 347, ("multi", 1): 395})
+    assert table.endswith("Iterations trained in 1 min, per seed:\n- multi: 395 (seed 1), 347 (seed 2)\n")
 
 
 def test_a_signal_stop_ends_the_study_and_an_error_does_not():
@@ -114,6 +116,7 @@ def test_a_study_trains_each_run_once_and_resumes_a_stopped_one(fake_tools, caps
     assert calls == []  # all trained and evaluated: nothing runs again
     summary = open(os.path.join(root, "demo.md")).read()
     assert "| single | linear | standing | 0.1 | 0.015 +- 0.0071 (2) | n/a | 0/2 |" in summary
+    assert "- single: 51 (seed 1), 51 (seed 2)" in summary  # model_50.pt: 51 iterations
     # trained on: a newer checkpoint is evaluated again; a failed evaluation's metrics.json is not taken
     folder = os.path.join(root, "anymal_d_arm_stand_cpu", "2026-01-01_00-00-00_multi_s2")
     os.rename(os.path.join(folder, "model_50.pt"), os.path.join(folder, "model_60.pt"))
