@@ -22,7 +22,8 @@ gradient clipping and all-reduce, ``save`` / ``load``, ``construct_algorithm`` -
     ``update_kl``, and each critic's gradient norm before rsl-rl clips all critics together to
     ``max_grad_norm``: ``Critics/grad_norm_<name>``, and that clip's factor ``Critics/clip_coef`` =
     mean over mini-batches of min(1, max_grad_norm / (sqrt(sum_g |grad_g|^2) + 1e-6)): a critic whose loss
-    grows, e.g. under a scaled reward group, shrinks every other critic's step). Its value term is the mean of the clipped squared error over
+    grows, e.g. under a scaled reward group, shrinks every other critic's step); with
+    ``clip_critics_separately`` (**extension**) each critic is clipped alone instead (``CriticGradNorms``). Its value term is the mean of the clipped squared error over
     the (B, G) values, i.e. (1/G) sum_g L_g, so the coefficient it uses is ``value_loss_coef * G``, which
     makes the term value_loss_coef * L_V. Each critic's own L_g is recorded for logging by a forward hook
     on the critic during the update (the values of the very forward pass the loss is computed from) and the
@@ -54,7 +55,8 @@ class MultiCriticPPO(PPO):
 
     def __init__(self, actor: MLPModel, critic: MultiCriticModel, storage: RolloutStorage,
                  group_names: tuple[str, ...] | list[str] = (), value_loss_coef: float = 1.0,
-                 group_weights: dict[str, float] | None = None, **kwargs) -> None:
+                 group_weights: dict[str, float] | None = None, clip_critics_separately: bool = False,
+                 **kwargs) -> None:
         for unsupported in ("rnd_cfg", "symmetry_cfg"):
             if kwargs.get(unsupported):
                 raise ValueError(f"MultiCriticPPO does not support '{unsupported}'")
@@ -78,6 +80,7 @@ class MultiCriticPPO(PPO):
         self.group_weights = self._weights(group_weights or {})  # (G,)
         self._value_loss_sums: torch.Tensor | None = None  # (G,) while update() runs
         self._critic_grads: CriticGradNorms | None = None  # while update() runs
+        self.clip_critics_separately = clip_critics_separately
 
     def process_env_step(self, obs: TensorDict, rewards: torch.Tensor, dones: torch.Tensor,
                          extras: dict) -> dict[str, torch.Tensor]:
@@ -139,8 +142,8 @@ class MultiCriticPPO(PPO):
         self._value_loss_sums = torch.zeros(self.num_groups)
         with contextlib.ExitStack() as hooks:  # every hook is off again when the update ends, however it ends
             hooks.enter_context(self._raw_critic.register_forward_hook(self._record_value_losses))
-            self._critic_grads = hooks.enter_context(
-                CriticGradNorms(self._raw_critic, self.optimizer, self.max_grad_norm))
+            self._critic_grads = hooks.enter_context(CriticGradNorms(
+                self._raw_critic, self.optimizer, self.max_grad_norm, self.clip_critics_separately))
             try:
                 losses, upstream_stats = super().update()
                 per_critic = self._value_loss_sums / (self.num_learning_epochs * self.num_mini_batches)
@@ -216,11 +219,15 @@ class CriticGradNorms:
     """Each critic's gradient norm |grad_g| per optimizer step, read before rsl-rl's clip: every critic
     parameter's post-accumulate-grad hook adds its squared gradient (its critic's slice of a batched tensor) to
     the step's (G,) sums as backward produces it; under torchrun ``recount`` reads them again after the
-    all-reduce; the optimizer's step pre-hook, which runs after the clip, closes the step. A context manager:
-    its hooks are removed on exit."""
+    all-reduce; the optimizer's step pre-hook, which runs after the clip, closes the step. With ``separately``
+    that hook also turns rsl-rl's joint clip into one per critic: critic g's gradient, already scaled by the
+    joint c = min(1, m / (sqrt(sum_g n_g^2) + 1e-6)), is rescaled by min(1, m / (n_g + 1e-6)) / c (n_g its norm
+    before the clip, m = max_grad_norm; torch's formula per critic). A context manager: its hooks are removed
+    on exit."""
 
-    def __init__(self, critic: MultiCriticModel, optimizer: torch.optim.Optimizer, max_grad_norm: float | None):
-        self.max_grad_norm = max_grad_norm
+    def __init__(self, critic: MultiCriticModel, optimizer: torch.optim.Optimizer, max_grad_norm: float | None,
+                 separately: bool = False):
+        self.max_grad_norm, self.separately = max_grad_norm, separately and max_grad_norm is not None
         self.num, self.device = critic.num_critics, next(critic.parameters()).device
         self.params = [(g, param, index) for g in range(self.num) for param, index in critic.critic_parameters(g)]
         self.sums = torch.zeros(self.num, device=self.device)  # this step's sum_params |grad|^2 per critic
@@ -247,8 +254,17 @@ class CriticGradNorms:
                 self.sums[g] += self._squared(param, index)
 
     def _close_step(self, optimizer, args, kwargs) -> None:
-        self.norms.append(self.sums.sqrt())
+        norms = self.sums.sqrt()
+        self.norms.append(norms)
         self.sums = torch.zeros(self.num, device=self.device)
+        if self.separately:
+            m = self.max_grad_norm
+            joint = (m / (norms.pow(2).sum().sqrt() + 1e-6)).clamp(max=1.0)
+            rescale = (m / (norms + 1e-6)).clamp(max=1.0) / joint  # (G,)
+            with torch.no_grad():
+                for g, param, index in self.params:
+                    if param.grad is not None:
+                        (param.grad if index is None else param.grad[index]).mul_(rescale[g])
 
     def __enter__(self) -> "CriticGradNorms":
         return self

@@ -34,6 +34,9 @@ class AlgorithmCfg:
     gamma: float = 0.99
     lam: float = 0.95
     max_grad_norm: float = 1.0
+    # rsl-rl clips the actor's gradient and all critics' together to max_grad_norm; true: each critic's alone
+    # (a critic whose loss grows, e.g. under a scaled reward group, then no longer shrinks the others' steps)
+    clip_critics_separately: bool = False
     # initial std of the Gaussian policy: one value, or one per action in the env's action order (arm joints, then
     # legs); the exploration noise in joint space is this times the action scale of each joint
     init_noise_std: float | tuple[float, ...] = 1.0
@@ -47,6 +50,8 @@ class AlgorithmCfg:
             raise ValueError(f"train.algorithm.group_weights must be >= 0, got {dict(self.group_weights)}")
         if self.group_weights and not self.multi_critic:
             raise ValueError("train.algorithm.group_weights weighs the critics' advantages: it needs multi_critic")
+        if self.clip_critics_separately and not self.multi_critic:
+            raise ValueError("train.algorithm.clip_critics_separately clips each critic: it needs multi_critic")
         stds = self.init_noise_std if isinstance(self.init_noise_std, tuple) else (self.init_noise_std,)
         if not stds or not all(x > 0 for x in stds):
             raise ValueError(f"train.algorithm.init_noise_std must be > 0 (one value or one per action), got "
@@ -135,6 +140,8 @@ def to_rsl_rl(cfg: TrainCfg, run_name: str = "") -> dict:
     }
     if a.group_weights:
         algorithm["group_weights"] = dict(a.group_weights)
+    if a.clip_critics_separately:
+        algorithm["clip_critics_separately"] = True
     critic = (_model(cfg.critic, "multicritic_ppo.model:MultiCriticModel", batched=a.batched_critics)
               if a.multi_critic else _model(cfg.critic, "MLPModel"))
     return {

@@ -247,6 +247,29 @@ def test_critic_grad_norms_are_each_critics_gradient_before_the_joint_clip(synth
     assert stats["Critics/clip_coef"] < 1.0
 
 
+@pytest.mark.parametrize("batched", [False, True])
+def test_clip_critics_separately_gives_each_critic_its_own_clip(synthetic, batched):
+    """max_grad_norm 1e-3, every critic's gradient far above it: after rsl-rl's joint clip and the rescale each
+    critic's gradient norm is m n_g / (n_g + 1e-6), i.e. 1e-3 each, where the joint clip alone leaves them in the
+    ratio of their norms (their sum of squares at 1e-3^2)."""
+    alg = make_mc(batched=batched, max_grad_norm=1e-3, clip_critics_separately=True)
+    alg.compute_returns(fill(alg, synthetic))
+    c = alg.critic.critics
+    after = []
+
+    def record(optimizer, args, kwargs):  # after the step: the gradients it used (the step leaves them)
+        grads = [[p.grad[g] for p in (*c.weights, *c.biases)] if batched else [p.grad for p in c[g].parameters()]
+                 for g in range(G)]
+        after.append(torch.stack([torch.sqrt(sum((x ** 2).sum() for x in gr)) for gr in grads]))
+
+    alg.optimizer.register_step_post_hook(record)
+    _, stats = alg.update()
+    assert len(after) == 4
+    before = [stats[f"Critics/grad_norm_g{g}"] for g in range(G)]
+    assert min(before) > 1e-2  # every step clipped
+    torch.testing.assert_close(torch.stack(after), torch.full((4, G), 1e-3), rtol=1e-4, atol=0.0)
+
+
 def test_critic_grad_norms_are_read_again_after_the_all_reduce(monkeypatch):
     """Under torchrun rsl-rl averages the gradients between backward and the clip: a stand-in for the all-reduce
     that halves every gradient halves the norms the step records (critic g's loss: (g + 1) times its values)."""

@@ -211,6 +211,14 @@ def test_group_weights_from_the_config_reach_the_algorithm_in_group_order(tmp_pa
         load_task("anymal_d_arm_fixed", ["train.algorithm.group_weights={cs: -1.0}"])
 
 
+def test_clip_critics_separately_reaches_the_algorithm_and_needs_multi_critic(tmp_path):
+    runner = make_runner(tmp_path, "anymal_d_arm_stand", ["train.algorithm.clip_critics_separately=true"], log=False)
+    assert runner.alg.clip_critics_separately
+    with pytest.raises(ValueError, match="clip_critics_separately clips each critic: it needs multi_critic"):
+        load_task("anymal_d_arm_fixed", ["train.algorithm.multi_critic=false",
+                                         "train.algorithm.clip_critics_separately=true"])
+
+
 def test_the_rollout_pairs_each_observation_with_the_distribution_that_acted_on_it(tmp_path):
     """The PPO update's ratio and KL compare the stored distribution with the actor re-evaluated on the stored
     observation: both must be those of the step the action was taken at. An env that refilled its observation
