@@ -151,6 +151,16 @@ stages:  # settings a running env cannot change (envs/tasks.py); each goes on un
       env.rewards.cs.terms.feet_swing_height_fine.weight: 2.0
       env.rewards.mani.terms.ee_path_vel_exp: {weight: 2.0, params: {s: 0.01}}
       train.max_minutes: 600.0
+  - name: smooth_recovery  # push_recovery's first 711 iterations (47 min) left the standing arm chattering at
+    #                      25 Hz (the EE's step flips sign every control step: dr_dot 0.57 m/s on standing lines
+    #                      without pushes, 8 starts at 8150; 0.015 at 7539) and 21 of 48 standing runs falling
+    #                      under 1 m/s pushes (walking: 0 of 48). The s 0.01 velocity kernel is flat there
+    #                      (Phi(0.3 m/s) = 1e-4); a wide one has a slope (s 0.25: Phi(0.57) = 0.27, Phi(0.3) = 0.70,
+    #                      Phi(0.1) = 0.96); more standing envs for the standing pushes (20 -> 35 %)
+    start_iteration: 8251
+    overrides:
+      env.rewards.mani.terms.ee_path_vel_coarse: {func: ee_path_vel_exp, weight: 2.0, params: {s: 0.25}}
+      env.commands.base_velocity.zero_probability: 0.35
 distillation_stages:  # `train.py --distill`: the student's own schedule by its own iterations, over its teacher's
   #                     last stage (the plant, ground and pushes it ended with); the shipped student's sittings
   #                     (docs/results/walk_and_reach.md, "The student's stages"): 150 minutes in all
