@@ -161,6 +161,14 @@ stages:  # settings a running env cannot change (envs/tasks.py); each goes on un
     overrides:
       env.rewards.mani.terms.ee_path_vel_coarse: {func: ee_path_vel_exp, weight: 2.0, params: {s: 0.25}}
       env.commands.base_velocity.zero_probability: 0.35
+  - name: eval_fall  # at 9487 31 of 96 standing runs still fell under 1 m/s pushes; they dip to a torso height of
+    #               0.35-0.46 m before they fall, and training ended such an episode at 0.40 m (the ramp's end)
+    #               before the robot could step out of it: from here the termination is the evaluation's fall
+    #               (deploy/fall.py: 0.25 m, 1 rad, torso contact)
+    start_iteration: 9488
+    overrides:
+      env.terminations.min_base_height: 0.25
+      train.max_minutes: 690.0
 distillation_stages:  # `train.py --distill`: the student's own schedule by its own iterations, over its teacher's
   #                     last stage (the plant, ground and pushes it ended with); the shipped student's sittings
   #                     (docs/results/walk_and_reach.md, "The student's stages"): 150 minutes in all

@@ -3,13 +3,18 @@
     python scripts/diagnose_policy.py --checkpoint logs/anymal_d_arm_stand_cpu/<run>/model_<it>.pt
     python scripts/diagnose_policy.py --run <run> --every 1.0 --train-envs 64 --train-seconds 20
 
+0. (no rollout) The exploration noise a PPO policy trains with, per joint: its Gaussian's std
+   sigma_i in action units and in joint radians, s_i sigma_i / sigma_a (s_i the joint's action scale): the
+   white noise on every joint target of every training step. A noise of 0.1-0.2 rad on the arm is a
+   centimetre-scale EE shake in training that the precision and velocity kernels then score.
 1. The standing evaluation runs (linear, circle, semicircle of ``play.py``), one line per run every
    ``--every`` seconds: time, EE orientation error dtheta [deg] and position error dr [m] against the
    desired pose, torso height h [m], roll and pitch [rad], the six arm joints [rad], and whether it fell.
 2. The training commands (sampled goals, no evaluation trajectory) on ``--train-envs`` envs for
    ``--train-seconds``: mean and median orientation and position error against the waypoint, the mean
    orientation error against the goal, the mean torso height, and the fraction of steps each arm joint
-   spends within 0.02 rad of a limit; and the EE-goal distance of the steps 0.5 s or more into a hold (the
+   spends within 0.02 rad of a limit, the fraction of steps each joint's action lies beyond the action clamp
+   (|a| > sigma_a: it moves nothing there, so no reward pulls it back and its noise grows); and the EE-goal distance of the steps 0.5 s or more into a hold (the
    share within 20 and 50 mm, the median; all, goals behind the shoulder, goals 0.8 m or more from it). A
    gap between 1 and 2 means the evaluation leaves the training distribution; a large 2 means the policy has
    not learned it.
@@ -66,7 +71,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--gait-command", default="0.2,0,0", help="part 3: the base command v_x,v_y,w_z [m/s, rad/s]")
     p.add_argument("--anatomy-suites", default="rotation,linear", help="part 4: the evaluation suites it runs")
     p.add_argument("--anatomy-starts", type=int, default=4, help="part 4: random starts per run")
-    p.add_argument("--parts", default="1,2,3,4", help="the parts to run, e.g. 2 or 2,4")
+    p.add_argument("--parts", default="0,1,2,3,4", help="the parts to run, e.g. 2 or 2,4")
     p.add_argument("--stochastic", action="store_true",
                    help="act with samples of the policy's distribution (its training noise), not its mean")
     p.add_argument("--seed", type=int, default=0, help="torch's seed for --stochastic's samples")
@@ -75,14 +80,31 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 
 def load(args):
-    """(policy, task config, iteration) of the checkpoint, as play.py loads them (``evaluation.load``); with
-    ``args.stochastic`` the policy samples its actions (``sampling_policy``)."""
+    """(policy, task config, iteration, runner) of the checkpoint, as play.py loads them (``evaluation.load``);
+    with ``args.stochastic`` the policy samples its actions (``sampling_policy``)."""
     loaded = load_checkpoint(resolve_checkpoint(args.run, args.checkpoint), overrides=args.overrides)
     policy = loaded.policy
     if args.stochastic:
         torch.manual_seed(args.seed)
         policy = sampling_policy(loaded.runner)
-    return policy, loaded.cfg, loaded.iteration
+    return policy, loaded.cfg, loaded.iteration, loaded.runner
+
+
+def action_noise(runner) -> list[str]:
+    """Part 0: per joint, the PPO actor's std sigma_i [action units] and s_i sigma_i / sigma_a [rad] (the
+    joint-target noise of a training step); nothing for a distilled student (it is trained without noise)."""
+    dist = getattr(getattr(runner.alg, "actor", None), "distribution", None)
+    if dist is None or not hasattr(dist, "std_param") and not hasattr(dist, "log_std_param"):
+        return []
+    env = runner.env.env
+    with torch.no_grad():
+        dist.update(torch.zeros(1, env.num_actions))  # rsl-rl's own clamp of its std parameter
+        std = dist.std[0]
+    rad = env.action.scale * std / env.action.sigma
+    lines = ["action noise (the actor's std: action units, joint radians)"]
+    for name, a, r in zip(env.robot_desc.joint_names, std.tolist(), rad.tolist()):
+        lines.append(f"  {name:<12s} {a:.4f}  {r:.4f} rad")
+    return lines
 
 
 def sampling_policy(runner):
@@ -125,17 +147,20 @@ def evaluation_runs(policy, cfg, iteration: int, every: float, max_duration: flo
 
 
 def training_commands(policy, cfg, iteration: int, num_envs: int, seconds: float) -> list[str]:
-    """Part 2: tracking and joint-limit statistics under the training commands, and how close the EE gets to
-    the goals it holds (``settled_holds``)."""
+    """Part 2: tracking and joint-limit statistics under the training commands, the share of steps each joint's
+    action lies beyond the action clamp (where it moves nothing, so no reward's gradient reaches it and the
+    entropy bonus alone sets its noise), and how close the EE gets to the goals it holds (``settled_holds``)."""
     from envs import lie
 
     env = make_env(cfg, num_envs, "cpu", iteration)
     env.reset()
     obs = env.refresh_commands()
-    wp_angle, wp_dist, goal_angle, height, on_limit, holds = [], [], [], [], [], []
+    wp_angle, wp_dist, goal_angle, height, on_limit, holds, beyond = [], [], [], [], [], [], []
     for _ in range(max(int(seconds / env.step_dt), 1)):
         with torch.inference_mode():
-            obs = env.step(policy(obs))[0]
+            actions = policy(obs)
+            obs = env.step(actions)[0]
+        beyond.append(actions.abs() > env.action.sigma)  # moves its joint no further than the clamp's edge
         r, ee = env.robot, env.commands.ee
         wp_angle.append(lie.quat_angle(r.ee_quat_t, ee.waypoint_quat))
         wp_dist.append((r.ee_pos_t - ee.waypoint_pos).norm(dim=-1))
@@ -156,6 +181,9 @@ def training_commands(policy, cfg, iteration: int, num_envs: int, seconds: float
             f"  goal dtheta mean {torch.stack(goal_angle).mean() * deg:.1f} deg; torso height mean "
             f"{torch.stack(height).mean():.3f} m",
             "  fraction of steps on a limit, arm joints 1-6: " + " ".join(f"{x:.3f}" for x in limit.tolist()),
+            "  fraction of steps with the action beyond the clamp (|a| > sigma_a): " + " ".join(
+                f"{name} {x:.2f}" for name, x in zip(env.robot_desc.joint_names,
+                                                    torch.stack(beyond).float().mean(dim=(0, 1)).tolist())),
             *settled_holds(torch.cat(holds))]
 
 
@@ -273,11 +301,13 @@ def error_anatomy(policy, cfg, iteration: int, suites: list[str], starts: int, m
 def main(argv=None) -> list[str]:
     args = parse_args(argv)
     parts = {p.strip() for p in args.parts.split(",")}
-    if not parts or parts - {"1", "2", "3", "4"}:
-        sys.exit(f"error: --parts takes a comma-separated subset of 1,2,3,4, got '{args.parts}'")
-    policy, cfg, iteration = load(args)
+    if not parts or parts - {"0", "1", "2", "3", "4"}:
+        sys.exit(f"error: --parts takes a comma-separated subset of 0,1,2,3,4, got '{args.parts}'")
+    policy, cfg, iteration, runner = load(args)
 
     lines = [f"iteration {iteration}"]
+    if "0" in parts:
+        lines += action_noise(runner)
     if "1" in parts:
         lines += evaluation_runs(policy, cfg, iteration, args.every, args.max_duration)
     if "2" in parts:

@@ -201,8 +201,8 @@ def test_diagnose_policy_stochastic_samples_the_policys_gaussian(tmp_path):
 
     run = random_run(tmp_path / "run")
     args = diagnose_policy.parse_args(["--run", str(run), "--stochastic", "--seed", "3"])
-    sample, cfg, _ = diagnose_policy.load(args)
-    mean, _, _ = diagnose_policy.load(diagnose_policy.parse_args(["--run", str(run)]))
+    sample, cfg, _, _ = diagnose_policy.load(args)
+    mean, _, _, _ = diagnose_policy.load(diagnose_policy.parse_args(["--run", str(run)]))
     env = envs.LocoManipEnv(cfg.env)
     env.reset()
     obs = env.refresh_commands()
@@ -215,12 +215,31 @@ def test_diagnose_policy_stochastic_samples_the_policys_gaussian(tmp_path):
     assert torch.allclose(a.std(dim=0), torch.full_like(mu[0], sigma), rtol=0.06)
 
 
+def test_diagnose_policy_reports_the_action_noise_in_joint_radians(tmp_path):
+    import torch
+
+    run = random_run(tmp_path / "run")
+    args = diagnose_policy.parse_args(["--run", str(run), "env.actions.sigma=2.0",
+                                       "env.actions.arm_scale=[0.1, 0.2, 0.3, 0.4, 0.5, 0.6]"])
+    _, _, _, runner = diagnose_policy.load(args)
+    runner.alg.actor.distribution.std_param.data.copy_(torch.arange(1, 19) * 0.1)  # 0.1, 0.2, ..., 1.8
+    lines = diagnose_policy.action_noise(runner)
+    assert lines[0].startswith("action noise") and len(lines) == 19
+    # rad = scale * std / sigma: the shoulder 0.1 * 0.1 / 2 = 0.005; the wrist rotation 0.6 * 0.6 / 2 = 0.18;
+    # RH_KFE (the legs' 0.75) 0.75 * 1.8 / 2 = 0.675
+    assert lines[1].split() == ["shoulder_rotation", "0.1000", "0.0050", "rad"]
+    assert lines[6].split() == ["wrist_rotation", "0.6000", "0.1800", "rad"]
+    assert lines[18].split() == ["RH_KFE", "1.8000", "0.6750", "rad"]
+
+
 def test_diagnose_policy_samples_every_run_and_the_training_commands(tmp_path):
     run = random_run(tmp_path / "run")
     lines = diagnose_policy.main(["--run", str(run), "--every", "0.1", "--max-duration", "0.5",
                                   "--train-envs", "2", "--train-seconds", "0.1", "--anatomy-suites", "rotation",
                                   "--anatomy-starts", "1"])
-    assert lines[0] == "iteration 0" and lines[1].startswith("evaluation runs (torso-height termination 0.250 m)")
+    assert lines[0] == "iteration 0" and lines[1].startswith("action noise") and lines[2].split()[:2] == [
+        "shoulder_rotation", "1.0000"]  # a fresh policy: the task's initial std 1.0
+    assert lines[20].startswith("evaluation runs (torso-height termination 0.250 m)")
     names = [ln.split(":")[0] for ln in lines if ln.endswith("fall") or ln.endswith("fell")]
     assert len(names) == 11 and "circle_standing_0.1" in names  # 6 linear, 3 circle, 2 semicircle runs
     first = lines[[ln.split(":")[0] for ln in lines].index("linear_x_standing_0.05") + 1].split()
@@ -237,12 +256,29 @@ def test_diagnose_policy_samples_every_run_and_the_training_commands(tmp_path):
     assert "|offset|   0.0 variation   0.0 rms   0.0" in anatomy[0]
 
 
+def test_diagnose_policy_counts_the_steps_each_action_lies_beyond_the_clamp(tmp_path):
+    import torch
+
+    run = random_run(tmp_path / "run", zero_actions=True)
+    ck = torch.load(run / "model_7.pt", weights_only=False)
+    bias = [k for k in ck["actor_state_dict"] if k.startswith("mlp.") and k.endswith(".bias")][-1]
+    ck["actor_state_dict"][bias][0] = 2.0  # the shoulder rotation at 2 sigma_a on every step
+    ck["actor_state_dict"][bias][10] = -1.5  # LH_HFE at -1.5 sigma_a
+    ck["actor_state_dict"][bias][6] = 0.9  # LF_HAA inside the clamp
+    torch.save(ck, run / "model_7.pt")
+    lines = diagnose_policy.main(["--run", str(run), "--parts", "2", "--train-envs", "2", "--train-seconds", "0.1"])
+    line = [ln for ln in lines if ln.startswith("  fraction of steps with the action beyond the clamp")][0]
+    fractions = dict(zip(line.split(": ")[1].split()[::2], map(float, line.split(": ")[1].split()[1::2])))
+    assert len(fractions) == 18 and fractions["shoulder_rotation"] == 1.0 and fractions["LH_HFE"] == 1.0
+    assert sum(fractions.values()) == 2.0
+
+
 def test_diagnose_policy_runs_only_the_parts_asked_for(tmp_path):
     run = random_run(tmp_path / "run")
     lines = diagnose_policy.main(["--run", str(run), "--parts", "2", "--train-envs", "2", "--train-seconds", "0.1"])
     assert lines[0] == "iteration 0" and lines[1] == "training commands (2 envs, 0.1 s)"
     assert not any(ln.startswith(("evaluation runs", "EE error anatomy")) for ln in lines)
-    with pytest.raises(SystemExit, match="subset of 1,2,3,4, got '5'"):
+    with pytest.raises(SystemExit, match="subset of 0,1,2,3,4, got '5'"):
         diagnose_policy.main(["--run", str(run), "--parts", "5"])
 
 
