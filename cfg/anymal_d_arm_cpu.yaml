@@ -169,6 +169,19 @@ stages:  # settings a running env cannot change (envs/tasks.py); each goes on un
     overrides:
       env.terminations.min_base_height: 0.25
       train.max_minutes: 690.0
+  - name: low_noise  # eval_fall's 646 iterations (41 min) left the standing falls under 1 m/s pushes as they were
+    #               (8 starts, standing lines: 20/48 at 10133, 22/48 at 9487). What the training acts with: the
+    #               arm's noise grew from 0.08-0.14 rad per joint and step (5987) to 0.14-0.20 (9487), and the hind
+    #               HFE actions lie beyond the action clamp on 69-74 % of the steps (80-83 % at 5987) with a
+    #               noise of 0.61-0.70 rad: there they move nothing, no reward's gradient reaches their mean and
+    #               the entropy bonus alone sets their noise; a hip pinned at the clamp's edge cannot swing or
+    #               step (`scripts/diagnose_policy.py`, parts 0 and 2). The legs get the arm's out-of-range
+    #               penalty, the entropy bonus a tenth
+    start_iteration: 10134
+    overrides:
+      env.rewards.loco.terms.leg_action_out_of_range: {func: action_out_of_range, weight: -1.0, params: {joints: legs}}
+      train.algorithm.entropy_coef: 0.001
+      train.max_minutes: 705.0
 distillation_stages:  # `train.py --distill`: the student's own schedule by its own iterations, over its teacher's
   #                     last stage (the plant, ground and pushes it ended with); the shipped student's sittings
   #                     (docs/results/walk_and_reach.md, "The student's stages"): 150 minutes in all

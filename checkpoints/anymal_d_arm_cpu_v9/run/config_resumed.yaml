@@ -58,6 +58,10 @@ env:
           weight: 0.0
           func: base_lin_vel_xy_exp
           params: {s: 0.01}
+        leg_action_out_of_range:
+          weight: -1.0
+          func: action_out_of_range
+          params: {joints: legs}
       scale: 1.0
     mani:
       terms:
@@ -117,6 +121,10 @@ env:
           weight: 2.0
           func: null
           params: {s: 0.01}
+        ee_path_vel_coarse:
+          weight: 2.0
+          func: ee_path_vel_exp
+          params: {s: 0.25}
       scale: 1.0
     cs:
       terms:
@@ -179,7 +187,7 @@ env:
       lin_vel_y: [-0.25, 0.25]
       ang_vel_z: [-0.25, 0.25]
       resample_range: [4.0, 8.0]
-      zero_probability: 0.2
+      zero_probability: 0.35
     gait:
       gait: static_walk
       frequency: 1.0
@@ -294,7 +302,7 @@ env:
         time_out: true
     torso_contact: true
     max_roll_pitch: 1.0
-    min_base_height: 0.4
+    min_base_height: 0.25
     contact_force: 1.0
   randomization:
     enabled: true
@@ -397,7 +405,7 @@ train:
   num_steps_per_env: 24
   max_iterations: 5988
   save_interval: 50
-  max_minutes: 600.0
+  max_minutes: 705.0
   seed: 0
   device: cpu
   torch_threads: 0
@@ -416,7 +424,7 @@ train:
     learning_rate: 0.0003
     schedule: adaptive
     desired_kl: 0.01
-    entropy_coef: 0.01
+    entropy_coef: 0.001
     value_loss_coef: 1.0
     clip_param: 0.2
     use_clipped_value_loss: true
@@ -476,6 +484,26 @@ stages:
       weight: 2.0
       params: {s: 0.01}
     train.max_minutes: 600.0
+- name: smooth_recovery
+  start_iteration: 8251
+  overrides:
+    env.rewards.mani.terms.ee_path_vel_coarse:
+      func: ee_path_vel_exp
+      weight: 2.0
+      params: {s: 0.25}
+    env.commands.base_velocity.zero_probability: 0.35
+- name: eval_fall
+  start_iteration: 9488
+  overrides: {env.terminations.min_base_height: 0.25, train.max_minutes: 690.0}
+- name: low_noise
+  start_iteration: 10134
+  overrides:
+    env.rewards.loco.terms.leg_action_out_of_range:
+      func: action_out_of_range
+      weight: -1.0
+      params: {joints: legs}
+    train.algorithm.entropy_coef: 0.001
+    train.max_minutes: 705.0
 distillation_stages:
 - name: student_budget
   start_iteration: 0
