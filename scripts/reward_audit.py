@@ -94,8 +94,8 @@ def main(argv=None) -> dict[str, tuple]:
     args = parse_args(argv)
     columns, names = {}, None
     for checkpoint in args.checkpoint:
-        policy, cfg, iteration = diagnose_policy.load(diagnose_policy.parse_args(["--checkpoint", checkpoint,
-                                                                                  *args.overrides]))
+        policy, cfg, iteration, _ = diagnose_policy.load(
+            diagnose_policy.parse_args(["--checkpoint", checkpoint, *args.overrides]))
         label = os.path.basename(os.path.dirname(os.path.abspath(checkpoint))) + "/" + os.path.basename(checkpoint)
         for physics in args.physics:
             torch.manual_seed(args.seed)
