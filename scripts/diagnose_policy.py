@@ -14,8 +14,9 @@
    ``--train-seconds``: mean and median orientation and position error against the waypoint, the mean
    orientation error against the goal, the mean torso height, and the fraction of steps each arm joint
    spends within 0.02 rad of a limit, the fraction of steps each joint's action lies beyond the action clamp
-   (|a| > sigma_a: it moves nothing there, so no reward pulls it back and its noise grows); and the EE-goal distance of the steps 0.5 s or more into a hold (the
-   share within 20 and 50 mm, the median; all, goals behind the shoulder, goals 0.8 m or more from it). A
+   (|a| > sigma_a: it moves nothing there, so no reward pulls it back and its noise grows); and the EE-goal
+   distance of the steps 0.5 s or more into a hold (the share within 20 and 50 mm, the median; all, goals
+   behind the shoulder, goals 0.8 m or more from it). A
    gap between 1 and 2 means the evaluation leaves the training distribution; a large 2 means the policy has
    not learned it.
 3. (a task with base-velocity commands) The gait under a fixed base command ``--gait-command`` on the same
@@ -94,17 +95,18 @@ def action_noise(runner) -> list[str]:
     """Part 0: per joint, the PPO actor's std sigma_i [action units] and s_i sigma_i / sigma_a [rad] (the
     joint-target noise of a training step); nothing for a distilled student (it is trained without noise)."""
     dist = getattr(getattr(runner.alg, "actor", None), "distribution", None)
-    if dist is None or not hasattr(dist, "std_param") and not hasattr(dist, "log_std_param"):
+    state_independent = dist is not None and (hasattr(dist, "std_param") or hasattr(dist, "log_std_param"))
+    if not state_independent:  # a student, or a std that depends on the observation
         return []
     env = runner.env.env
     with torch.no_grad():
         dist.update(torch.zeros(1, env.num_actions))  # rsl-rl's own clamp of its std parameter
         std = dist.std[0]
     rad = env.action.scale * std / env.action.sigma
-    lines = ["action noise (the actor's std: action units, joint radians)"]
-    for name, a, r in zip(env.robot_desc.joint_names, std.tolist(), rad.tolist()):
-        lines.append(f"  {name:<12s} {a:.4f}  {r:.4f} rad")
-    return lines
+    names = env.robot_desc.joint_names
+    width = max(len(n) for n in names)
+    return ["action noise (the actor's std: action units, joint radians)",
+            *(f"  {n:<{width}s} {a:.4f}  {r:.4f} rad" for n, a, r in zip(names, std.tolist(), rad.tolist()))]
 
 
 def sampling_policy(runner):
