@@ -182,6 +182,17 @@ stages:  # settings a running env cannot change (envs/tasks.py); each goes on un
       env.rewards.loco.terms.leg_action_out_of_range: {func: action_out_of_range, weight: -1.0, params: {joints: legs}}
       train.algorithm.entropy_coef: 0.001
       train.max_minutes: 705.0
+  - name: smooth_arm  # low_noise left the deterministic arm chattering (standing lines dr_dot 0.52 m/s at 11110):
+    #                a closed-loop limit cycle of the policy's mean (one step of latency: 0.11 m/s), which the
+    #                noisy training actions hide. A squared arm action-rate reward was tried (19 iterations,
+    #                dropped): on sampled actions it is ~2 sum_j sigma_j^2, the noise, not the mean's chatter. CAPS'
+    #                temporal term on the mean instead: lambda 5 x sum_arm (mu(o_t) - mu(o_t+1))^2, 0.078 at 11110
+    #                (64 envs, 200 stochastic steps; the elbow 0.050 of it)
+    start_iteration: 11111
+    overrides:
+      train.algorithm.smoothness_coef: 5.0
+      train.algorithm.smoothness_joints: arm
+      train.max_minutes: 765.0
 distillation_stages:  # `train.py --distill`: the student's own schedule by its own iterations, over its teacher's
   #                     last stage (the plant, ground and pushes it ended with); the shipped student's sittings
   #                     (docs/results/walk_and_reach.md, "The student's stages"): 150 minutes in all

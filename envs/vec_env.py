@@ -45,6 +45,11 @@ class RslRlVecEnv(VecEnv):
     def reset(self) -> TensorDict:
         return self.env.reset()
 
+    def action_indices(self, joints) -> list[int]:
+        """The action indices of a joint selection by name (actions are in actuator order: ``RobotDescription.
+        joint_indices``, e.g. "arm", "legs" or joint-name regular expressions)."""
+        return self.env.robot_desc.joint_indices(joints)
+
     def control_frame_at(self, iteration: int) -> bool:
         """Whether a policy trained to ``iteration`` is commanded in the control frame (else the base frame)."""
         return self.env.curriculum.control_frame_at(iteration)

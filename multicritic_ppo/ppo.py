@@ -27,7 +27,11 @@ gradient clipping and all-reduce, ``save`` / ``load``, ``construct_algorithm`` -
     the (B, G) values, i.e. (1/G) sum_g L_g, so the coefficient it uses is ``value_loss_coef * G``, which
     makes the term value_loss_coef * L_V. Each critic's own L_g is recorded for logging by a forward hook
     on the critic during the update (the values of the very forward pass the loss is computed from) and the
-    storage's current mini-batch (``MultiCriticRolloutStorage.current_batch``);
+    storage's current mini-batch (``MultiCriticRolloutStorage.current_batch``). With ``smoothness_coef``
+    lambda > 0 (**extension**, CAPS' temporal term) the loss also gets lambda L_s, the policy mean's change
+    between consecutive steps of one episode in the rollout (``temporal_smoothness``), on a random share
+    1 / num_mini_batches of those step pairs per mini-batch; it enters through the same critic hook
+    (``AddToBackward``), so rsl-rl's backward pass, gradient clip and step see L + lambda L_s;
   * ``construct_algorithm``: puts the env's reward group names into the config and calls
     ``PPO.construct_algorithm``; ``__init__`` replaces its single-value storage with the multi-critic one.
 ``tests/multicritic_ppo/test_upstream.py`` fails when one of the upstream methods these rely on changes.
@@ -56,6 +60,7 @@ class MultiCriticPPO(PPO):
     def __init__(self, actor: MLPModel, critic: MultiCriticModel, storage: RolloutStorage,
                  group_names: tuple[str, ...] | list[str] = (), value_loss_coef: float = 1.0,
                  group_weights: dict[str, float] | None = None, clip_critics_separately: bool = False,
+                 smoothness_coef: float = 0.0, smoothness_actions: list[int] | None = None,
                  **kwargs) -> None:
         for unsupported in ("rnd_cfg", "symmetry_cfg"):
             if kwargs.get(unsupported):
@@ -81,6 +86,11 @@ class MultiCriticPPO(PPO):
         self._value_loss_sums: torch.Tensor | None = None  # (G,) while update() runs
         self._critic_grads: CriticGradNorms | None = None  # while update() runs
         self.clip_critics_separately = clip_critics_separately
+        if smoothness_coef < 0:
+            raise ValueError(f"smoothness_coef must be >= 0, got {smoothness_coef}")
+        self.smoothness_coef = smoothness_coef
+        self.smoothness_actions = None if smoothness_actions is None else list(smoothness_actions)  # None: all
+        self._smoothness: dict | None = None  # while update() runs with smoothness_coef > 0
 
     def process_env_step(self, obs: TensorDict, rewards: torch.Tensor, dones: torch.Tensor,
                          extras: dict) -> dict[str, torch.Tensor]:
@@ -144,12 +154,20 @@ class MultiCriticPPO(PPO):
             hooks.enter_context(self._raw_critic.register_forward_hook(self._record_value_losses))
             self._critic_grads = hooks.enter_context(CriticGradNorms(
                 self._raw_critic, self.optimizer, self.max_grad_norm, self.clip_critics_separately))
+            if self.smoothness_coef > 0:
+                st = self.storage
+                self._smoothness = {"obs": st.observations.flatten(0, 1), "pairs": temporal_pairs(st.dones),
+                                    "sum": 0.0}
+                hooks.enter_context(self._raw_critic.register_forward_hook(self._add_smoothness_loss))
             try:
                 losses, upstream_stats = super().update()
-                per_critic = self._value_loss_sums / (self.num_learning_epochs * self.num_mini_batches)
+                num_updates = self.num_learning_epochs * self.num_mini_batches
+                per_critic = self._value_loss_sums / num_updates
+                if self._smoothness is not None:
+                    losses["smoothness"] = self._smoothness["sum"] / num_updates
             finally:
                 grads, self._critic_grads = self._critic_grads, None
-                self._value_loss_sums = None
+                self._value_loss_sums = self._smoothness = None
                 self.storage.current_batch = None
         losses["value"] = float(per_critic.sum())
         losses.update({f"value_{name}": float(per_critic[g]) for g, name in enumerate(self.group_names)})
@@ -204,6 +222,20 @@ class MultiCriticPPO(PPO):
         with torch.no_grad():
             self._value_loss_sums += self.value_losses(values.float(), batch.values, batch.returns).cpu()
 
+    def _add_smoothness_loss(self, module, args, values: torch.Tensor) -> torch.Tensor | None:
+        """Forward hook of the critic while ``update`` runs with smoothness: for the forward pass with gradients
+        on a mini-batch, the values unchanged, carrying lambda L_s on a random 1 / num_mini_batches of the rollout's
+        consecutive step pairs into the backward pass of the loss they feed."""
+        sm = self._smoothness
+        if sm is None or self.storage.current_batch is None or not torch.is_grad_enabled() or not len(sm["pairs"]):
+            return None
+        pairs = sm["pairs"]
+        size = -(-len(pairs) // self.num_mini_batches)  # ceil
+        chosen = pairs[torch.randperm(len(pairs), device=pairs.device)[:size]]
+        loss = temporal_smoothness(self.actor, sm["obs"], chosen, self.storage.num_envs, self.smoothness_actions)
+        sm["sum"] += loss.item()
+        return AddToBackward.apply(values, self.smoothness_coef * loss)
+
     @staticmethod
     def construct_algorithm(obs: TensorDict, env: VecEnv, cfg: dict, device: str) -> "MultiCriticPPO":
         """``PPO.construct_algorithm`` with G critics, G = the env's reward groups (``reward_group_names``)."""
@@ -211,8 +243,51 @@ class MultiCriticPPO(PPO):
         if not names:
             raise ValueError("MultiCriticPPO needs the env's reward_group_names (or algorithm.group_names)")
         cfg["algorithm"] = {**cfg["algorithm"], "group_names": names}
+        joints = cfg["algorithm"].pop("smoothness_joints", None)
+        if joints is not None:  # a joint selection by name -> the indices of those joints' actions
+            if not hasattr(env, "action_indices"):
+                raise ValueError("algorithm.smoothness_joints needs an env that names its actions (action_indices)")
+            cfg["algorithm"]["smoothness_actions"] = env.action_indices(joints)
         cfg["critic"] = {**cfg["critic"], "num_critics": len(names)}
         return PPO.construct_algorithm(obs, env, cfg, device)
+
+
+def temporal_pairs(dones: torch.Tensor) -> torch.Tensor:
+    """The step pairs (t, t+1) of one episode in a (T, N, 1) rollout, as flat indices i = t N + n of step t (its
+    successor is i + N): every t < T - 1 whose step did not end the episode (o_t+1 is then its next observation,
+    not a reset's)."""
+    t_max, n = dones.shape[:2]
+    keep = dones[:-1].view(t_max - 1, n) == 0
+    return torch.nonzero(keep.flatten(), as_tuple=True)[0]
+
+
+def temporal_smoothness(actor: MLPModel, observations: TensorDict, pairs: torch.Tensor, num_envs: int,
+                        actions: list[int] | None = None) -> torch.Tensor:
+    """CAPS' temporal term on the policy mean mu (the deterministic action), over flat rollout indices ``pairs``
+    (``temporal_pairs``) of the flattened (T N) observations:
+        L_s = mean_pairs sum_{j in actions} (mu_j(o_t) - mu_j(o_t+1))^2       (all actions if None)
+    One forward pass of both halves; the actor's distribution is left as it was."""
+    both = torch.cat([observations[pairs], observations[pairs + num_envs]])
+    mean = actor(both)
+    if actions is not None:
+        mean = mean[:, actions]
+    now, after = mean.float().chunk(2)
+    return (now - after).pow(2).sum(dim=-1).mean()
+
+
+class AddToBackward(torch.autograd.Function):
+    """y = x in the forward pass; in the backward pass x gets y's gradient and the scalar ``extra`` the gradient
+    1: any loss L computed from y is differentiated as L + extra (once per backward pass, however often y is
+    used), and the gradient of ``extra`` reaches whatever parameters it depends on."""
+
+    @staticmethod
+    def forward(ctx, x: torch.Tensor, extra: torch.Tensor) -> torch.Tensor:
+        ctx.extra_dtype = extra.dtype
+        return x.clone()
+
+    @staticmethod
+    def backward(ctx, grad: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        return grad, torch.ones((), dtype=ctx.extra_dtype, device=grad.device)
 
 
 class CriticGradNorms:

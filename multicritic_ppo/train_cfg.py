@@ -44,6 +44,11 @@ class AlgorithmCfg:
     # name (a group left out weighs 1). Empty: the paper's plain sum (sec. 3.4 avoids weights on purpose); a
     # weight below 1 keeps a group whose raw advantages barely spread from being amplified to unit variance
     group_weights: dict[str, float] = field(default_factory=dict)
+    # lambda of a temporal smoothness loss on the policy mean (CAPS' temporal term; 0: off), added to the PPO loss:
+    #   lambda mean_{(t, t+1) of one episode} sum_{j in smoothness_joints} (mu_j(o_t) - mu_j(o_t+1))^2
+    # (mu in action units); a policy whose deterministic actions chatter pays for it, its exploration noise does not
+    smoothness_coef: float = 0.0
+    smoothness_joints: str | tuple[str, ...] | None = None  # "arm", "legs", joint-name regexes; None: every action
 
     def __post_init__(self) -> None:
         if not all(w >= 0 for w in self.group_weights.values()):
@@ -52,6 +57,10 @@ class AlgorithmCfg:
             raise ValueError("train.algorithm.group_weights weighs the critics' advantages: it needs multi_critic")
         if self.clip_critics_separately and not self.multi_critic:
             raise ValueError("train.algorithm.clip_critics_separately clips each critic: it needs multi_critic")
+        if self.smoothness_coef < 0:
+            raise ValueError(f"train.algorithm.smoothness_coef must be >= 0, got {self.smoothness_coef}")
+        if self.smoothness_coef > 0 and not self.multi_critic:
+            raise ValueError("train.algorithm.smoothness_coef is an extension of MultiCriticPPO: it needs multi_critic")
         stds = self.init_noise_std if isinstance(self.init_noise_std, tuple) else (self.init_noise_std,)
         if not stds or not all(x > 0 for x in stds):
             raise ValueError(f"train.algorithm.init_noise_std must be > 0 (one value or one per action), got "
@@ -142,6 +151,11 @@ def to_rsl_rl(cfg: TrainCfg, run_name: str = "") -> dict:
         algorithm["group_weights"] = dict(a.group_weights)
     if a.clip_critics_separately:
         algorithm["clip_critics_separately"] = True
+    if a.smoothness_coef > 0:
+        algorithm["smoothness_coef"] = a.smoothness_coef
+        if a.smoothness_joints is not None:
+            algorithm["smoothness_joints"] = (a.smoothness_joints if isinstance(a.smoothness_joints, str)
+                                              else list(a.smoothness_joints))
     critic = (_model(cfg.critic, "multicritic_ppo.model:MultiCriticModel", batched=a.batched_critics)
               if a.multi_critic else _model(cfg.critic, "MLPModel"))
     return {

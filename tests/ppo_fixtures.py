@@ -31,8 +31,8 @@ def make_mc(num_groups=G, batched=False, **alg):
     critic = MultiCriticModel(obs, GROUPS, "critic", 1, [16, 16], "elu", True, num_critics=num_groups,
                               batched=batched)
     storage = MultiCriticRolloutStorage(N, T, obs, [ACT], num_groups)
-    return MultiCriticPPO(actor, critic, storage, group_names=[f"g{i}" for i in range(num_groups)],
-                          num_learning_epochs=2, num_mini_batches=2, **alg)
+    alg = {"num_learning_epochs": 2, "num_mini_batches": 2, **alg}
+    return MultiCriticPPO(actor, critic, storage, group_names=[f"g{i}" for i in range(num_groups)], **alg)
 
 
 @pytest.fixture

@@ -8,6 +8,9 @@ from rsl_rl.algorithms import PPO
 from rsl_rl.models import MLPModel
 from rsl_rl.storage import RolloutStorage
 
+from tensordict import TensorDict
+
+from multicritic_ppo.ppo import AddToBackward, temporal_pairs, temporal_smoothness
 from ppo_fixtures import ACT, GAUSS, GROUPS, G, N, T, fill, make_mc, obs_batch, synthetic  # noqa: F401
 
 GAMMA, LAM = 0.99, 0.95
@@ -318,6 +321,66 @@ def test_critics_have_their_own_parameters():
     assert len(ids) == G * 6  # 3 linear layers x (weight, bias) per critic
     c = alg.critic
     assert not torch.equal(c.critics[0][0].weight, c.critics[1][0].weight)
+
+
+def test_temporal_pairs_by_hand():
+    """T = 4, N = 2; env 0's episode ends at step 1, env 1's at step 3 (the last step pairs with nothing anyway):
+    pairs t N + n = 0, 1 (t = 0), 3 (t = 1, env 1 only), 4, 5 (t = 2)."""
+    dones = torch.zeros(4, 2, 1, dtype=torch.uint8)
+    dones[1, 0, 0] = dones[3, 1, 0] = 1
+    assert temporal_pairs(dones).tolist() == [0, 1, 3, 4, 5]
+
+
+def test_temporal_smoothness_by_hand():
+    """mu(o) = 2 o, N = 2, pairs 0 and 1 (successors 2 and 3): o_0 = (0, 0) -> o_2 = (1, 0): |(2, 0)|^2 = 4;
+    o_1 = (1, 1) -> o_3 = (1, 3): |(0, 4)|^2 = 16; mean 10. Action 1 alone: (0 + 16) / 2 = 8."""
+    obs = TensorDict({"policy": torch.tensor([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [1.0, 3.0]])}, batch_size=[4])
+    actor = lambda o: 2.0 * o["policy"]  # noqa: E731
+    pairs = torch.tensor([0, 1])
+    assert temporal_smoothness(actor, obs, pairs, num_envs=2).item() == pytest.approx(10.0)
+    assert temporal_smoothness(actor, obs, pairs, num_envs=2, actions=[1]).item() == pytest.approx(8.0)
+
+
+def test_add_to_backward_adds_the_extra_loss_once():
+    """y = x (forward), L = sum(3 y + y^2) with y used twice, extra = a^2: dL/dx = 3 + 2 x = (5, 7) at x = (1, 2),
+    d/da = 2 a = 6 at a = 3 -- once, not once per use of y."""
+    x = torch.tensor([1.0, 2.0], requires_grad=True)
+    a = torch.tensor(3.0, requires_grad=True)
+    y = AddToBackward.apply(x, a ** 2)
+    torch.testing.assert_close(y, x.detach())
+    (3.0 * y + y ** 2).sum().backward()
+    torch.testing.assert_close(x.grad, torch.tensor([5.0, 7.0]))
+    assert a.grad.item() == pytest.approx(6.0)
+
+
+def actor_grads_of_one_update(synthetic, **alg_kwargs):
+    """The actor's gradients at the optimizer step of an update of one epoch and one mini-batch (no clip), the
+    losses it reports, the algorithm and its rollout's observations."""
+    alg = make_mc(num_learning_epochs=1, num_mini_batches=1, max_grad_norm=1e9, **alg_kwargs)
+    alg.compute_returns(fill(alg, synthetic))
+    obs = alg.storage.observations.flatten(0, 1).clone()
+    grads = []
+    alg.optimizer.register_step_pre_hook(
+        lambda opt, args, kwargs: grads.append([p.grad.clone() for p in alg.actor.parameters()]))
+    losses, _ = alg.update()
+    return grads[0], losses, alg, obs
+
+
+def test_smoothness_adds_lambda_times_its_gradient_to_the_actor(synthetic):
+    """One mini-batch holds every pair: with lambda = 0.7 the actor's gradient is the plain update's plus 0.7 dL_s,
+    L_s over the synthetic rollout's 21 pairs (T = 5, N = 6: 4 x 6 candidates, less the 3 steps that end an
+    episode), computed by the pure function apart; the update reports L_s."""
+    plain, _, _, _ = actor_grads_of_one_update(synthetic)
+    smooth, losses, alg, obs = actor_grads_of_one_update(synthetic, smoothness_coef=0.7, smoothness_actions=[0, 2])
+    pairs = temporal_pairs(alg.storage.dones)
+    assert len(pairs) == 21
+    fresh = make_mc()  # the actor before the update (same seed), to differentiate L_s apart
+    ls = temporal_smoothness(fresh.actor, obs, pairs, N, actions=[0, 2])
+    expected = torch.autograd.grad(ls, list(fresh.actor.parameters()), allow_unused=True)
+    assert losses["smoothness"] == pytest.approx(ls.item(), rel=1e-5)
+    assert ls.item() > 0
+    for p0, p1, d in zip(plain, smooth, expected):
+        torch.testing.assert_close(p1 - p0, 0.7 * (torch.zeros_like(p0) if d is None else d), rtol=1e-4, atol=1e-6)
 
 
 def test_rejects_missing_groups_and_unsupported_options(synthetic):

@@ -219,6 +219,21 @@ def test_clip_critics_separately_reaches_the_algorithm_and_needs_multi_critic(tm
                                          "train.algorithm.clip_critics_separately=true"])
 
 
+def test_smoothness_joints_by_name_reach_the_algorithm_as_action_indices(tmp_path):
+    """"arm" -> the first six actions (actuator order: the arm, then the legs); a knee regex -> the four KFE
+    actions (LF, LH, RF, RH: 8, 11, 14, 17); the single-critic ablation and a negative lambda are refused."""
+    runner = make_runner(tmp_path, "anymal_d_arm_stand", ["train.algorithm.smoothness_coef=2.5",
+                                                         "train.algorithm.smoothness_joints=arm"], log=False)
+    assert runner.alg.smoothness_coef == 2.5 and runner.alg.smoothness_actions == [0, 1, 2, 3, 4, 5]
+    runner = make_runner(tmp_path, "anymal_d_arm_stand", ["train.algorithm.smoothness_coef=1.0",
+                                                         "train.algorithm.smoothness_joints=['.*_KFE']"], log=False)
+    assert runner.alg.smoothness_actions == [8, 11, 14, 17]
+    with pytest.raises(ValueError, match="needs multi_critic"):
+        load_task("anymal_d_arm_fixed", ["train.algorithm.multi_critic=false", "train.algorithm.smoothness_coef=1.0"])
+    with pytest.raises(ValueError, match="smoothness_coef must be >= 0"):
+        load_task("anymal_d_arm_fixed", ["train.algorithm.smoothness_coef=-1.0"])
+
+
 def test_the_rollout_pairs_each_observation_with_the_distribution_that_acted_on_it(tmp_path):
     """The PPO update's ratio and KL compare the stored distribution with the actor re-evaluated on the stored
     observation: both must be those of the step the action was taken at. An env that refilled its observation
