@@ -30,7 +30,8 @@ gradient clipping and all-reduce, ``save`` / ``load``, ``construct_algorithm`` -
     storage's current mini-batch (``MultiCriticRolloutStorage.current_batch``). With ``smoothness_coef``
     lambda > 0 (**extension**, CAPS' temporal term) the loss also gets lambda L_s, the policy mean's change
     between consecutive steps of one episode in the rollout (``temporal_smoothness``), on a random share
-    1 / num_mini_batches of those step pairs per mini-batch; it enters through the same critic hook
+    1 / (num_learning_epochs num_mini_batches) of those step pairs per mini-batch (each pair once per update,
+    in expectation: a share of 1 / num_mini_batches doubled the update's time); it enters through the same critic hook
     (``AddToBackward``), so rsl-rl's backward pass, gradient clip and step see L + lambda L_s;
   * ``construct_algorithm``: puts the env's reward group names into the config and calls
     ``PPO.construct_algorithm``; ``__init__`` replaces its single-value storage with the multi-critic one.
@@ -224,13 +225,13 @@ class MultiCriticPPO(PPO):
 
     def _add_smoothness_loss(self, module, args, values: torch.Tensor) -> torch.Tensor | None:
         """Forward hook of the critic while ``update`` runs with smoothness: for the forward pass with gradients
-        on a mini-batch, the values unchanged, carrying lambda L_s on a random 1 / num_mini_batches of the rollout's
-        consecutive step pairs into the backward pass of the loss they feed."""
+        on a mini-batch, the values unchanged, carrying lambda L_s on a random 1 / (epochs x mini-batches) of the
+        rollout's consecutive step pairs into the backward pass of the loss they feed."""
         sm = self._smoothness
         if sm is None or self.storage.current_batch is None or not torch.is_grad_enabled() or not len(sm["pairs"]):
             return None
         pairs = sm["pairs"]
-        size = -(-len(pairs) // self.num_mini_batches)  # ceil
+        size = -(-len(pairs) // (self.num_learning_epochs * self.num_mini_batches))  # ceil
         chosen = pairs[torch.randperm(len(pairs), device=pairs.device)[:size]]
         loss = temporal_smoothness(self.actor, sm["obs"], chosen, self.storage.num_envs, self.smoothness_actions)
         sm["sum"] += loss.item()

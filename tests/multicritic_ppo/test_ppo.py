@@ -383,6 +383,25 @@ def test_smoothness_adds_lambda_times_its_gradient_to_the_actor(synthetic):
         torch.testing.assert_close(p1 - p0, 0.7 * (torch.zeros_like(p0) if d is None else d), rtol=1e-4, atol=1e-6)
 
 
+def test_smoothness_draws_each_pair_once_per_update_in_expectation(synthetic, monkeypatch):
+    """2 epochs x 2 mini-batches, 21 pairs: every mini-batch step draws ceil(21 / 4) = 6 distinct pairs."""
+    import multicritic_ppo.ppo as ppo_module
+    drawn = []
+    real = ppo_module.temporal_smoothness
+
+    def record(actor, obs, pairs, *a, **k):
+        drawn.append(pairs.tolist())
+        return real(actor, obs, pairs, *a, **k)
+
+    monkeypatch.setattr(ppo_module, "temporal_smoothness", record)
+    alg = make_mc(smoothness_coef=1.0)
+    alg.compute_returns(fill(alg, synthetic))
+    valid = set(temporal_pairs(alg.storage.dones).tolist())
+    alg.update()
+    assert [len(d) for d in drawn] == [6] * 4
+    assert all(len(set(d)) == 6 and set(d) <= valid for d in drawn)
+
+
 def test_rejects_missing_groups_and_unsupported_options(synthetic):
     alg = make_mc()
     alg.act(synthetic[3][0])
