@@ -190,9 +190,9 @@ def conditions_line(recs: list[dict], perturbation: bool = True) -> str:
     ``perturbation=False``, for a table with a row per perturbation), the ground (not the plane), runs cut short
     by ``--max-duration`` (``cut``)."""
     sources = list(dict.fromkeys(r["policy"] for r in recs if r.get("policy")))
-    per_run = defaultdict(int)
+    per_run = defaultdict(int)  # a run: a policy's path under one perturbation on one ground
     for r in recs:
-        per_run[(r.get("policy"), r["name"])] += 1
+        per_run[(r.get("policy"), r["name"], r.get("perturbation", "none"), r.get("terrain", "plane"))] += 1
     lines = [f"Policy: {'; '.join(sources)}."] if sources else []
     if per_run:
         lines.append(f"Random starts per run: {min(per_run.values())}.")

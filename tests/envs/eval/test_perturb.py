@@ -9,6 +9,7 @@ from envs.env import LocoManipEnv
 from deploy import trajectories as tr
 from envs.eval import Run, rollout, with_starts
 from envs.eval.perturb import Perturbation, parse, robustness_table
+from envs.eval.report import conditions_line
 from deploy.suites import WALK_COMMAND
 
 
@@ -142,6 +143,15 @@ def test_robustness_table_pairs_starts_by_hand():
     assert rows[2].startswith("| none | 0.0300 ± 0.0100 |") and rows[2].endswith("| 0/2 (0) | - |")
     # only start 0 is scored in both: +0.03 (the fall counts, without errors)
     assert rows[3].startswith("| push=1 | 0.0500 ± 0.0000 |") and rows[3].endswith("| 1/2 (0) | +0.0300 ± 0.0000 |")
+
+
+def test_conditions_line_counts_the_starts_of_a_run_under_each_perturbation_apart():
+    """Two perturbations x two starts of one path: 2 starts per run (not 4: a run is a path under one perturbation
+    on one ground); the perturbations are left out of the line when the table has a row for each."""
+    recs = [{"name": "line", "perturbation": p, "start": s} for p in ("none", "push=1") for s in (0, 1)]
+    assert conditions_line(recs, perturbation=False) == "Random starts per run: 2.\n\n"
+    rough = [{**r, "terrain": "rough"} for r in recs[:2]]
+    assert conditions_line(recs[:2] + rough, perturbation=False).startswith("Random starts per run: 2.\n")
 
 
 def test_every_perturbation_starts_from_the_same_state_and_commands():
