@@ -7,7 +7,7 @@ groups and the command frame at the policy's iteration. ``Controller`` builds ea
 with the numpy terms of ``deploy.observations`` (the training env's ``envs.mdp.observations``), in the
 training env's update order:
     tick k: obs_k from the state, the joint history q_{k-1..k-4}, the last action a_{k-1}, the commands
-            -> a_k = policy(obs_k) -> targets clip(q_k + s clamp(a_k / sigma, -1, 1))
+            -> a_k = policy(obs_k) -> targets clip(q_k + s clamp(a_k / sigma, -c, c))
             then history <- q_k, last action <- a_k, gait phase += f dt.
 """
 
@@ -91,6 +91,7 @@ class Controller:
         self.from_default[r.joint_indices("arm")] = a.get("arm_reference", "current") == "default"
         self.scale = np.full(r.num_joints, a["leg_scale"])
         self.scale[r.joint_indices("arm")] = a["arm_scale"]
+        self.clamp = np.array(r.joint_values(a.get("clamp") or {}, 1.0))  # c per joint (cards before it: 1)
         # env.actions.hold_arm (a legs-only policy): the arm targets its default pose, its actions observed as 0
         self.held = np.zeros(r.num_joints, dtype=bool)
         self.held[r.joint_indices("arm")] = a.get("hold_arm", False)
@@ -241,7 +242,8 @@ class Controller:
         action[self.held] = 0.0
         q = data.qpos[self.qadr].copy()
         reference = np.where(self.from_default, self.default, q)  # q_ref (envs.mdp.actions)
-        targets = np.clip(reference + self.scale * np.clip(action / self.sigma, -1.0, 1.0), self.lower, self.upper)
+        offset = self.scale * np.clip(action / self.sigma, -self.clamp, self.clamp)
+        targets = np.clip(reference + offset, self.lower, self.upper)
         targets[self.held] = self.default[self.held]
         self.history = np.roll(self.history, 1, axis=0)
         self.history[0] = q

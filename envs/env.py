@@ -88,7 +88,7 @@ class LocoManipEnv:
         cfg, scene, n, dev, gen = self.cfg, self.scene, self.num_envs, self.device, self.gen
         desc = self.robot_desc
         self.action = JointOffsetAction(cfg.actions, scene.joint_ids("arm"), scene.joint_lower, scene.joint_upper,
-                                        scene.default_joint_pos)
+                                        scene.default_joint_pos, desc.joint_values(cfg.actions.clamp, 1.0))
         self.target_delay = TargetDelay(cfg.actions.latency_steps, cfg.actions.latency_substeps, cfg.sim.decimation,
                                         n, desc.num_joints, dev)
         self.buffers = MdpBuffers(n, desc.num_joints, len(desc.feet), cfg.observations.history_length,

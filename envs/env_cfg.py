@@ -62,7 +62,7 @@ class RobotCfg:
 
 @dataclass(frozen=True)
 class ActionsCfg:
-    # q_target = q_ref + scale * clamp(a / sigma, -1, 1), clipped to the joint limits (docs/design.md, "Actions")
+    # q_target = q_ref + scale * clamp(a / sigma, -c, c), clipped to the joint limits (docs/design.md, "Actions")
     # q_ref per joint group: "current", the joint positions now (the paper's: a PD torque of kp * offset,
     # whatever the pose); "default", the default pose (the standard of legged_gym / Isaac Lab: a = 0 holds the
     # stance), which the decoupled baseline's legs policy uses (cfg/anymal_d_arm_walk_cpu.yaml) while its arm
@@ -73,6 +73,10 @@ class ActionsCfg:
     arm_scale: float | tuple[float, ...] = 0.5  # [rad] largest arm offset per step (50 N m static torque at kp
     # 100); one value per arm joint (the description's arm order) to size each joint's range on its own
     leg_scale: float = 0.75  # [rad] largest leg offset per step (60 N m static torque at kp 80)
+    # the clamp c_j of each joint, q_target = q_ref + s_j clamp(a_j / sigma, -c_j, c_j), by joint selection
+    # ("arm", "legs", a joint-name regex) -> c_j > 0; joints not named: 1. c_j > 1 widens a joint's range
+    # without changing what the actions inside the old one do (a resumed policy keeps its behaviour there)
+    clamp: dict[str, float] = field(default_factory=dict)
     # Action latency (mdp.actions.TargetDelay): the targets computed at control step t reach the drives
     # latency_steps control steps and latency_substeps physics substeps later (0, 0: at once, the paper's)
     latency_steps: int = 0
@@ -85,6 +89,8 @@ class ActionsCfg:
         if self.latency_steps < 0 or self.latency_substeps < 0:
             raise ValueError(f"env.actions.latency_steps and latency_substeps must be >= 0, got "
                              f"{self.latency_steps}, {self.latency_substeps}")
+        if not all(c > 0 for c in self.clamp.values()):
+            raise ValueError(f"env.actions.clamp: every joint's clamp must be > 0, got {dict(self.clamp)}")
         for name in ("leg_reference", "arm_reference"):
             if getattr(self, name) not in ("current", "default"):
                 raise ValueError(f"env.actions.{name} must be current or default, got '{getattr(self, name)}'")

@@ -7,7 +7,8 @@
     env = gymnasium.make("AnymalDArmStand-v0", overrides=["env.randomization.enabled=false"], device="cpu")
 
 Observations are dicts of numpy float32 arrays {"policy": (155,), "privileged": (32,)} ((N, 155), (N, 32) batched);
-actions (18,) ((N, 18)) in the declared box [-sigma_a, sigma_a] (larger values are clamped by the action term).
+actions (18,) ((N, 18)) in the declared box [-sigma_a c_j, sigma_a c_j] (c_j: env.actions.clamp, 1 by default;
+larger values are clamped by the action term).
 ``reset(seed=s)`` reseeds the env's random stream, so a seeded reset and the steps after it repeat exactly
 (``gymnasium.utils.env_checker.check_env`` passes: tests/envs/test_gym_env.py). The single env ends an episode
 as gymnasium's ``Env`` does: the step that terminates or truncates returns the observation of that state and the
@@ -49,8 +50,8 @@ def _make(task: str, num_envs: int, device: str, overrides: Sequence[str], autor
         dims["policy_clean"] = dims["policy"]
     observation_space = spaces.Dict({name: spaces.Box(-np.inf, np.inf, (dim,), np.float32)
                                      for name, dim in dims.items()})
-    sigma = cfg.env.actions.sigma
-    return env, observation_space, spaces.Box(-sigma, sigma, (env.num_actions,), np.float32)
+    high = (env.action.sigma * env.action.clamp).cpu().numpy().astype(np.float32)  # sigma_a c_j per joint
+    return env, observation_space, spaces.Box(-high, high, (env.num_actions,), np.float32)
 
 
 class LocoManipGymEnv(gymnasium.Env):

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import difflib
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 
@@ -86,6 +86,18 @@ class RobotDescription:
                 raise ValueError(f"default_arm_pos: {self.joint_names[i]} = {q} rad is outside its limits [{lo}, {hi}]")
             pose[i] = float(q)
         return tuple(pose)
+
+    def joint_values(self, by_selection: Mapping[str, float], default: float) -> list[float]:
+        """One value per joint (actuator order) from ``{selection: value}`` (a selection as ``joint_indices``
+        takes it: "arm", "legs" or a joint-name regular expression); unnamed joints get ``default``, a joint
+        named by two selections is an error."""
+        values: list[float | None] = [None] * self.num_joints
+        for sel, value in by_selection.items():
+            for i in self.joint_indices(sel):
+                if values[i] is not None:
+                    raise ValueError(f"joint {self.joint_names[i]} is named by two selections (one is '{sel}')")
+                values[i] = float(value)
+        return [default if v is None else v for v in values]
 
     def joint_indices(self, joints: str | Sequence[str] | None) -> list[int]:
         """Actuator-order indices of a joint selection: None (every joint), ``"arm"`` / ``"legs"`` (the

@@ -14,8 +14,8 @@
    ``--train-seconds``: mean and median orientation and position error against the waypoint, the mean
    orientation error against the goal, the mean torso height, and the fraction of steps each arm joint
    spends within 0.02 rad of a limit, the fraction of steps each joint's action lies beyond the action clamp
-   (|a| > sigma_a: it moves nothing there, so no reward pulls it back and its noise grows); and the EE-goal
-   distance of the steps 0.5 s or more into a hold (the share within 20 and 50 mm, the median; all, goals
+   (|a| > c sigma_a, c the joint's clamp: it moves nothing there, so no reward pulls it back and its noise
+   grows); and the EE-goal distance of the steps 0.5 s or more into a hold (the share within 20 and 50 mm, the median; all, goals
    behind the shoulder, goals 0.8 m or more from it). A
    gap between 1 and 2 means the evaluation leaves the training distribution; a large 2 means the policy has
    not learned it.
@@ -162,7 +162,7 @@ def training_commands(policy, cfg, iteration: int, num_envs: int, seconds: float
         with torch.inference_mode():
             actions = policy(obs)
             obs = env.step(actions)[0]
-        beyond.append(actions.abs() > env.action.sigma)  # moves its joint no further than the clamp's edge
+        beyond.append(actions.abs() > env.action.sigma * env.action.clamp)  # moves its joint no further than the clamp's edge
         r, ee = env.robot, env.commands.ee
         wp_angle.append(lie.quat_angle(r.ee_quat_t, ee.waypoint_quat))
         wp_dist.append((r.ee_pos_t - ee.waypoint_pos).norm(dim=-1))
@@ -183,7 +183,7 @@ def training_commands(policy, cfg, iteration: int, num_envs: int, seconds: float
             f"  goal dtheta mean {torch.stack(goal_angle).mean() * deg:.1f} deg; torso height mean "
             f"{torch.stack(height).mean():.3f} m",
             "  fraction of steps on a limit, arm joints 1-6: " + " ".join(f"{x:.3f}" for x in limit.tolist()),
-            "  fraction of steps with the action beyond the clamp (|a| > sigma_a): " + " ".join(
+            "  fraction of steps with the action beyond the clamp (|a| > c sigma_a): " + " ".join(
                 f"{name} {x:.2f}" for name, x in zip(env.robot_desc.joint_names,
                                                     torch.stack(beyond).float().mean(dim=(0, 1)).tolist())),
             *settled_holds(torch.cat(holds))]

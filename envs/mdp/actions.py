@@ -1,10 +1,10 @@
 """Actions (docs/design.md, "Actions"): joint position offsets from the CURRENT joint positions.
 
     a = one value per actuated joint                     (actuator order, the robot description's joint_names)
-    q_target = clip(q_t + s * clamp(a / sigma_a, -1, 1), q_min, q_max)
+    q_target = clip(q_t + s * clamp(a / sigma_a, -c, c), q_min, q_max)
 
 with per-joint scale s (``arm_scale`` for the description's arm joints -- one value, or one per arm joint --
-``leg_scale`` for the others). The
+``leg_scale`` for the others) and per-joint clamp c (``clamp`` by joint selection, 1 where not named). The
 simulator's PD servos track q_target for the ``decimation`` substeps of the control step. With ``hold_arm``
 the arm joints' targets are their default positions q_0 and their actions are replaced by 0 before anything
 sees them (observations, action-rate rewards): a legs-only policy with the same 18-d interface.
@@ -43,10 +43,13 @@ class JointOffsetAction:
     """Maps policy actions to joint position targets."""
 
     def __init__(self, cfg: ActionsCfg, arm_ids: torch.Tensor, lower: torch.Tensor, upper: torch.Tensor,
-                 default_pos: torch.Tensor | None = None):
+                 default_pos: torch.Tensor | None = None, clamp: list[float] | None = None):
         """``default_pos`` (J,): q_0, the held joints' targets (required with ``cfg.hold_arm`` and with
-        a ``default`` reference)."""
+        a ``default`` reference); ``clamp`` (J,): each joint's c (None: 1 everywhere; ``cfg.clamp`` resolved by
+        ``RobotDescription.joint_values``)."""
         self.sigma = cfg.sigma
+        self.clamp = torch.ones(lower.shape, device=lower.device) if clamp is None else torch.tensor(
+            clamp, dtype=lower.dtype, device=lower.device)  # (J,) c
         scale = torch.full(lower.shape, cfg.leg_scale, device=lower.device)
         arm_scale = torch.as_tensor(cfg.arm_scale, dtype=scale.dtype, device=scale.device)
         n_arm = scale[arm_ids].numel()  # arm_ids: a slice or an index tensor
@@ -75,16 +78,16 @@ class JointOffsetAction:
 
     def targets(self, actions: torch.Tensor, joint_pos: torch.Tensor) -> torch.Tensor:
         """Joint position targets (N, J) for ``actions`` (N, J) at the current ``joint_pos``."""
-        offset = self.scale * torch.clamp(actions / self.sigma, -1.0, 1.0)
+        offset = self.scale * torch.clamp(actions / self.sigma, -self.clamp, self.clamp)
         targets = torch.clamp(self.reference(joint_pos) + offset, self.lower, self.upper)
         return torch.where(self.held, self.default_pos, targets) if self.held.any() else targets
 
     def actions_for(self, targets: torch.Tensor, joint_pos: torch.Tensor) -> torch.Tensor:
-        """The actions (N, J) whose targets are ``targets`` at ``joint_pos``: a = sigma clamp((q* - q_ref) / s, -1, 1)
-        (a target further than s from q_ref becomes q_ref +- s), for controllers that compute joint targets; a
+        """The actions (N, J) whose targets are ``targets`` at ``joint_pos``: a = sigma clamp((q* - q_ref) / s, -c, c)
+        (a target further than c s from q_ref becomes q_ref +- c s), for controllers that compute joint targets; a
         held joint's target is q_0 whatever its action (0 here)."""
         offset = targets - self.reference(joint_pos)
-        return self.observed(self.sigma * torch.clamp(offset / self.scale, -1.0, 1.0))
+        return self.observed(self.sigma * torch.clamp(offset / self.scale, -self.clamp, self.clamp))
 
 
 class TargetDelay:

@@ -172,15 +172,15 @@ def arm_joint_limits(env: "LocoManipEnv", soft_ratio: float = 0.95, joints: Join
 
 
 def action_out_of_range(env: "LocoManipEnv", joints: Joints = "arm") -> torch.Tensor:
-    """sum_j max(0, |a_j| / sigma_a - 1) over the selected joints: how far the actions lie beyond the clamp of
-    the action mapping (mdp.actions: q* = q_ref + s clamp(a / sigma_a, -1, 1)), a penalty (negative weight).
+    """sum_j max(0, |a_j| / sigma_a - c_j) over the selected joints: how far the actions lie beyond the clamp of
+    the action mapping (mdp.actions: q* = q_ref + s clamp(a / sigma_a, -c, c)), a penalty (negative weight).
 
     Beyond the clamp an action moves nothing, so no tracking reward pulls a policy mean that drifted there back:
     run v4a/v4 of the CPU recipe ended with the forearm rotation, wrist flexion and wrist rotation on their
     bounds ~97 % of the time. Not in the paper.
     """
     j = env.scene.joint_ids(joints)
-    return (env.buffers.actions[:, j].abs() / env.action.sigma - 1.0).clamp_min(0.0).sum(dim=-1)
+    return (env.buffers.actions[:, j].abs() / env.action.sigma - env.action.clamp[j]).clamp_min(0.0).sum(dim=-1)
 
 
 # -------------------------------------------------------------------------------- contact schedule

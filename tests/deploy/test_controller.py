@@ -52,13 +52,15 @@ def env_data(env, i):
 # its legs from the default pose (env.actions.leg_reference), also from the current joints; the whole-task CPU
 # recipe offsets every joint from the default pose (the arm by up to 1 rad; static walk), and its
 # distilled student reads the policy observations only: the controller computes no privileged term for it; the
-# pose-command variant observes the next waypoint's pose instead of the twist
+# pose-command variant observes the next waypoint's pose instead of the twist; one case clamps each joint at its
+# own c (the hips' HFE at 0.3, so the random policy's actions reach it, the arm at 2)
 @pytest.mark.parametrize("task,frame,extra,student", [
     ("anymal_d_arm_stand", "base", [], False), ("anymal_d_arm", "control", [], False),
     ("anymal_d_arm_walk_cpu", "base", [], False),
     ("anymal_d_arm_walk_cpu", "base", ["env.actions.leg_reference=current"], False),
     ("anymal_d_arm_stand_cpu", "base", ["env.robot.default_arm_pos=[0.0, -0.7, 1.4, 0.0, 0.8, 0.0]"], False),
     ("anymal_d_arm_cpu", "base", [], False), ("anymal_d_arm_stand_cpu_pose", "base", [], False),
+    ("anymal_d_arm_cpu", "base", ["env.actions.clamp={'.*_HFE': 0.3, arm: 2.0}"], False),
     ("anymal_d_arm_cpu", "control", ["env.observations.clean_copy=true"], True),
     ("quadruped_arm5_stand", "control", [], False)])
 def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, monkeypatch, task, frame, extra, student):

@@ -130,3 +130,15 @@ def test_joint_selections_by_name(robot):
     assert [r.joint_names[i] for i in r.joint_indices([".*_HAA"])] == [f"{f}_HAA" for f in r.feet]
     with pytest.raises(ValueError, match="closest: \\['LF_HAA'"):
         r.joint_indices("LF_HA")
+
+
+def test_joint_values_by_selection(robot):
+    """{".*_HFE": 1.5, "arm": 2}: the arm's joints 2, each HFE 1.5, the rest the default 1; a joint named twice
+    is an error."""
+    r, _ = robot
+    values = r.joint_values({".*_HFE": 1.5, "arm": 2.0}, 1.0)
+    expected = [2.0 if n in r.arm_joints else 1.5 if n.endswith("_HFE") else 1.0 for n in r.joint_names]
+    assert values == expected and values.count(1.5) == len(r.feet)
+    assert r.joint_values({}, 1.0) == [1.0] * r.num_joints
+    with pytest.raises(ValueError, match="named by two selections"):
+        r.joint_values({"legs": 1.5, "LF_HFE": 2.0}, 1.0)

@@ -246,12 +246,16 @@ def test_action_out_of_range_counts_the_actions_beyond_the_clamp():
     # sigma_a 2: the clamp is |a| <= 2; arm actions (2.0, -3.0, 0.5, 5.0, -2.2, 0) are 0, 0.5, 0, 1.5, 0.1, 0
     # sigma_a past it (|a| / 2 - 1); the legs' large actions do not count
     env = make_env()
-    env.action = NS(sigma=2.0)
+    env.action = NS(sigma=2.0, clamp=torch.ones(18))
     arm = torch.tensor([[2.0, -3.0, 0.5, 5.0, -2.2, 0.0], [0.0] * 6])
     env.buffers.actions = torch.cat([arm, torch.full((2, 12), 9.0)], dim=1)
     torch.testing.assert_close(R.action_out_of_range(env), torch.tensor([0.5 + 1.5 + 0.1, 0.0]))
     legs = R.action_out_of_range(env, joints="legs")
     torch.testing.assert_close(legs, torch.tensor([12 * 3.5, 12 * 3.5]))
+    # a joint's own clamp c: max(0, |a| / sigma_a - c); the second arm joint at c 2 (|a| / 2 = 1.5: inside), the
+    # fourth at c 0.5 (2.5 - 0.5 = 2.0)
+    env.action.clamp[1], env.action.clamp[3] = 2.0, 0.5
+    torch.testing.assert_close(R.action_out_of_range(env), torch.tensor([0.0 + 2.0 + 0.1, 0.0]))
 
 
 def test_reward_changes_by_iteration_set_weights_and_params_later_ones_win_and_revert():

@@ -34,6 +34,20 @@ def test_action_mapping_scales_clamps_and_clips_to_the_joint_limits():
 
 
 
+def test_action_mapping_clamps_each_joint_at_its_own_clamp():
+    # c = (2, 1, 0.5), sigma 1, scales 0.75 / 0.5 (arm) / 0.75: a = 1.5 moves joint 0 by 0.75 x 1.5 = 1.125 (inside
+    # c 2), joint 1 by 0.5 x 1 (clamped at 1), joint 2 by 0.75 x 0.5 (clamped at 0.5); inside [-1, 1] nothing changes
+    cfg = ActionsCfg(sigma=1.0, arm_scale=0.5, leg_scale=0.75)
+    lower, upper = torch.full((3,), -3.0), torch.full((3,), 3.0)
+    mapping = JointOffsetAction(cfg, torch.tensor([1]), lower, upper, clamp=[2.0, 1.0, 0.5])
+    q = torch.zeros(1, 3)
+    torch.testing.assert_close(mapping.targets(torch.full((1, 3), 1.5), q), torch.tensor([[1.125, 0.5, 0.375]]))
+    torch.testing.assert_close(mapping.targets(torch.full((1, 3), -0.4), q), torch.tensor([[-0.3, -0.2, -0.3]]))
+    # the inverse: offset 2.0 lies beyond c s = 1.5 (a = c = 2); 0.2 / 0.5 = 0.4; 0.3 inside c s = 0.375: 0.3 / 0.75
+    a = mapping.actions_for(torch.tensor([[2.0, 0.2, 0.3]]), q)
+    torch.testing.assert_close(a, torch.tensor([[2.0, 0.4, 0.4]]))
+
+
 def test_held_arm_targets_its_default_pose_and_is_observed_as_zero():
     # joint 1 is the arm, held at q_0 = 0.3 whatever its action; the legs map as without hold_arm
     cfg = ActionsCfg(sigma=1.0, arm_scale=0.5, leg_scale=0.75, hold_arm=True)
