@@ -193,15 +193,6 @@ stages:  # settings a running env cannot change (envs/tasks.py); each goes on un
       train.algorithm.smoothness_coef: 5.0
       train.algorithm.smoothness_joints: arm
       train.max_minutes: 765.0
-  - name: hip_range  # smooth_arm stopped the standing chatter (standing lines dr_dot 0.52 -> 0.014 m/s) and met 12 of
-    #               the 19 rows; the hind feet still lift 52 % of the command. The HFE actions lie beyond the clamp
-    #               on 30-47 % of the deterministic steps at 11917 (LF 47, LH 35, RH 30, RF 7 %): their stance means
-    #               sit at +-0.77 (0.58 rad from the default pose), 0.17 rad short of the clamp's edge, so a swing
-    #               runs into it. Their clamp widens to 1.5 (1.125 rad); actions inside the old clamp move as before
-    start_iteration: 11918
-    overrides:
-      env.actions.clamp: {".*_HFE": 1.5}
-      train.max_minutes: 825.0
 distillation_stages:  # `train.py --distill`: the student's own schedule by its own iterations, over its teacher's
   #                     last stage (the plant, ground and pushes it ended with); the shipped student's sittings
   #                     (docs/results/walk_and_reach.md, "The student's stages"): 150 minutes in all

@@ -157,7 +157,9 @@ class MultiCriticPPO(PPO):
                 self._raw_critic, self.optimizer, self.max_grad_norm, self.clip_critics_separately))
             if self.smoothness_coef > 0:
                 st = self.storage
-                self._smoothness = {"obs": st.observations.flatten(0, 1), "pairs": temporal_pairs(st.dones),
+                pairs = temporal_pairs(st.dones)
+                per_step = -(-len(pairs) // (self.num_learning_epochs * self.num_mini_batches))  # ceil
+                self._smoothness = {"obs": st.observations.flatten(0, 1), "pairs": pairs, "size": per_step,
                                     "sum": 0.0}
                 hooks.enter_context(self._raw_critic.register_forward_hook(self._add_smoothness_loss))
             try:
@@ -231,8 +233,7 @@ class MultiCriticPPO(PPO):
         if sm is None or self.storage.current_batch is None or not torch.is_grad_enabled() or not len(sm["pairs"]):
             return None
         pairs = sm["pairs"]
-        size = -(-len(pairs) // (self.num_learning_epochs * self.num_mini_batches))  # ceil
-        chosen = pairs[torch.randperm(len(pairs), device=pairs.device)[:size]]
+        chosen = pairs[torch.randperm(len(pairs), device=pairs.device)[:sm["size"]]]
         loss = temporal_smoothness(self.actor, sm["obs"], chosen, self.storage.num_envs, self.smoothness_actions)
         sm["sum"] += loss.item()
         return AddToBackward.apply(values, self.smoothness_coef * loss)

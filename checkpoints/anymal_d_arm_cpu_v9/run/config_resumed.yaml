@@ -405,7 +405,7 @@ train:
   num_steps_per_env: 24
   max_iterations: 5988
   save_interval: 50
-  max_minutes: 705.0
+  max_minutes: 765.0
   seed: 0
   device: cpu
   torch_threads: 0
@@ -437,6 +437,8 @@ train:
     init_noise_std: [0.08, 0.145, 0.159, 0.08, 0.137, 0.08, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5,
       0.5]
     group_weights: {}
+    smoothness_coef: 5.0
+    smoothness_joints: arm
   distillation:
     learning_rate: 0.001
     num_learning_epochs: 8
@@ -504,6 +506,9 @@ stages:
       params: {joints: legs}
     train.algorithm.entropy_coef: 0.001
     train.max_minutes: 705.0
+- name: smooth_arm
+  start_iteration: 11111
+  overrides: {train.algorithm.smoothness_coef: 5.0, train.algorithm.smoothness_joints: arm, train.max_minutes: 765.0}
 distillation_stages:
 - name: student_budget
   start_iteration: 0
