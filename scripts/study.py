@@ -21,7 +21,8 @@ run stopped before its first checkpoint starts again); an evaluation (``<run>/ev
 run's newest checkpoint) is done once per checkpoint and arguments (``study_eval.json`` is written when it has
 finished). The summary goes to ``logs/studies/<study>.md`` and is printed: per variant, suite, state and speed,
 the metric's mean over each seed's runs and starts, then the mean and sample standard deviation of those over
-the seeds, and falls/starts summed over every seed.
+the seeds, and falls/starts summed over every seed; then the iterations each run trained, a run far below its
+variant's median marked **short** (trained beside other work: not comparable).
 
 ``--archive DIR`` copies what resuming, re-evaluating and re-summarising the study need and nothing more into
 ``DIR/<task>/<run folder>/`` (study_run.json, the configs, the newest checkpoint, the TensorBoard events
@@ -286,11 +287,32 @@ def summary(study_name: str, study: StudyCfg, records: dict[tuple[str, int], lis
             lines.append(f"| {variant} | {suite} | {state} | {speed} | " + " | ".join(cells) + f" | {falls}/{starts} |")
     if iterations:
         lines += ["", f"Iterations trained in {study.minutes:g} min, per seed:"]
+        short = short_runs(iterations)
         for variant in study.variants:
             done = sorted((seed, n) for (v, seed), n in iterations.items() if v == variant)
             if done:
-                lines.append(f"- {variant}: " + ", ".join(f"{n} (seed {seed})" for seed, n in done))
+                mark = lambda seed: ", **short**" if (variant, seed) in short else ""  # noqa: E731
+                lines.append(f"- {variant}: " + ", ".join(f"{n} (seed {seed}{mark(seed)})" for seed, n in done))
+        if short:
+            lines += ["", f"**short**: fewer than {SHORT_SHARE:.0%} of the iterations of its variant's median run in "
+                          "the same wall time (trained beside other work?): its scores are not comparable; retrain "
+                          "it alone (delete its folder and rerun the study)."]
     return "\n".join(lines) + "\n"
+
+
+SHORT_SHARE = 0.6  # a run with fewer iterations than this share of its variant's median ran on a contended machine
+
+
+def short_runs(iterations: dict[tuple[str, int], int]) -> set[tuple[str, int]]:
+    """The (variant, seed) runs that trained fewer than SHORT_SHARE x the median iterations of their variant's runs
+    (a wall-time budget on a machine shared with other work gives fewer iterations, not a worse method)."""
+    short = set()
+    for variant in {v for v, _ in iterations}:
+        counts = sorted(n for (v, _), n in iterations.items() if v == variant)
+        mid = len(counts) // 2
+        median = counts[mid] if len(counts) % 2 else (counts[mid - 1] + counts[mid]) / 2
+        short |= {(v, seed) for (v, seed), n in iterations.items() if v == variant and n < SHORT_SHARE * median}
+    return short
 
 
 KEEP_IN_EVAL = ("metrics.json", "study_eval.json", "*.md")

@@ -50,6 +50,20 @@ def test_summary_is_the_spread_over_seeds_of_the_per_seed_means():
     assert table.endswith("Iterations trained in 1 min, per seed:\n- multi: 395 (seed 1), 347 (seed 2)\n")
 
 
+def test_a_run_far_below_its_variants_median_iterations_is_marked_short():
+    """multi: 420, 350, 140 iterations -> median 350, 0.6 x 350 = 210 > 140: seed 3 is short, 350 and 420 are not.
+    single: 800 and 300 -> median 550, 0.6 x 550 = 330 > 300: seed 2 is short (each variant against its own)."""
+    iterations = {("multi", 1): 420, ("multi", 2): 350, ("multi", 3): 140, ("single", 1): 800, ("single", 2): 300}
+    assert study.short_runs(iterations) == {("multi", 3), ("single", 2)}
+    assert study.short_runs({("multi", 1): 350, ("multi", 2): 211}) == set()  # median 280.5: 0.6 x 280.5 = 168.3 < 211
+    cfg = study.StudyCfg(description="d", variants={"multi": study.VariantCfg("t")}, seeds=(1, 2, 3), minutes=15.0,
+                         evaluate=(), metrics=("dr",))
+    table = study.summary("s", cfg, {("multi", 1): [rec("linear", 0.02)]}, iterations)
+    assert "- multi: 420 (seed 1), 350 (seed 2), 140 (seed 3, **short**)" in table
+    assert "not comparable" in table
+    assert "not comparable" not in study.summary("s", cfg, {}, {("multi", 1): 420, ("multi", 2): 350})
+
+
 def test_a_signal_stop_ends_the_study_and_an_error_does_not():
     assert study.stopped(study.EXIT_STOPPED) and study.stopped(130) and study.stopped(143) and study.stopped(-9)
     assert not study.stopped(0) and not study.stopped(1) and not study.stopped(2)
