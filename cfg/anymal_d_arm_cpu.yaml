@@ -186,7 +186,7 @@ stages:  # settings a running env cannot change (envs/tasks.py); each goes on un
     #                a closed-loop limit cycle of the policy's mean (one step of latency: 0.11 m/s), which the
     #                noisy training actions hide. A squared arm action-rate reward was tried (19 iterations,
     #                dropped): on sampled actions it is ~2 sum_j sigma_j^2, the noise, not the mean's chatter. CAPS'
-    #                temporal term on the mean instead: lambda 5 x sum_arm (mu(o_t) - mu(o_t+1))^2, 0.078 at 11110
+    #                temporal term (squared) on the mean instead: lambda 5 x sum_arm (mu(o_t) - mu(o_t+1))^2, 0.078 at 11110
     #                (64 envs, 200 stochastic steps; the elbow 0.050 of it)
     start_iteration: 11111
     overrides:

@@ -28,7 +28,7 @@ gradient clipping and all-reduce, ``save`` / ``load``, ``construct_algorithm`` -
     makes the term value_loss_coef * L_V. Each critic's own L_g is recorded for logging by a forward hook
     on the critic during the update (the values of the very forward pass the loss is computed from) and the
     storage's current mini-batch (``MultiCriticRolloutStorage.current_batch``). With ``smoothness_coef``
-    lambda > 0 (**extension**, CAPS' temporal term) the loss also gets lambda L_s, the policy mean's change
+    lambda > 0 (**extension**, CAPS' temporal term, squared) the loss also gets lambda L_s, the policy mean's change
     between consecutive steps of one episode in the rollout (``temporal_smoothness``), on a random share
     1 / (num_learning_epochs num_mini_batches) of those step pairs per mini-batch (each pair once per update,
     in expectation: a share of 1 / num_mini_batches doubled the update's time); it enters through the same critic hook
@@ -265,8 +265,8 @@ def temporal_pairs(dones: torch.Tensor) -> torch.Tensor:
 
 def temporal_smoothness(actor: MLPModel, observations: TensorDict, pairs: torch.Tensor, num_envs: int,
                         actions: list[int] | None = None) -> torch.Tensor:
-    """CAPS' temporal term on the policy mean mu (the deterministic action), over flat rollout indices ``pairs``
-    (``temporal_pairs``) of the flattened (T N) observations:
+    """CAPS' temporal term, squared (CAPS: the distance), on the policy mean mu (the deterministic action), over
+    flat rollout indices ``pairs`` (``temporal_pairs``) of the flattened (T N) observations:
         L_s = mean_pairs sum_{j in actions} (mu_j(o_t) - mu_j(o_t+1))^2       (all actions if None)
     One forward pass of both halves; the actor's distribution is left as it was."""
     both = torch.cat([observations[pairs], observations[pairs + num_envs]])

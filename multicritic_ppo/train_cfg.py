@@ -44,7 +44,8 @@ class AlgorithmCfg:
     # name (a group left out weighs 1). Empty: the paper's plain sum (sec. 3.4 avoids weights on purpose); a
     # weight below 1 keeps a group whose raw advantages barely spread from being amplified to unit variance
     group_weights: dict[str, float] = field(default_factory=dict)
-    # lambda of a temporal smoothness loss on the policy mean (CAPS' temporal term; 0: off), added to the PPO loss:
+    # lambda of a temporal smoothness loss on the policy mean (CAPS' temporal term, squared; 0: off), added to the
+    # PPO loss:
     #   lambda mean_{(t, t+1) of one episode} sum_{j in smoothness_joints} (mu_j(o_t) - mu_j(o_t+1))^2
     # (mu in action units); a policy whose deterministic actions chatter pays for it, its exploration noise does not
     smoothness_coef: float = 0.0

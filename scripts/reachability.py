@@ -109,12 +109,15 @@ class Solver:
 
 def action_box(cfg, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """The arm joint targets a policy can command when its arm actions offset the default pose:
-    q* = q_0 + s clamp(a / sigma, -1, 1) in [q_0 - s, q_0 + s], within the joint limits [lo, hi]; None when
-    the arm's actions offset the current joints (no bound but the limits)."""
+    q* = q_0 + s clamp(a / sigma, -c, c) in [q_0 - s c, q_0 + s c] (c: each joint's ``actions.clamp``, 1 where not
+    named), within the joint limits [lo, hi]; None when the arm's actions offset the current joints (no bound but
+    the limits)."""
     if cfg.actions.arm_reference != "default" or cfg.actions.hold_arm:
         return None
-    q0, s = np.array(cfg.robot.default_arm_pos), cfg.actions.arm_scale
-    return np.maximum(lo, q0 - s), np.minimum(hi, q0 + s)
+    robot = ROBOTS[cfg.robot.name]
+    c = np.array(robot.joint_values(cfg.actions.clamp, 1.0))[robot.joint_indices("arm")]
+    q0, reach = np.array(cfg.robot.default_arm_pos), np.asarray(cfg.actions.arm_scale) * c
+    return np.maximum(lo, q0 - reach), np.minimum(hi, q0 + reach)
 
 
 def main() -> None:
@@ -147,7 +150,7 @@ def main() -> None:
     box = action_box(cfg, lo, hi)
     if box is not None:  # first, as each row keeps the goals reached by the rows before it
         solvers.insert(0, ("action box", Solver(kin, cfg, args, False, box)))
-        print(f"# action box (the arm's targets the policy can command, default pose +- {cfg.actions.arm_scale} rad "
+        print(f"# action box (the arm's targets the policy can command, default pose +- arm_scale x clamp "
               f"within the limits): lo {np.round(box[0], 2).tolist()} hi {np.round(box[1], 2).tolist()}")
     for name, solver in solvers:  # a row keeps the rows before its solutions (the torso may stay put)
         for i in range(args.goals):

@@ -22,7 +22,7 @@ run's newest checkpoint) is done once per checkpoint and arguments (``study_eval
 finished). The summary goes to ``logs/studies/<study>.md`` and is printed: per variant, suite, state and speed,
 the metric's mean over each seed's runs and starts, then the mean and sample standard deviation of those over
 the seeds, and falls/starts summed over every seed; then the iterations each run trained, a run far below its
-variant's median marked **short** (trained beside other work: not comparable).
+variant's other runs marked **short** (trained beside other work: not comparable).
 
 ``--archive DIR`` copies what resuming, re-evaluating and re-summarising the study need and nothing more into
 ``DIR/<task>/<run folder>/`` (study_run.json, the configs, the newest checkpoint, the TensorBoard events
@@ -42,6 +42,7 @@ import os
 import re
 import shutil
 import signal
+import statistics
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -294,25 +295,22 @@ def summary(study_name: str, study: StudyCfg, records: dict[tuple[str, int], lis
                 mark = lambda seed: ", **short**" if (variant, seed) in short else ""  # noqa: E731
                 lines.append(f"- {variant}: " + ", ".join(f"{n} (seed {seed}{mark(seed)})" for seed, n in done))
         if short:
-            lines += ["", f"**short**: fewer than {SHORT_SHARE:.0%} of the iterations of its variant's median run in "
+            lines += ["", f"**short**: fewer than {SHORT_SHARE:.0%} of the median iterations of its variant's other runs in "
                           "the same wall time (trained beside other work?): its scores are not comparable; retrain "
                           "it alone (delete its folder and rerun the study)."]
     return "\n".join(lines) + "\n"
 
 
-SHORT_SHARE = 0.6  # a run with fewer iterations than this share of its variant's median ran on a contended machine
+SHORT_SHARE = 0.6  # a run below this share of its variant's other runs' median iterations ran on a shared machine
 
 
 def short_runs(iterations: dict[tuple[str, int], int]) -> set[tuple[str, int]]:
-    """The (variant, seed) runs that trained fewer than SHORT_SHARE x the median iterations of their variant's runs
-    (a wall-time budget on a machine shared with other work gives fewer iterations, not a worse method)."""
-    short = set()
-    for variant in {v for v, _ in iterations}:
-        counts = sorted(n for (v, _), n in iterations.items() if v == variant)
-        mid = len(counts) // 2
-        median = counts[mid] if len(counts) % 2 else (counts[mid - 1] + counts[mid]) / 2
-        short |= {(v, seed) for (v, seed), n in iterations.items() if v == variant and n < SHORT_SHARE * median}
-    return short
+    """The (variant, seed) runs that trained fewer than SHORT_SHARE x the median iterations of the variant's other
+    runs (a wall-time budget on a machine shared with other work gives fewer iterations, not a worse method); the
+    run itself is left out of its median, so one of two seeds at half the other's is marked."""
+    return {(variant, seed) for (variant, seed), n in iterations.items()
+            if (others := [m for (v, s), m in iterations.items() if v == variant and s != seed])
+            and n < SHORT_SHARE * statistics.median(others)}
 
 
 KEEP_IN_EVAL = ("metrics.json", "study_eval.json", "*.md")

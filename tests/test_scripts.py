@@ -409,6 +409,14 @@ def test_reachability_action_box_is_the_default_pose_plus_minus_the_scale_within
     np.testing.assert_allclose(box_lo, [-3.14, -1.72, 0.0, -3.14, -1.82, -1.57])
     np.testing.assert_allclose(box_hi, [3.14, 1.72, 3.09, 3.14, 1.82, 3.14])
     assert reachability.action_box(load_task("anymal_d_arm_stand_cpu", []).env, lo, hi) is None
+    # a clamp per joint widens or narrows that joint's box: s c = 1.0 x 2 on the shoulder's first joint, 0.5 on
+    # the elbow (arm_scale 1.0): [0 - 2, 0 + 2] and [1.4 - 0.5, 1.4 + 0.5]
+    clamped = load_task("anymal_d_arm_cpu", ["env.robot.default_arm_pos=[0,-0.7,1.4,0,-1,0]",
+                                             "env.actions.arm_scale=1.0",
+                                             "env.actions.clamp={shoulder_rotation: 2.0, elbow_flexion: 0.5}"]).env
+    box_lo, box_hi = reachability.action_box(clamped, lo, hi)
+    np.testing.assert_allclose(box_lo, [-2.0, -1.7, 0.9, -1.0, -1.82, -1.0])
+    np.testing.assert_allclose(box_hi, [2.0, 0.3, 1.9, 1.0, 0.0, 1.0])
 
     solver, cfg = _reach_solver(whole_body=False)
     boxed = reachability.Solver(solver.kin, v3, solver.args, False, reachability.action_box(v3, lo, hi))

@@ -51,11 +51,15 @@ def test_summary_is_the_spread_over_seeds_of_the_per_seed_means():
 
 
 def test_a_run_far_below_its_variants_median_iterations_is_marked_short():
-    """multi: 420, 350, 140 iterations -> median 350, 0.6 x 350 = 210 > 140: seed 3 is short, 350 and 420 are not.
-    single: 800 and 300 -> median 550, 0.6 x 550 = 330 > 300: seed 2 is short (each variant against its own)."""
+    """Against the median of the variant's other runs. multi: 420, 350, 140 iterations: seed 3 against median(420,
+    350) = 385, 0.6 x 385 = 231 > 140: short; seed 2 against median(420, 140) = 280, 168 < 350; seed 1 against 245,
+    147 < 420. single: 300 against 800 (480 > 300): short; 800 against 300 (180): not (each variant against its own
+    runs). Two seeds at 350 and 211: 0.6 x 350 = 210 < 211: neither; a run alone in its variant: never."""
     iterations = {("multi", 1): 420, ("multi", 2): 350, ("multi", 3): 140, ("single", 1): 800, ("single", 2): 300}
     assert study.short_runs(iterations) == {("multi", 3), ("single", 2)}
-    assert study.short_runs({("multi", 1): 350, ("multi", 2): 211}) == set()  # median 280.5: 0.6 x 280.5 = 168.3 < 211
+    assert study.short_runs({("multi", 1): 350, ("multi", 2): 211}) == set()
+    assert study.short_runs({("multi", 1): 350, ("multi", 2): 209}) == {("multi", 2)}
+    assert study.short_runs({("multi", 1): 10}) == set()
     cfg = study.StudyCfg(description="d", variants={"multi": study.VariantCfg("t")}, seeds=(1, 2, 3), minutes=15.0,
                          evaluate=(), metrics=("dr",))
     table = study.summary("s", cfg, {("multi", 1): [rec("linear", 0.02)]}, iterations)

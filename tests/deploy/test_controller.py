@@ -97,6 +97,7 @@ def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, monk
     ctrl.reset_state(env_data(env, i))
     ctrl.phase = float(env.commands.gait.phase[i])  # the env draws its initial phase
     lifted = np.zeros(len(ctrl.in_contact), dtype=bool)
+    clamped = np.zeros(len(ctrl.clamp), dtype=bool)  # a joint whose own clamp (c != 1) cut an action
     for tick in range(40):
         data = env_data(env, i)
         ee = env.commands.ee
@@ -108,6 +109,7 @@ def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, monk
         with torch.inference_mode():
             actions = policy(obs)
         targets = ctrl.act(data)  # the controller's own history / last-action / phase update
+        clamped |= (np.abs(actions[i].numpy() / ctrl.sigma) > ctrl.clamp) & (ctrl.clamp != 1.0)
         np.testing.assert_allclose(ctrl.last_action, env.action.observed(actions)[i].numpy(), atol=1e-5)
         np.testing.assert_allclose(targets, env.action.targets(actions, env.robot.joint_pos)[i].numpy(), atol=1e-5)
         obs, *_ = vec.step(actions)
@@ -115,6 +117,7 @@ def test_controller_reproduces_env_observations_and_torch_actions(tmp_path, monk
         lifted |= ~ctrl.in_contact.astype(bool)
         assert env.episode_length[i] == tick + 1  # no reset: one episode throughout
     assert lifted.any()  # a foot left the ground: the contact and air-time rules were exercised
+    assert clamped.any() == bool(cfg.env.actions.clamp)  # a per-joint clamp was exercised where one is set
 
 
 def test_deployment_model_is_the_trained_robot():

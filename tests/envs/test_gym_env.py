@@ -52,3 +52,16 @@ def test_make_vec_stays_batched():
     assert isinstance(venv, LocoManipVectorEnv) and venv.action_space.shape == (3, 18)
     obs, _ = venv.reset(seed=0)
     assert obs["policy"].shape == (3, 155) and venv.observation_space.contains(obs)
+
+
+def test_the_action_box_is_sigma_times_each_joints_clamp():
+    """sigma_a = 1 and env.actions.clamp {arm: 0.5, HFE: 1.5}: the box is 0.5 on the six arm joints, 1.5 on each leg's
+    HFE (indices 6 + 3 k + 1: 7, 10, 13, 16), 1 on the other leg joints; the vector env's box is the same per env."""
+    clamp = "env.actions.clamp={arm: 0.5, '.*_HFE': 1.5}"
+    env = gymnasium.make("AnymalDArmStand-v0", overrides=[clamp])
+    high = np.ones(18, dtype=np.float32)
+    high[:6], high[[7, 10, 13, 16]] = 0.5, 1.5
+    np.testing.assert_array_equal(env.action_space.high, high)
+    np.testing.assert_array_equal(env.action_space.low, -high)
+    venv = gymnasium.make_vec("AnymalDArmStand-v0", num_envs=2, overrides=[clamp])
+    np.testing.assert_array_equal(venv.action_space.high, np.stack([high, high]))

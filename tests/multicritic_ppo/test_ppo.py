@@ -353,25 +353,29 @@ def test_add_to_backward_adds_the_extra_loss_once():
     assert a.grad.item() == pytest.approx(6.0)
 
 
-def actor_grads_of_one_update(synthetic, **alg_kwargs):
-    """The actor's gradients at the optimizer step of an update of one epoch and one mini-batch (no clip), the
-    losses it reports, the algorithm and its rollout's observations."""
+def grads_of_one_update(synthetic, **alg_kwargs):
+    """The actor's and the critics' gradients at the optimizer step of an update of one epoch and one mini-batch
+    (no clip), the losses it reports, the algorithm and its rollout's observations."""
     alg = make_mc(num_learning_epochs=1, num_mini_batches=1, max_grad_norm=1e9, **alg_kwargs)
     alg.compute_returns(fill(alg, synthetic))
     obs = alg.storage.observations.flatten(0, 1).clone()
     grads = []
-    alg.optimizer.register_step_pre_hook(
-        lambda opt, args, kwargs: grads.append([p.grad.clone() for p in alg.actor.parameters()]))
+    alg.optimizer.register_step_pre_hook(lambda opt, args, kwargs: grads.append(
+        ([p.grad.clone() for p in alg.actor.parameters()], [p.grad.clone() for p in alg.critic.parameters()])))
     losses, _ = alg.update()
-    return grads[0], losses, alg, obs
+    return *grads[0], losses, alg, obs
 
 
 def test_smoothness_adds_lambda_times_its_gradient_to_the_actor(synthetic):
     """One mini-batch holds every pair: with lambda = 0.7 the actor's gradient is the plain update's plus 0.7 dL_s,
     L_s over the synthetic rollout's 21 pairs (T = 5, N = 6: 4 x 6 candidates, less the 3 steps that end an
-    episode), computed by the pure function apart; the update reports L_s."""
-    plain, _, _, _ = actor_grads_of_one_update(synthetic)
-    smooth, losses, alg, obs = actor_grads_of_one_update(synthetic, smoothness_coef=0.7, smoothness_actions=[0, 2])
+    episode), computed by the pure function apart; the update reports L_s. The critics' gradients are the plain
+    update's: L_s depends on the actor alone."""
+    plain, plain_critic, _, _, _ = grads_of_one_update(synthetic)
+    smooth, smooth_critic, losses, alg, obs = grads_of_one_update(synthetic, smoothness_coef=0.7,
+                                                                  smoothness_actions=[0, 2])
+    for c0, c1 in zip(plain_critic, smooth_critic, strict=True):
+        torch.testing.assert_close(c1, c0)
     pairs = temporal_pairs(alg.storage.dones)
     assert len(pairs) == 21
     fresh = make_mc()  # the actor before the update (same seed), to differentiate L_s apart

@@ -253,9 +253,10 @@ def test_action_out_of_range_counts_the_actions_beyond_the_clamp():
     legs = R.action_out_of_range(env, joints="legs")
     torch.testing.assert_close(legs, torch.tensor([12 * 3.5, 12 * 3.5]))
     # a joint's own clamp c: max(0, |a| / sigma_a - c); the second arm joint at c 2 (|a| / 2 = 1.5: inside), the
-    # fourth at c 0.5 (2.5 - 0.5 = 2.0)
-    env.action.clamp[1], env.action.clamp[3] = 2.0, 0.5
-    torch.testing.assert_close(R.action_out_of_range(env), torch.tensor([0.0 + 2.0 + 0.1, 0.0]))
+    # fourth at c 0.25 (2.5 - 0.25 = 2.25), the third at c 0.1 (0.25 - 0.1 = 0.15): 0 + 0.15 + 2.25 + 0.1 (with c 1
+    # everywhere it would be 2.1)
+    env.action.clamp[1], env.action.clamp[2], env.action.clamp[3] = 2.0, 0.1, 0.25
+    torch.testing.assert_close(R.action_out_of_range(env), torch.tensor([0.15 + 2.25 + 0.1, 0.0]))
 
 
 def test_reward_changes_by_iteration_set_weights_and_params_later_ones_win_and_revert():
