@@ -21,9 +21,10 @@ results go to ``--out`` (default ``<run>/eval``): ``metrics.json`` (a record per
 e.g. ``eval_push=0.5_every=3``); ``--robustness`` (on by default when no
 suite, path, perturbation, export or video is asked for, and with ``--targets``) writes ``robustness.md`` / ``robustness.json``: the
 lines at 0.1 m/s under each perturbation of a standard set and unperturbed, from the same starts.
-``--targets`` (on in a plain ``play.py``: nothing but ``--run`` / ``--checkpoint`` / ``--starts`` / ``--states`` /
-``--student`` asked for) runs the walk-and-reach targets' suites, the robustness table, the student (``--student``)
-on the same runs and starts and the deploy loop at 400 Hz and 1 kHz, and writes ``targets.md``
+``--targets`` (on in a plain ``play.py``: none of ``--eval`` / ``--path`` / ``--perturb`` / ``--export`` / ``--video``
+/ ``--viewer`` / ``--onnx`` / ``--compare`` / ``--terrain`` / ``--robustness`` asked for) runs the walk-and-reach
+targets' suites, the robustness table, the student (``--student``) on the same runs and starts and the deploy
+loop at 400 Hz and 1 kHz, and writes ``targets.md``
 (``envs.eval.targets``); ``--robustness`` alone runs the robustness table only.
 ``--compare`` runs controllers side by side (``envs.eval.compare``: the policy, the decoupled baseline -- the
 legs-only policy of ``--legs`` with the DLS arm IK -- and the whole-body IK) on the same suites (default

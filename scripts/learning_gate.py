@@ -84,14 +84,14 @@ def run(overrides: list[str], seed: int, iterations: int) -> tuple[float, float,
     return before, waypoint_distance(runner, eval_env), wall
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--settings", nargs="+", default=list(SETTINGS), choices=list(SETTINGS))
     parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     parser.add_argument("--iterations", type=int, default=80)
     parser.add_argument("--recipe-arm", action="store_true", help="the CPU recipes' arm actions, near goals and "
                         "coarse kernel (RECIPE_ARM)")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     task = RECIPE_ARM if args.recipe_arm else []
     print(f"# anymal_d_arm_fixed{' ' + ' '.join(task) if task else ''}, 256 envs x 24 steps x {args.iterations} "
           f"iterations, {os.cpu_count()} CPUs")
@@ -112,4 +112,6 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from cfg.cli import run_cli
+
+    run_cli(main)

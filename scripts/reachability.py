@@ -120,7 +120,7 @@ def action_box(cfg, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndar
     return np.maximum(lo, q0 - reach), np.minimum(hi, q0 + reach)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--task", default="anymal_d_arm_cpu")
     parser.add_argument("overrides", nargs="*", help="dotted overrides of the task config, e.g. "
@@ -133,7 +133,7 @@ def main() -> None:
     parser.add_argument("--rot-tol", type=float, default=math.radians(5.0), help="[rad]")
     parser.add_argument("--min-height", type=float, default=0.40, help="[m] lowest torso (the termination's)")
     parser.add_argument("--max-tilt", type=float, default=0.3, help="[rad] torso roll / pitch")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     cfg = load_task(args.task, args.overrides).env
     kin = Kinematics(ROBOTS[cfg.robot.name])
     pos, rot, shoulder = goals(cfg, args.goals, args.seed)
@@ -169,4 +169,6 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from cfg.cli import run_cli
+
+    run_cli(main)

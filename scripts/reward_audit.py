@@ -112,4 +112,6 @@ def main(argv=None) -> dict[str, tuple]:
 
 
 if __name__ == "__main__":
-    main()
+    from cfg.cli import run_cli
+
+    run_cli(main)

@@ -77,11 +77,21 @@ def test_user_errors_are_one_message(case, bad_files, tmp_path):
 
 @pytest.mark.parametrize("args, expected", [
     (["train.py", "--task", "anymal_d_arm_fixed", "--resume", "no_such_run"], "no run 'no_such_run'"),
-    (["play.py", "--eval", "circel"], "did you mean circle")])
+    (["play.py", "--eval", "circel"], "did you mean circle"),
+    (["scripts/reachability.py", "--task", "anymal_d_arm_cpux"], "did you mean 'anymal_d_arm_cpu'")])
 def test_the_scripts_exit_2_with_one_message_from_the_shell(args, expected):
     """The same boundary through the interpreter (the scripts' ``__main__``): status 2, no traceback."""
     result = run(*args)
     assert result.returncode == 2 and expected in result.stderr and "Traceback" not in result.stderr, result.stderr
+
+
+def test_every_script_entry_point_goes_through_the_error_boundary():
+    """Each ``scripts/*.py`` run as a program calls ``cfg.cli.run_cli`` (one-line errors, status 2, ``--debug``)."""
+    scripts = sorted(pathlib.Path(ROOT, "scripts").glob("*.py"))
+    assert len(scripts) >= 9
+    for path in scripts:
+        main_block = path.read_text().split('if __name__ == "__main__":')[-1]
+        assert "run_cli(main)" in main_block, f"{path.name}: its __main__ does not call run_cli"
 
 
 def test_debug_shows_the_traceback(bad_files):
