@@ -11,7 +11,7 @@ setup(
     python_requires=">=3.10",
     # every package the code imports; train.py / play.py are modules too (python -m play, python -m train)
     packages=find_packages(include=["robots", "envs", "envs.*", "cfg", "multicritic_ppo", "multicritic_ppo.*",
-                                    "deploy", "deploy.*", "evaluation"]),
+                                    "deploy", "deploy.*", "evaluation", "training"]),
     py_modules=["train", "play"],
     package_data={"robots": ["*.xml"], "cfg": ["*.yaml"]},
     # Exact pins (==) for the libraries this code subclasses or binds to: a new release of one of them can

@@ -418,7 +418,9 @@ def test_init_warm_starts_another_tasks_run_and_refuses_other_networks(tmp_path,
     from envs.tasks import load_task
 
     cfg = load_task("anymal_d_arm", ["env.sim.num_envs=4", *TINY[2:]])
-    runner = train.build_runner(train.parse_args(["--task", "anymal_d_arm"]), cfg, None)
+    from training import build_runner
+
+    runner = build_runner(train.parse_args(["--task", "anymal_d_arm"]), cfg, None)
     runner.warm_start(os.path.join(stand, "model_0.pt"), action_std=0.7)
     saved = torch.load(os.path.join(stand, "model_0.pt"), weights_only=True)["actor_state_dict"]
     torch.testing.assert_close(runner.alg.actor.mlp[0].weight, saved["mlp.0.weight"])
