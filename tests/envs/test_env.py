@@ -55,6 +55,16 @@ def test_observation_dimensions_and_order():
     torch.testing.assert_close(env.obs["policy"][:, POL["actions"]], actions)
     hist = env.obs["policy"][:, POL["joint_pos_history"]].view(4, 4, 18)
     torch.testing.assert_close(hist[:, 0], p[:, POL["joint_pos"]])  # the previous step comes first
+    # two steps more (other actions): the history rolls, most recent first -- q_2, q_1, then the reset pose twice
+    seen = [p[:, POL["joint_pos"]], env.obs["policy"][:, POL["joint_pos"]]]
+    env.step(-actions)
+    seen.append(env.obs["policy"][:, POL["joint_pos"]])
+    env.step(0.5 * actions)
+    assert (env.episode_length == 3).all()  # no env was reset on the way
+    assert not torch.allclose(seen[2], seen[1])  # the order is visible
+    hist = env.obs["policy"][:, POL["joint_pos_history"]].view(4, 4, 18)
+    for k, q in enumerate([seen[2], seen[1], seen[0], seen[0]]):
+        torch.testing.assert_close(hist[:, k], q)
 
 
 

@@ -55,13 +55,14 @@ def test_make_vec_stays_batched():
 
 
 def test_the_action_box_is_sigma_times_each_joints_clamp():
-    """sigma_a = 1 and env.actions.clamp {arm: 0.5, HFE: 1.5}: the box is 0.5 on the six arm joints, 1.5 on each leg's
-    HFE (indices 6 + 3 k + 1: 7, 10, 13, 16), 1 on the other leg joints; the vector env's box is the same per env."""
-    clamp = "env.actions.clamp={arm: 0.5, '.*_HFE': 1.5}"
-    env = gymnasium.make("AnymalDArmStand-v0", overrides=[clamp])
-    high = np.ones(18, dtype=np.float32)
-    high[:6], high[[7, 10, 13, 16]] = 0.5, 1.5
+    """sigma_a = 2 and env.actions.clamp {arm: 0.5, HFE: 1.5}: the box is 2 x 0.5 = 1 on the six arm joints, 3 on each
+    leg's HFE (indices 6 + 3 k + 1: 7, 10, 13, 16), 2 on the other leg joints; the vector env's box is the same per
+    env."""
+    overrides = ["env.actions.clamp={arm: 0.5, '.*_HFE': 1.5}", "env.actions.sigma=2.0"]
+    env = gymnasium.make("AnymalDArmStand-v0", overrides=overrides)
+    high = np.full(18, 2.0, dtype=np.float32)
+    high[:6], high[[7, 10, 13, 16]] = 1.0, 3.0
     np.testing.assert_array_equal(env.action_space.high, high)
     np.testing.assert_array_equal(env.action_space.low, -high)
-    venv = gymnasium.make_vec("AnymalDArmStand-v0", num_envs=2, overrides=[clamp])
+    venv = gymnasium.make_vec("AnymalDArmStand-v0", num_envs=2, overrides=overrides)
     np.testing.assert_array_equal(venv.action_space.high, np.stack([high, high]))

@@ -70,11 +70,12 @@ def test_normalised_sum_by_hand_is_blind_to_a_groups_reward_scale():
     torch.testing.assert_close(advantages, 1.966384 * sign, rtol=0, atol=1e-5)
 
 
-def sign_rollout_advantages(alg):
-    """The surrogate's advantages (T, N) of the two-group rollout above (gamma = 0, V = 0), and its signs."""
+def sign_rollout_advantages(alg, slope: float = 2.0):
+    """The surrogate's advantages (T, N) of the two-group rollout above (gamma = 0, V = 0; group 1 = 5 + slope r_0),
+    and its signs."""
     st = alg.storage
     sign = torch.where(torch.arange(T * N) < 15, 1.0, -1.0).view(T, N)
-    st.group_rewards[..., 0], st.group_rewards[..., 1] = sign, 5.0 + 2.0 * sign
+    st.group_rewards[..., 0], st.group_rewards[..., 1] = sign, 5.0 + slope * sign
     st.values.zero_()
     st.dones.zero_()
     alg.gamma = 0.0
@@ -84,10 +85,11 @@ def sign_rollout_advantages(alg):
 
 
 def test_group_weights_scale_each_normalised_advantage_by_name():
-    """The rewards of the test above with group_weights {g1: 0.25}: A_t = (1 + 0.25) (+-0.983192) = +-1.228990;
-    an unknown group name is refused with the closest one."""
-    advantages, sign = sign_rollout_advantages(make_mc(num_groups=2, group_weights={"g1": 0.25}))
-    torch.testing.assert_close(advantages, 1.228990 * sign, rtol=0, atol=1e-5)
+    """The rollout above with group 1 = 5 - 2 r_0 (normalised: -A~_0) and group_weights {g1: 0.25}: A_t = 1 A~_0 +
+    0.25 (-A~_0) = 0.75 (+-0.983192) = +-0.737394 (the weight on group 0 instead would give -0.737394); an unknown
+    group name is refused with the closest one."""
+    advantages, sign = sign_rollout_advantages(make_mc(num_groups=2, group_weights={"g1": 0.25}), slope=-2.0)
+    torch.testing.assert_close(advantages, 0.737394 * sign, rtol=0, atol=1e-5)
     with pytest.raises(ValueError, match=r"unknown reward group\(s\) 'g_1' \(did you mean 'g1'\?\)"):
         make_mc(num_groups=2, group_weights={"g_1": 0.5})
 

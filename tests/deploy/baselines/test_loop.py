@@ -76,4 +76,16 @@ def test_decoupled_needs_a_legs_only_policy_and_combines_its_targets(tmp_path):
     np.testing.assert_allclose(targets[leg], legs_targets[leg])
     assert np.all(np.isfinite(targets)) and targets.shape == (18,)
     assert not np.allclose(targets[arm], data.qpos[ctrl.qadr][arm])  # the IK moves the arm up 1 cm
+    assert not np.allclose(targets[arm], legs_targets[arm])  # the IK's arm targets, not the legs policy's held ones
+    # ... and upward: the EE at the arm targets (base and legs as they are) lies above the EE now, more than sideways
+    pos_b, quat_b, _, _ = ctrl.base(data)
+
+    def ee_at(joints):
+        ctrl.kin.update(ctrl.kin.configuration(pos_b, quat_b, joints))
+        return ctrl.kin.pose(ctrl.kin.ee)[0]
+
+    moved = data.qpos[ctrl.qadr].copy()
+    moved[arm] = targets[arm]
+    step = ee_at(moved) - ee_at(data.qpos[ctrl.qadr])
+    assert step[2] > 0 and step[2] > 2 * np.abs(step[:2]).max(), step
     assert np.all(ctrl.last_action[arm] == 0.0)  # the legs policy's arm actions are observed as 0

@@ -181,10 +181,11 @@ def test_trajectory_timing_hold_and_resample():
     for _ in range(25):  # holding for 0.5 s
         cmd.step(advance, ee_pos, ee_q)
         torch.testing.assert_close(cmd.goal_pos, goal)
+    moved = ee_pos + 0.05  # the EE where the hold ends: the next trajectory starts there, not at the reset's pose
     for _ in range(2):
-        cmd.step(advance, ee_pos, ee_q)
+        cmd.step(advance, moved, ee_q)
     assert (cmd.goal_pos != goal).any(dim=-1).all()  # next goals sampled
-    torch.testing.assert_close(cmd.start_pos, ee_pos)  # from the current EE pose
+    torch.testing.assert_close(cmd.start_pos, moved)  # from the current EE pose
 
 
 def test_local_trajectories_replan_from_the_current_pose():

@@ -28,7 +28,7 @@ def make_env(**over):
         base_height=torch.tensor([0.438, 0.538]),
         robot_contact_force=torch.tensor([[0.0, 5.0, 0.5, 2.0, 0, 0, 0, 0, 0], [0.0] * 9]),
         arm_contact_force=torch.tensor([[3.0, 0.0, 0.0, 1.5], [0.0] * 4]),
-        joint_torque=torch.cat([torch.full((n, 6), 2.0), torch.full((n, 12), 1.0)], dim=1),
+        joint_torque=torch.cat([torch.full((n, 6), 2.0), torch.full((n, 12), 1.5)], dim=1),
         joint_vel=torch.cat([torch.full((n, 6), 0.5), torch.full((n, 12), 0.25)], dim=1),
         ee_pos_t=torch.tensor([[0.51, 0.0, 0.3], [0.5, 0.0, 0.3]]),
         ee_quat_t=unit.clone(),
@@ -44,7 +44,7 @@ def make_env(**over):
         waypoint_pos_t=torch.tensor([[0.512, 0.0, 0.3], [0.5, 0.0, 0.3]]),
         prev_waypoint_pos_t=torch.tensor([[0.5, 0.0, 0.3], [0.5, 0.0, 0.3]]),
         last_air_time=torch.tensor([[0.2, 0.4, 0.6, 0.4], [0.0] * 4]),
-        last_contact_time=torch.tensor([[1.0, 1.0, 1.0, 1.0], [0.1, 0.2, 0.3, 0.4]]),
+        last_contact_time=torch.tensor([[1.0, 0.3, 1.0, 0.3], [0.1, 0.2, 0.3, 0.4]]),
         first_contact=torch.tensor([[True, False, True, False], [False] * 4]),
     )
     commands = NS(
@@ -66,39 +66,53 @@ def make_env(**over):
 E = math.exp
 
 
+# every parameter differs from its function's default (a term that ignored it would fail)
 @pytest.mark.parametrize("term, params, expected", [
     # (0.2-0.1)^2 + (-0.1-0.1)^2 = 0.05
-    ("base_lin_vel_xy_exp", {"s": 0.1}, [E(-0.05 / 0.1), 1.0]),
-    ("base_ang_vel_z_exp", {"s": 0.05}, [E(-(0.3 - 0.5) ** 2 / 0.05), 1.0]),
-    ("base_height_exp", {"s": 0.1}, [E(-0.01 / 0.1), 1.0]),
+    ("base_lin_vel_xy_exp", {"s": 0.2}, [E(-0.05 / 0.2), 1.0]),
+    ("base_ang_vel_z_exp", {"s": 0.1}, [E(-(0.3 - 0.5) ** 2 / 0.1), 1.0]),
+    ("base_height_exp", {"s": 0.2}, [E(-0.01 / 0.2), 1.0]),
     # torso at 0.438 and 0.538 m: 0.062 m below 0.5, and above it
     ("base_height_deficit_l2", {"target": 0.5}, [0.062 ** 2, 0.0]),
-    ("base_roll_pitch_exp", {"s": 0.1}, [E(-(0.01 + 0.04) / 0.1), 1.0]),
-    ("base_lin_vel_z_exp", {"s": 0.2}, [E(-0.09 / 0.2), 1.0]),
-    ("base_ang_vel_xy_exp", {"s": 0.2}, [E(-(0.04 + 0.01) / 0.2), 1.0]),
+    ("base_roll_pitch_exp", {"s": 0.2}, [E(-(0.01 + 0.04) / 0.2), 1.0]),
+    ("base_lin_vel_z_exp", {"s": 0.3}, [E(-0.09 / 0.3), 1.0]),
+    ("base_ang_vel_xy_exp", {"s": 0.1}, [E(-(0.04 + 0.01) / 0.1), 1.0]),
     ("is_alive", {}, [1.0, 0.0]),
     ("is_terminated", {}, [0.0, 1.0]),
-    ("undesired_robot_contacts", {"threshold": 1.0}, [2.0, 0.0]),
-    ("leg_action_rate_exp", {"s": 0.1}, [E(-12 * 0.01 / 0.1)] * 2),
-    ("leg_torque_exp", {"s": 40.0}, [E(-12 / 40)] * 2),
-    ("leg_joint_vel_exp", {"s": 4.0}, [E(-12 * 0.0625 / 4)] * 2),
+    # contact forces 5.0, 0.5, 2.0: one above 3 N (two above 1 N)
+    ("undesired_robot_contacts", {"threshold": 3.0}, [1.0, 0.0]),
+    ("leg_action_rate_exp", {"s": 0.2}, [E(-12 * 0.01 / 0.2)] * 2),
+    # sum of squared leg torques 12 x 1.5^2 = 27 (|tau| would give 18)
+    ("leg_torque_exp", {"s": 20.0}, [E(-27 / 20)] * 2),
+    ("leg_joint_vel_exp", {"s": 2.0}, [E(-12 * 0.0625 / 2)] * 2),
     # predicted = 0.5 + 1.0 * 0.02 = 0.52 -> error 0.01
-    ("ee_pos_exp", {"s": 0.005}, [E(-1e-4 / 0.005), 1.0]),
-    # predicted: rotation of 5 rad/s * 0.02 s = 0.1 rad about z; measured: identity -> error 0.1 rad
-    ("ee_orient_exp", {"s": 0.01}, [E(-0.01 / 0.01), 1.0]),
-    ("undesired_arm_contacts", {"threshold": 1.0}, [2.0, 0.0]),
-    ("arm_action_rate_exp", {"s": 0.5}, [E(-6 * 0.09 / 0.5)] * 2),
-    ("arm_torque_exp", {"s": 40.0}, [E(-24 / 40)] * 2),
-    ("arm_joint_vel_exp", {"s": 4.0}, [E(-1.5 / 4)] * 2),
-    # env 0: unbiased Var([0.2, 0.4, 0.5, 0.4]) (0.6 clipped) = 0.0475 / 3, plus 0 for four equal clipped
-    # contact times; env 1: Var([0.1, 0.2, 0.3, 0.4]) = 0.05 / 3
-    ("feet_air_time_variance", {"max_time": 0.5}, [0.0475 / 3, 0.05 / 3]),
+    ("ee_pos_exp", {"s": 0.01}, [E(-1e-4 / 0.01), 1.0]),
+    # arm contact forces 3.0, 1.5: one above 2 N
+    ("undesired_arm_contacts", {"threshold": 2.0}, [1.0, 0.0]),
+    ("arm_action_rate_exp", {"s": 0.25}, [E(-6 * 0.09 / 0.25)] * 2),
+    ("arm_torque_exp", {"s": 20.0}, [E(-24 / 20)] * 2),
+    ("arm_joint_vel_exp", {"s": 2.0}, [E(-1.5 / 2)] * 2),
+    # env 0: unbiased Var([0.2, 0.4, 0.4, 0.4]) (0.6 clipped to 0.4) = 0.03 / 3, plus Var of the contact times
+    # [1.0, 0.3, 1.0, 0.3] clipped to [0.4, 0.3, 0.4, 0.3] = 0.01 / 3; env 1: air times all 0, contact times
+    # [0.1, 0.2, 0.3, 0.4] -> 0.05 / 3
+    ("feet_air_time_variance", {"max_time": 0.4}, [0.04 / 3, 0.05 / 3]),
     # env 0 landed LF (0.2 s) and RF (0.6 s); env 1's gait does not step
     ("feet_air_time", {}, [0.8, 0.0]),
 ])
 def test_term_values(term, params, expected):
     value = getattr(R, term)(make_env(), **params)
     torch.testing.assert_close(value, torch.tensor(expected, dtype=torch.float32), rtol=1e-5, atol=1e-6)
+
+
+def test_ee_orient_exp_scores_the_measured_rotation_against_the_twist_prediction():
+    """Env 0: predicted orientation boxplus(identity, omega dt) = 0.1 rad about z (5 rad/s x 0.02 s), measured 0.04 rad
+    about z -> error 0.06 rad, exp(-0.0036 / 0.02) (a prediction with omega's sign flipped would be 0.14 rad off);
+    env 1: no twist, no motion -> 1."""
+    env = make_env()
+    env.robot.ee_quat_t = torch.cat([lie.quat_from_euler_xyz(torch.tensor([0.0]), torch.tensor([0.0]),
+                                                             torch.tensor([0.04])), env.robot.ee_quat_t[1:]])
+    value = R.ee_orient_exp(env, s=0.02)
+    torch.testing.assert_close(value, torch.tensor([E(-0.0036 / 0.02), 1.0]), rtol=1e-4, atol=1e-6)
 
 
 def test_ee_path_vel_exp():
@@ -145,9 +159,10 @@ def test_a_pushed_standing_env_is_off_its_contact_schedule_for_free_after_push_s
 
 
 def test_air_time_variance_stepping_only_leaves_the_standing_env_out():
-    """The variances of test_term_values (env 0 walks, env 1 stands): with stepping_only the standing env's is 0."""
+    """Env 0 walks, env 1 stands: with stepping_only the standing env's variance is 0. Env 0 at max_time 0.5: air
+    times [0.2, 0.4, 0.5, 0.4] (0.6 clipped) -> 0.0475 / 3, contact times [0.5, 0.3, 0.5, 0.3] -> 0.04 / 3."""
     value = R.feet_air_time_variance(make_env(), max_time=0.5, stepping_only=True)
-    torch.testing.assert_close(value, torch.tensor([0.0475 / 3, 0.0]))
+    torch.testing.assert_close(value, torch.tensor([0.0875 / 3, 0.0]))
 
 
 def test_feet_swing_height_exp_scores_the_swing_feet_alone():

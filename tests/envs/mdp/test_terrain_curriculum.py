@@ -83,6 +83,12 @@ def test_terrain_levels_move_with_tracking():
     cur.update_terrain(ids, torch.tensor([0.05, 0.05, 0.3, 0.05]), torch.tensor([False, True, False, False]))
     assert cur.level[:3].tolist() == [1, 0, 0]
     assert 0 <= cur.level[3] < 3  # beyond the top level: a random level
+    # a random level, not the top one kept: 60 envs promoted beyond level 2 land on each of 0, 1, 2 (a level
+    # missed has probability 3 (2/3)^60 ~ 1e-10)
+    many = CurriculumManager(CurriculumCfg(), TerrainCfg(num_levels=3), 3, 2, 60, gen, torch.device("cpu"))
+    many.level[:] = 2
+    many.update_terrain(torch.arange(60), torch.full((60,), 0.05), torch.zeros(60, dtype=torch.bool))
+    assert sorted(set(many.level.tolist())) == [0, 1, 2]
 
 
 def test_terrain_promotion_band_clamping_and_tile_resampling():
