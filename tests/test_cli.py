@@ -44,7 +44,7 @@ def bad_files(tmp_path_factory):
 
 @pytest.mark.parametrize("case", ["resume_missing", "truncated", "other_task", "onnx_text", "bad_suite", "device_name",
                                   "device_cuda", "play_device", "log_root_file", "perturb", "run_missing",
-                                  "onnx_missing"])
+                                  "onnx_missing", "damaged_teacher"])
 def test_user_errors_are_one_message(case, bad_files, tmp_path):
     import torch
 
@@ -56,7 +56,8 @@ def test_user_errors_are_one_message(case, bad_files, tmp_path):
         "truncated": (["play.py", "--checkpoint", str(bad_files / "model_3.pt")], "is not a readable checkpoint"),
         "other_task": (["play.py", "--checkpoint", SHIPPED, "--task", "anymal_d_arm", "--eval", "linear"],
                        "task: checkpoint 'anymal_d_arm_stand_cpu', this run 'anymal_d_arm'"),
-        "onnx_text": (["play.py", "--onnx", str(bad_files / "policy.onnx"), "--out", str(tmp_path)], "error: "),
+        "onnx_text": (["play.py", "--onnx", str(bad_files / "policy.onnx"), "--out", str(tmp_path)],
+                      f"Load model from {bad_files / 'policy.onnx'} failed"),
         "bad_suite": (["play.py", "--eval", "circel"], "did you mean circle"),
         "device_name": (["train.py", "--task", "anymal_d_arm_fixed", "--device", "gpu7", "--log_root", str(tmp_path)],
                         "error: 'gpu7' is not a torch device; use cpu, cuda or cuda:<index>"),
@@ -69,6 +70,9 @@ def test_user_errors_are_one_message(case, bad_files, tmp_path):
         "run_missing": (["play.py", "--run", str(tmp_path / "no_run"), "--out", str(tmp_path)], "no checkpoint"),
         "onnx_missing": (["play.py", "--onnx", str(tmp_path / "none.onnx"), "--out", str(tmp_path)],
                          "none.onnx: no such file"),
+        "damaged_teacher": (["train.py", "--task", "anymal_d_arm_fixed", "--distill", "--teacher",
+                             str(bad_files / "model_3.pt"), "--log_root", str(tmp_path)],
+                            "model_3.pt is not a readable checkpoint"),
     }[case]
     code, err = in_process(*args)
     assert code == 2 and expected in err and "Traceback" not in err, err[-2000:]
@@ -172,7 +176,7 @@ def trained_run(tmp_path_factory):
     return root, run_dir
 
 
-@pytest.mark.parametrize("case", ["other_networks", "negative_iterations", "bad_device", "damaged_teacher"])
+@pytest.mark.parametrize("case", ["other_networks", "negative_iterations", "bad_device", "distill_on_policy_run"])
 def test_a_failed_command_on_a_run_leaves_it_byte_identical(case, trained_run):
     """train.py on an existing run that fails: exit status 2, one message, no traceback, the folder unchanged."""
     tmp_path, run_dir = trained_run
@@ -182,8 +186,9 @@ def test_a_failed_command_on_a_run_leaves_it_byte_identical(case, trained_run):
         "other_networks": (["--resume", str(run_dir), "--num_envs", "4", "train.num_steps_per_env=8"], "hidden_dims"),
         "negative_iterations": (["--resume", str(run_dir), "--max_iterations", "-1", *TINY], "max_iterations must be >= 0"),
         "bad_device": (["--resume", str(run_dir), "--device", "gpu7", *TINY], "'gpu7' is not a torch device"),
-        "damaged_teacher": (["--resume", str(run_dir), "--distill", "--teacher", str(run_dir / "model_0.pt") + "x",
-                             *TINY], "error: "),
+        # a policy run resumed as a student: its checkpoint has no teacher observations
+        "distill_on_policy_run": (["--resume", str(run_dir), "--distill", "--teacher", str(run_dir / "model_0.pt"),
+                                   *TINY], "model_0.pt does not fit this run"),
     }[case]
     code, err = in_process(*base, *args)
     assert code == 2 and expected in err and "Traceback" not in err, err[-2000:]

@@ -201,7 +201,9 @@ def test_diagnose_policy_stochastic_samples_the_policys_gaussian(tmp_path):
 
     run = random_run(tmp_path / "run")
     args = diagnose_policy.parse_args(["--run", str(run), "--stochastic", "--seed", "3"])
-    sample, cfg, _, _ = diagnose_policy.load(args)
+    sample, cfg, _, runner = diagnose_policy.load(args)
+    std = torch.arange(1, 19) * 0.1  # 0.1, 0.2, ..., 1.8: the actor's own std per action, not the default 1
+    runner.alg.actor.distribution.std_param.data.copy_(std)
     mean, _, _, _ = diagnose_policy.load(diagnose_policy.parse_args(["--run", str(run)]))
     env = envs.LocoManipEnv(cfg.env)
     env.reset()
@@ -209,10 +211,9 @@ def test_diagnose_policy_stochastic_samples_the_policys_gaussian(tmp_path):
     obs = TensorDict({k: v[:1].expand(4000, -1) for k, v in obs.items()}, batch_size=[4000])  # one obs, 4000 draws
     with torch.inference_mode():
         a, mu = sample(obs), mean(obs)
-    # the actions of a fresh policy: N(mu, sigma^2), sigma = the task's initial std on every action (1.0)
-    sigma = float(cfg.train.algorithm.init_noise_std)
-    assert torch.allclose(a.mean(dim=0), mu[0], atol=4 * sigma / 4000 ** 0.5)
-    assert torch.allclose(a.std(dim=0), torch.full_like(mu[0], sigma), rtol=0.06)
+    # the actions: N(mu, sigma^2) with the actor's sigma per action (a sampler with a unit std would fail)
+    assert torch.allclose(a.mean(dim=0), mu[0], atol=4 * 1.8 / 4000 ** 0.5)
+    assert torch.allclose(a.std(dim=0), std, rtol=0.06)
 
 
 def test_diagnose_policy_reports_the_action_noise_in_joint_radians(tmp_path):

@@ -103,7 +103,7 @@ def fake_tools(tmp_path, monkeypatch):
                 return study.EXIT_STOPPED
             return 0
         out, ckpt = cmd[cmd.index("--out") + 1], cmd[cmd.index("--checkpoint") + 1]
-        assert os.path.basename(ckpt) == "model_50.pt"  # the run's newest checkpoint
+        state.setdefault("evaluated", []).append(os.path.basename(ckpt))
         os.makedirs(out, exist_ok=True)
         seed = int(os.path.basename(os.path.dirname(ckpt)).rsplit("_s", 1)[1])
         with open(os.path.join(out, "metrics.json"), "w") as f:
@@ -129,18 +129,25 @@ def test_a_study_trains_each_run_once_and_resumes_a_stopped_one(fake_tools, caps
     assert len(train) == 4 and sum("--run_name" in c for c in train) == 3
     assert "train.algorithm.multi_critic=false" in train[-1] and train[-1][train[-1].index("--seed") + 1] == "2"
     assert len(calls) == 8  # and each of the four is evaluated
+    assert state["evaluated"] == ["model_50.pt"] * 4  # the run's newest checkpoint
     calls.clear()
     assert study.main(["demo", "--log_root", root]) == 0
     assert calls == []  # all trained and evaluated: nothing runs again
     summary = open(os.path.join(root, "demo.md")).read()
     assert "| single | linear | standing | 0.1 | 0.015 +- 0.0071 (2) | n/a | 0/2 |" in summary
     assert "- single: 51 (seed 1), 51 (seed 2)" in summary  # model_50.pt: 51 iterations
-    # trained on: a newer checkpoint is evaluated again; a failed evaluation's metrics.json is not taken
+    # trained on: a newer checkpoint is evaluated again; a failed evaluation (the fake writes its metrics.json,
+    # then exits 1) is not taken: the study exits 1, the marker still names the old checkpoint, and the summary
+    # has multi's seed 1 alone (with seed 2's new metrics.json, dr 0.02, it would be 0.015 +- 0.0071 (2))
     folder = os.path.join(root, "anymal_d_arm_stand_cpu", "2026-01-01_00-00-00_multi_s2")
     os.rename(os.path.join(folder, "model_50.pt"), os.path.join(folder, "model_60.pt"))
     state["play_status"] = 1
-    with pytest.raises(AssertionError):  # the fake play.py checks which checkpoint it is given
-        study.main(["demo", "--log_root", root])
+    assert study.main(["demo", "--log_root", root]) == 1
+    assert state["evaluated"][-1] == "model_60.pt"
+    marker = json.load(open(os.path.join(folder, "eval_demo", "study_eval.json")))
+    assert os.path.basename(marker["checkpoint"]) == "model_50.pt"
+    summary = open(os.path.join(root, "demo.md")).read()
+    assert "| multi | linear | standing | 0.1 | 0.01 (1) | n/a | 0/1 |" in summary
 
 
 def test_a_run_name_taken_by_another_spec_is_an_error(fake_tools):

@@ -140,7 +140,8 @@ def test_a_fall_counts_only_while_its_run_lasts_and_a_divergence_is_a_fall():
 
 def test_records_report_the_base_velocity_error_over_the_scored_steps():
     """vel_error = mean |v_cmd,xy - v_xy| over the scored steps only: commands 0.2 m/s along x; measured
-    (0.1, 0) (error 0.1), (0.2, 0.05) (0.05), then a step outside the scored phase (0.0, 0.0) not counted."""
+    (0.1, 0.1) (error |(0.1, -0.1)| = sqrt(0.02): an L1 error would be 0.2, the largest component 0.1), (0.2, 0.05)
+    (0.05), then a step outside the scored phase (0.0, 0.0) not counted."""
     from envs.eval.report import records
     from envs.eval.rollout import Trace
 
@@ -148,12 +149,12 @@ def test_records_report_the_base_velocity_error_over_the_scored_steps():
     steps, z = 3, torch.zeros(3, 1, 3)
     quat = torch.tensor([1.0, 0, 0, 0]).expand(3, 1, 4)
     trace = Trace(runs=[run], dt=0.02, time=torch.arange(1, 4) * 0.02, pos=z, quat=quat, pos_des=z, quat_des=quat,
-                  foot_height=torch.zeros(steps, 1, 4), swing_cmd=torch.zeros(steps, 1, 4), base_vel=torch.tensor([[[0.1, 0, 0]], [[0.2, 0.05, 0]], [[0.0, 0, 0]]]),
+                  foot_height=torch.zeros(steps, 1, 4), swing_cmd=torch.zeros(steps, 1, 4), base_vel=torch.tensor([[[0.1, 0.1, 0]], [[0.2, 0.05, 0]], [[0.0, 0, 0]]]),
                   base_cmd=torch.tensor([[0.2, 0.0, 0.0]]).expand(3, 1, 3), height=torch.full((3, 1), 0.5),
                   scored=torch.tensor([[True], [True], [False]]), fell=torch.tensor([False]),
                   fell_in_approach=torch.tensor([False]))
     (rec,) = records(trace)
-    assert rec["vel_error"] == pytest.approx((0.1 + 0.05) / 2) and rec["dr"] == pytest.approx(0.0)
+    assert rec["vel_error"] == pytest.approx((math.sqrt(0.02) + 0.05) / 2) and rec["dr"] == pytest.approx(0.0)
 
 
 def test_runs_are_batched_by_similar_duration():
@@ -176,15 +177,17 @@ def test_runs_are_batched_by_similar_duration():
 def test_swing_peak_ratios_count_complete_swings_only():
     from envs.eval.report import swing_peak_ratios
 
-    # 10 scored steps, two feet. Foot 0: swings at steps 2-3 (cmd peak 0.08, measured peak 0.06) and 6-8 (cmd
-    # peak 0.08, measured 0.04): ratios 0.75 and 0.5, mean 0.625. Foot 1: a swing from step 0 (cut by the window's
-    # start, left out) and one at 5 (cmd 0.04, measured 0.05: 1.25); the 11th step is not scored.
-    cmd = np.zeros((11, 2))
+    # 10 scored steps of 12, two feet. Foot 0: swings at steps 2-3 (cmd peak 0.08, measured peak 0.06) and 6-8
+    # (cmd peak 0.08, measured 0.04): ratios 0.75 and 0.5, mean 0.625. Foot 1: a swing from step 0 (cut by the
+    # window's start, left out), one at 5 (cmd 0.04, measured 0.05: 1.25) and one at 9-10 that the window's end
+    # cuts (left out; counted, foot 1 would give (1.25 + 0.02 / 0.04) / 2 = 0.875, or with its unscored step
+    # (1.25 + 0.9 / 0.04) / 2 = 11.875).
+    cmd = np.zeros((12, 2))
     cmd[2:4, 0], cmd[6:9, 0] = [0.05, 0.08], [0.03, 0.08, 0.02]
-    cmd[0:2, 1], cmd[5, 1] = [0.08, 0.04], 0.04
-    height = np.zeros((11, 2))
+    cmd[0:2, 1], cmd[5, 1], cmd[9:11, 1] = [0.08, 0.04], 0.04, 0.04
+    height = np.zeros((12, 2))
     height[2:4, 0], height[6:9, 0] = [0.06, 0.01], [0.02, 0.04, 0.0]
-    height[0:2, 1], height[5, 1], height[10, 1] = [0.3, 0.3], 0.05, 0.9
-    scored = np.array([True] * 10 + [False])
+    height[0:2, 1], height[5, 1], height[9:11, 1] = [0.3, 0.3], 0.05, [0.02, 0.9]
+    scored = np.array([True] * 10 + [False] * 2)
     assert swing_peak_ratios(height, cmd, scored) == pytest.approx([0.625, 1.25])
-    assert swing_peak_ratios(height, np.zeros((11, 2)), scored) == [None, None]  # standing: no swing
+    assert swing_peak_ratios(height, np.zeros((12, 2)), scored) == [None, None]  # standing: no swing

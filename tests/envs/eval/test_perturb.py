@@ -138,11 +138,12 @@ def test_robustness_table_pairs_starts_by_hand():
     def rec(p, start, dr, falls=0):
         return {"perturbation": p, "name": "line", "start": start, "dr": dr, "dtheta": 1.0, "dr_dot": 0.1,
                 "height_mean": 0.4, "height_min": 0.3, "falls": falls, "approach_falls": 0}
-    recs = [rec("none", 0, 0.02), rec("none", 1, 0.04), rec("push=1", 0, 0.05), rec("push=1", 1, None, falls=1)]
+    recs = [rec("none", 0, 0.02), rec("none", 1, 0.04), rec("push=1", 0, None, falls=1), rec("push=1", 1, 0.05)]
     rows = robustness_table(recs).splitlines()
     assert rows[2].startswith("| none | 0.0300 ± 0.0100 |") and rows[2].endswith("| 0/2 (0) | - |")
-    # only start 0 is scored in both: +0.03 (the fall counts, without errors)
-    assert rows[3].startswith("| push=1 | 0.0500 ± 0.0000 |") and rows[3].endswith("| 1/2 (0) | +0.0300 ± 0.0000 |")
+    # only start 1 is scored in both: 0.05 - 0.04 = +0.01 (the fall counts, without errors); pairing by position
+    # (0.05 - 0.02) would give +0.03, against the baseline's mean +0.02
+    assert rows[3].startswith("| push=1 | 0.0500 ± 0.0000 |") and rows[3].endswith("| 1/2 (0) | +0.0100 ± 0.0000 |")
 
 
 def test_conditions_line_counts_the_starts_of_a_run_under_each_perturbation_apart():

@@ -83,6 +83,12 @@ def test_robustness_deploy_and_student_rows():
     assert late.measured.startswith("1.45x") and late.met
     dep = rows["torch-free deploy loop at 1 kHz vs 400 Hz: change of mean dr / dtheta"]
     assert dep.measured.startswith("+15.0% / +30.0%") and dep.met is False
+    # within 20 % but one fall more at 1 kHz: missed (and met with no fall more)
+    for falls, met in ((1, False), (0, True)):
+        fast = {"400 Hz newton": deploy["400 Hz newton"],
+                "1000 Hz newton": [rec("linear", "standing", dr=0.022, dtheta=2.2, falls=falls)]}
+        row = rows_by_name(Evidence(recs=teacher, sim_to_sim=fast))[dep.name]
+        assert row.measured == f"+10.0% / +10.0%, falls {falls} vs 0" and row.met is met
     stu = rows["distilled student: dr / dtheta vs the teacher"]
     assert stu.measured == "1.20x / 1.30x" and stu.met is False  # 0.036 / 0.03; 3.9 / 3.0
     assert rows["distilled student: falls (worst suite)"].met

@@ -116,9 +116,9 @@ def test_torso_mass_changes_only_that_env(model):
 def test_friction_changes_only_that_env(model):
     backend = make(model)
     feet = torch.tensor([model.geom(g).id for g in R.foot_geoms])
-    backend.set_geom_friction(torch.tensor([1, 2]), feet, torch.tensor([[0.5] * 4, [1.2] * 4]))
-    np.testing.assert_allclose(backend.get_model(1).geom_friction[feet.numpy(), 0], 0.5)
-    np.testing.assert_allclose(backend.get_model(2).geom_friction[feet.numpy(), 0], 1.2)
+    backend.set_geom_friction(torch.tensor([1, 2]), feet, torch.tensor([[0.5, 0.6, 0.7, 0.8], [1.2, 1.1, 1.0, 0.9]]))
+    np.testing.assert_allclose(backend.get_model(1).geom_friction[feet.numpy(), 0], [0.5, 0.6, 0.7, 0.8])  # per foot
+    np.testing.assert_allclose(backend.get_model(2).geom_friction[feet.numpy(), 0], [1.2, 1.1, 1.0, 0.9])
     np.testing.assert_allclose(backend.get_model(0).geom_friction[feet.numpy(), 0], model.geom_friction[feet, 0])
 
 
@@ -135,12 +135,15 @@ def test_external_wrench_on_one_env(model):
 
 
 def test_add_qvel_changes_velocity(model):
+    """Two pushes of +0.5 and +1.0 m/s along x add up to 1.5 (one that set the velocity would leave 1.0); one
+    substep of physics takes little of it; the other envs keep still."""
     backend = make(model)
     delta = torch.zeros(1, model.nv, dtype=torch.float64)
-    delta[0, 0] = 1.0
+    delta[0, 0] = 0.5
     backend.add_qvel(torch.tensor([2]), delta)
+    backend.add_qvel(torch.tensor([2]), 2.0 * delta)
     backend.step(DEFAULT.repeat(N, 1), 1)
-    assert backend.state.qvel[2, 0] > 0.9 and abs(backend.state.qvel[0, 0]) < 0.05
+    assert backend.state.qvel[2, 0] > 1.4 and abs(backend.state.qvel[0, 0]) < 0.05
 
 
 def test_divergence_is_reported_per_env(model):
