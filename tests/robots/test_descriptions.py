@@ -118,8 +118,9 @@ def test_the_arm_pd_response_is_the_same_at_the_cpu_candidate_physics(robot):
     200 Hz PGS 10 and 250 Hz as at the MJCF's 400 Hz Newton -- within 2 % of the step at 20-300 ms (measured:
     within 1 %) -- so a coarser physics step does not change how the arm follows the policy's targets."""
     reference = _arm_step_response(robot[0])
-    # every joint has moved by most of the step at 300 ms (measured: 0.97-1.68 of it; the shoulder and elbow
-    # flexion overshoot, 1.2-1.7x): none is stuck, so the comparison below compares moving servos
+    # every joint has moved by most of the step at 300 ms (measured: 0.97-1.68 of it; the arm carries its weight
+    # here, so the elbow flexion settles 0.09 rad past its target and the shoulder flexion swings past it first):
+    # none is stuck, so the comparison below compares moving servos
     assert (reference[-1] > 0.8).all(), reference[-1]
     for physics in ({"timestep": 0.005, "solver": "pgs", "iterations": 10}, {"timestep": 0.004}):
         np.testing.assert_allclose(_arm_step_response(robot[0], **physics), reference, atol=0.02)
