@@ -186,9 +186,9 @@ def test_a_failed_command_on_a_run_leaves_it_byte_identical(case, trained_run):
         "other_networks": (["--resume", str(run_dir), "--num_envs", "4", "train.num_steps_per_env=8"], "hidden_dims"),
         "negative_iterations": (["--resume", str(run_dir), "--max_iterations", "-1", *TINY], "max_iterations must be >= 0"),
         "bad_device": (["--resume", str(run_dir), "--device", "gpu7", *TINY], "'gpu7' is not a torch device"),
-        # a policy run resumed as a student: its checkpoint has no teacher observations
+        # a policy run resumed as a student
         "distill_on_policy_run": (["--resume", str(run_dir), "--distill", "--teacher", str(run_dir / "model_0.pt"),
-                                   *TINY], "model_0.pt does not fit this run"),
+                                   *TINY], "model_0.pt is a policy run's checkpoint: --resume goes on with that run"),
     }[case]
     code, err = in_process(*base, *args)
     assert code == 2 and expected in err and "Traceback" not in err, err[-2000:]

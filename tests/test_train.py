@@ -124,6 +124,12 @@ def test_train_resume_and_distill(tmp_path, capsys):
     saved = read_checkpoint(os.path.join(student, "model_0.pt"))
     assert (saved["iterations"], saved["curriculum_offset"], curriculum_iteration(saved)) == (1, 3, 4)
     assert checkpoint_info(os.path.join(student, "model_0.pt")) == ("anymal_d_arm_fixed", 4, "distillation")
+    # a student resumes as a student: without --distill it is refused, in one line, before anything is written
+    before = sorted(os.listdir(student))
+    with pytest.raises(SystemExit, match="is a student's checkpoint: resume it with --distill --teacher"):
+        train.main(["--task", "anymal_d_arm_fixed", "--max_iterations", "1", "--log_root", str(tmp_path),
+                    "--resume", student, *TINY])
+    assert sorted(os.listdir(student)) == before
     card = Card.from_session(ort.InferenceSession(os.path.join(student, "exports", "policy.onnx")))
     assert card.use_control_frame and card.obs_groups == ["policy"]
     # play.py evaluates a student checkpoint (its policy observations only, with its training noise)

@@ -69,12 +69,25 @@ def start_iterations(args, resume: str | None) -> tuple[int, int | None]:
     from multicritic_ppo.runner import completed_iterations, curriculum_iteration, read_checkpoint
 
     resumed = read_checkpoint(resume) if resume else None
+    if resumed:
+        check_resumed_mode(resume, resumed, args.distill)
     own = completed_iterations(resumed) if resumed else 0
     if not args.distill:
         return own, None
     if resumed:
         return own, last_trained(int(resumed.get("curriculum_offset", 0)))
     return own, last_trained(curriculum_iteration(read_checkpoint(teacher_checkpoint(args))))
+
+
+def check_resumed_mode(path: str, resumed: dict, distill: bool) -> None:
+    """A run resumes as what it was: a policy run without ``--distill``, a student with it (exits 2 otherwise;
+    checkpoints without a recorded mode are left to the runner's full check)."""
+    mode = (resumed.get("meta") or {}).get("mode")
+    if mode == "rl" and distill:
+        sys.exit(f"{path} is a policy run's checkpoint: --resume goes on with that run (leave out --distill); a new "
+                 "student is --distill --teacher <this run> without --resume")
+    if mode == "distillation" and not distill:
+        sys.exit(f"{path} is a student's checkpoint: resume it with --distill --teacher <its teacher>")
 
 
 def last_trained(completed: int) -> int:
