@@ -30,6 +30,15 @@ CONTACT_THRESHOLD = 1.0  # [N] a foot is in contact above this vertical force (e
 ACTION_LIMIT = 100.0  # [sigma_a] a larger action is a broken output (envs.mdp.actions.ACTION_LIMIT, tested equal)
 
 
+def open_session(onnx_path: str) -> ort.InferenceSession:
+    """onnxruntime's CPU session of an exported policy; a file it cannot load is a ``ValueError`` naming it."""
+    try:
+        return ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"])
+    except Exception as err:  # noqa: BLE001 -- onnxruntime's own error types (InvalidProtobuf, Fail, ...)
+        raise ValueError(f"{onnx_path} is not an ONNX model onnxruntime can load ({type(err).__name__}: "
+                         f"{str(err).strip().splitlines()[0]})") from err
+
+
 @dataclass
 class Card:
     """What the controller needs to know about the policy (read from the ONNX metadata)."""
@@ -53,7 +62,7 @@ class Card:
 
     @staticmethod
     def from_file(onnx_path: str) -> "Card":
-        return Card.from_session(ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"]))
+        return Card.from_session(open_session(onnx_path))
 
     @staticmethod
     def from_session(session: ort.InferenceSession) -> "Card":
@@ -74,7 +83,7 @@ class Controller:
     """Policy + observation builder for one robot (``model``/``data`` of a plain MuJoCo simulation)."""
 
     def __init__(self, onnx_path: str, model: mujoco.MjModel, dt: float = 0.02, ground: Ground | None = None):
-        self.session = ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"])
+        self.session = open_session(onnx_path)
         self.card = card = Card.from_session(self.session)
         env = card.env
         self.robot = robots.ROBOTS[env["robot"]["name"]]

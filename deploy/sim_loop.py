@@ -25,7 +25,6 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
-import onnxruntime as ort
 
 import robots
 from cfg.files import write_text
@@ -112,7 +111,7 @@ def evaluation_ground(card_env: dict, level: int | None) -> Ground | None:
 def _simulation(onnx_path: str, run: Run, physics: Physics, controller: str, level: int | None = None):
     """(model, data, controller, control period [s], physics steps per tick) of a fresh simulation of the
     ONNX's robot under ``physics`` at the run's random start, on the plane or rough ``level``."""
-    card = Card.from_session(ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"]))
+    card = Card.from_file(onnx_path)
     robot = robots.ROBOTS[card.env["robot"]["name"]]
     ground = evaluation_ground(card.env, level)
     model = build_model(robot, physics, card.env["robot"], ground)
@@ -215,7 +214,7 @@ def sim_to_sim(onnx_path: str, suites, others=(Physics(),), out_dir: str | None 
     """The runs at the policy's training physics (its card) and at each of ``others`` (the same starts): a
     side-by-side table of mean ± std over the starts and falls/starts per run, and per other setting the change
     of the mean dr and dtheta over every run against the training physics; on the plane or rough ``level``."""
-    card = Card.from_session(ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"]))
+    card = Card.from_file(onnx_path)
     trained = Physics.trained(card.env["sim"], robots.ROBOTS[card.env["robot"]["name"]])
     settings = list(dict.fromkeys((trained, *others)))
     results = {p.label: run_suites(onnx_path, suites, p, max_runs, max_duration, paths, starts, controller, level)

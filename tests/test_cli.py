@@ -57,7 +57,7 @@ def test_user_errors_are_one_message(case, bad_files, tmp_path):
         "other_task": (["play.py", "--checkpoint", SHIPPED, "--task", "anymal_d_arm", "--eval", "linear"],
                        "task: checkpoint 'anymal_d_arm_stand_cpu', this run 'anymal_d_arm'"),
         "onnx_text": (["play.py", "--onnx", str(bad_files / "policy.onnx"), "--out", str(tmp_path)],
-                      f"Load model from {bad_files / 'policy.onnx'} failed"),
+                      f"{bad_files / 'policy.onnx'} is not an ONNX model onnxruntime can load (InvalidProtobuf"),
         "bad_suite": (["play.py", "--eval", "circel"], "did you mean circle"),
         "device_name": (["train.py", "--task", "anymal_d_arm_fixed", "--device", "gpu7", "--log_root", str(tmp_path)],
                         "error: 'gpu7' is not a torch device; use cpu, cuda or cuda:<index>"),
