@@ -9,7 +9,7 @@
     python train.py --task anymal_d_arm --print-config
 
 Overrides are dotted paths into the task file, with YAML-parsed values; ``env.`` / ``train.`` may be left
-out when the key is unambiguous. Runs go to ``logs/<task>/<timestamp>_<run_name>/`` with the resolved
+out when the key is unambiguous. Runs go to ``logs/<task>/<timestamp>[_<run_name>]/`` with the resolved
 ``config.yaml``, TensorBoard events, checkpoints ``model_<it>.pt`` and ``exports/policy.{onnx,pt}``.
 ``--max_iterations`` is the number of iterations of this invocation, ``--max_minutes`` the run's training wall
 time over all its sittings (whichever ends first; checkpoints carry the time spent); a resumed run continues its

@@ -36,7 +36,7 @@ def open_session(onnx_path: str) -> ort.InferenceSession:
         return ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"])
     except Exception as err:  # noqa: BLE001 -- onnxruntime's own error types (InvalidProtobuf, Fail, ...)
         raise ValueError(f"{onnx_path} is not an ONNX model onnxruntime can load ({type(err).__name__}: "
-                         f"{str(err).strip().splitlines()[0]})") from err
+                         f"{(str(err).strip().splitlines() or [repr(err)])[0]})") from err
 
 
 @dataclass

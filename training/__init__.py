@@ -9,9 +9,9 @@
 
 from .options import DISTILL_KEYS, FLAG_KEYS, check_flags, distributed_overrides, flag_overrides, flag_settings
 from .signals import EXIT_STOPPED, SignalStop
-from .sittings import (build_runner, last_trained, learn_stages, load_config, prepare_run_dir, start_iterations,
-                       start_runner, teacher_checkpoint)
+from .sittings import (build_runner, check_resumed_mode, last_trained, learn_stages, load_config, prepare_run_dir,
+                       start_iterations, start_runner, teacher_checkpoint)
 
 __all__ = ["DISTILL_KEYS", "EXIT_STOPPED", "FLAG_KEYS", "SignalStop", "build_runner", "check_flags",
-           "distributed_overrides", "flag_overrides", "flag_settings", "last_trained", "learn_stages", "load_config",
+           "check_resumed_mode", "distributed_overrides", "flag_overrides", "flag_settings", "last_trained", "learn_stages", "load_config",
            "prepare_run_dir", "start_iterations", "start_runner", "teacher_checkpoint"]

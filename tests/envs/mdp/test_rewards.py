@@ -66,12 +66,14 @@ def make_env(**over):
 E = math.exp
 
 
-# every parameter differs from its function's default (a term that ignored it would fail)
+# every kernel width and threshold given differs from its function's default (a term that ignored it would fail)
 @pytest.mark.parametrize("term, params, expected", [
     # (0.2-0.1)^2 + (-0.1-0.1)^2 = 0.05
     ("base_lin_vel_xy_exp", {"s": 0.2}, [E(-0.05 / 0.2), 1.0]),
     ("base_ang_vel_z_exp", {"s": 0.1}, [E(-(0.3 - 0.5) ** 2 / 0.1), 1.0]),
     ("base_height_exp", {"s": 0.2}, [E(-0.01 / 0.2), 1.0]),
+    # a target instead of the nominal 0.538 m: torsos at 0.438 and 0.538 are 0.062 and 0.038 m from 0.5
+    ("base_height_exp", {"s": 0.2, "target": 0.5}, [E(-0.062 ** 2 / 0.2), E(-0.038 ** 2 / 0.2)]),
     # torso at 0.438 and 0.538 m: 0.062 m below 0.5, and above it
     ("base_height_deficit_l2", {"target": 0.5}, [0.062 ** 2, 0.0]),
     ("base_roll_pitch_exp", {"s": 0.2}, [E(-(0.01 + 0.04) / 0.2), 1.0]),
