@@ -13,5 +13,5 @@ from .sittings import (build_runner, check_resumed_mode, last_trained, learn_sta
                        start_iterations, start_runner, teacher_checkpoint)
 
 __all__ = ["DISTILL_KEYS", "EXIT_STOPPED", "FLAG_KEYS", "SignalStop", "build_runner", "check_flags",
-           "check_resumed_mode", "distributed_overrides", "flag_overrides", "flag_settings", "last_trained", "learn_stages", "load_config",
-           "prepare_run_dir", "start_iterations", "start_runner", "teacher_checkpoint"]
+           "check_resumed_mode", "distributed_overrides", "flag_overrides", "flag_settings", "last_trained",
+           "learn_stages", "load_config", "prepare_run_dir", "start_iterations", "start_runner", "teacher_checkpoint"]
