@@ -29,7 +29,9 @@ def records(trace: Trace, extra: dict | None = None) -> list[dict]:
     """One record per run and start in the evaluation protocol's format (the metrics of ``deploy.metrics``),
     plus the name, the start, the RMSE of the velocities, dr_max, the torso height (mean and minimum over the
     scored steps [m]), the base velocity error ``vel_error`` (mean |v_cmd,xy - v_xy| over the scored steps
-    [m/s]: drift when standing), ``swing_ratio``, foot name -> ``swing_peak_ratios`` (None standing) whether a fall came during the approach (``approach_falls``; such a run has no scored steps
+    [m/s]: drift when standing), ``swing_ratio``, foot name -> ``swing_peak_ratios`` (None standing),
+    ``contact_match``, foot name -> ``contact_match`` (the contact timing against the schedule), whether a fall came
+    during the approach (``approach_falls``; such a run has no scored steps
     and no errors) and whether the evaluation stopped before the run's end (``cut``, ``--max-duration``); ``extra`` is added to every record (e.g. the perturbation)."""
     metrics = tracking_metrics(trace.pos, trace.quat, trace.pos_des, trace.quat_des, trace.scored, trace.dt)
     feet = trace.feet or tuple(f"foot {f}" for f in range(trace.foot_height.shape[-1]))
@@ -37,19 +39,30 @@ def records(trace: Trace, extra: dict | None = None) -> list[dict]:
     for b, (run, m) in enumerate(zip(trace.runs, metrics)):
         scored = trace.scored[:, b]
         scored_s = float(scored.sum()) * trace.dt
-        height = {"height_mean": None, "height_min": None, "vel_error": None, "swing_ratio": None}
+        height = {"height_mean": None, "height_min": None, "vel_error": None, "swing_ratio": None,
+                  "contact_match": None}
         if scored_s > 0:  # else it fell (or was cut) before the scored phase: no errors to report
             h = trace.height[scored, b]
             vel = (trace.base_cmd[scored, b, :2] - trace.base_vel[scored, b, :2]).norm(dim=-1)
             swing = swing_peak_ratios(trace.foot_height[:, b].numpy(), trace.swing_cmd[:, b].numpy(), scored.numpy())
             height = {"height_mean": float(h.mean()), "height_min": float(h.min()), "vel_error": float(vel.mean()),
-                      "swing_ratio": None if all(v is None for v in swing) else dict(zip(feet, swing))}
+                      "swing_ratio": None if all(v is None for v in swing) else dict(zip(feet, swing)),
+                      "contact_match": None if trace.contact is None else dict(zip(feet, contact_match(
+                          trace.contact[:, b], trace.contact_cmd[:, b], scored)))}
         rec = {"suite": run.suite, "state": run.state, "speed": run.speed, "start": run.start, **m, **height,
                "falls": int(trace.fell[b]), "approach_falls": int(trace.fell_in_approach[b]),
                "duration_s": round(scored_s, 3), "cut": bool(float(trace.time[-1]) < run.total_duration - 0.5 * trace.dt),
                "name": run.name, **(extra or {})}
         out.append(rec)
     return out
+
+
+def contact_match(contact: torch.Tensor, contact_cmd: torch.Tensor, scored: torch.Tensor) -> list[float]:
+    """Per foot, the share of the scored steps whose measured contact is the schedule's (in contact when the gait
+    wants it down, in the air when it wants it up): 1 for a foot that keeps the commanded timing, 0.5 for one
+    that never lifts under a gait with half its time in swing. contact, contact_cmd (T, F) bool, scored (T,)."""
+    agree = (contact[scored] == contact_cmd[scored]).float()  # (S, F)
+    return [float(v) for v in agree.mean(dim=0)]
 
 
 def swing_peak_ratios(foot_height: np.ndarray, swing_cmd: np.ndarray, scored: np.ndarray) -> list[float | None]:

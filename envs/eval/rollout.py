@@ -37,6 +37,8 @@ class Trace:
     #                     evaluation), or its simulation diverged
     fell_in_approach: torch.Tensor  # (B,) ... before its scored phase began
     feet: tuple[str, ...] = ()  # the robot's feet, in the order of foot_height's last axis
+    contact: torch.Tensor | None = None  # (T, B, 4) bool: the foot in contact after step k (the env's contact rule)
+    contact_cmd: torch.Tensor | None = None  # (T, B, 4) bool: the schedule's desired contact step k acted under
 
 
 def progress_bar(k: int, total: int, width: int = 40) -> None:
@@ -82,7 +84,7 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
     ends = torch.tensor([r.total_duration for r in runs], device=env.device)
     start = APPROACH_S + SETTLE_S
     rec = {k: [] for k in ("pos", "quat", "pos_des", "quat_des", "foot_height", "swing_cmd", "base_vel", "base_cmd",
-                           "height", "scored")}
+                           "height", "scored", "contact", "contact_cmd")}
     fell = torch.zeros(len(runs), dtype=torch.bool, device=env.device)
     fell_in_approach = torch.zeros_like(fell)
     for k in range(steps):
@@ -90,6 +92,7 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
             actions = policy(obs)
         time_next = env.commands.ee.time + env.step_dt
         base_cmd = env.commands.base_velocity.command.clone()  # the command the policy acted on
+        contact_cmd = env.commands.gait.desired_contact > 0.5  # the schedule of the step about to be taken
         env.commands.base_velocity.fixed = commander.base_commands(time_next)
         obs, _, _, terminated, _, info = env.step(actions)
         # a fall (or a diverged simulation, which the env resets) counts while its run lasts: a run batched with
@@ -104,7 +107,8 @@ def rollout(env: LocoManipEnv, policy: Callable, runs: list[Run], max_duration: 
                             ("swing_cmd", env.commands.gait.swing_height),
                             ("base_vel", env.robot.base_lin_vel_b), ("base_cmd", base_cmd),
                             ("height", env.robot.base_height),
-                            ("scored", (t >= start) & (t <= ends) & ~fell)):
+                            ("scored", (t >= start) & (t <= ends) & ~fell),
+                            ("contact", env.buffers.contact), ("contact_cmd", contact_cmd)):
             rec[name].append(value.clone())
         if on_step is not None:
             on_step(k, pos_des, quat_des)

@@ -95,14 +95,19 @@ def test_rollout_keeps_the_task_gait_unless_a_run_names_one():
     from envs.env import LocoManipEnv
     from envs.eval import rollout
 
+    traces = []
+
     def swing_after(runs):
         env = LocoManipEnv(load_task("anymal_d_arm_stand", [f"env.sim.num_envs={len(runs)}"]).env)
-        rollout(env, lambda obs: torch.zeros(len(runs), 18), runs, max_duration=0.1, progress=False)
+        traces.append(rollout(env, lambda obs: torch.zeros(len(runs), 18), runs, max_duration=0.1, progress=False))
         return env.commands.gait.swing_fraction
 
     standing = [r for r in build_runs(["linear"], ["standing"])][:1]
     assert standing[0].gait is None and swing_after(standing) == 0.0  # the stand task's stand gait
     assert swing_after(build_runs(["gait_transfer"])) == 0.5  # the trot the run commands
+    # the trace keeps each step's schedule: the stand gait wants every foot down, the trot two (a diagonal pair)
+    assert traces[0].contact_cmd.shape == (5, 1, 4) and traces[0].contact_cmd.all()
+    assert (traces[1].contact_cmd.sum(dim=-1) == 2).all() and traces[1].contact.dtype == torch.bool
 
 
 def test_a_fall_counts_only_while_its_run_lasts_and_a_divergence_is_a_fall():
@@ -172,6 +177,17 @@ def test_runs_are_batched_by_similar_duration():
                                                                          [13.3, 13.0, 10.0]]
     assert [r.start for r in batches[0]] == [0, 1]
     assert duration_batches(runs, ratio=0.0) == [sorted(runs, key=lambda r: -r.total_duration)]
+
+
+def test_contact_match_is_the_share_of_scored_steps_on_the_schedule():
+    """Six steps, the first and last not scored. Foot 0: contact 1 0 0 1 against the schedule 1 0 1 1 -> 3 of 4
+    (over all six steps 4 of 6); foot 1 never lifts, the schedule wants it up twice -> 2 of 4."""
+    from envs.eval.report import contact_match
+
+    contact = torch.tensor([[1, 1], [1, 1], [0, 1], [0, 1], [1, 1], [1, 1]], dtype=torch.bool)
+    cmd = torch.tensor([[1, 1], [1, 0], [0, 0], [1, 1], [1, 1], [0, 1]], dtype=torch.bool)
+    scored = torch.tensor([False, True, True, True, True, False])
+    assert contact_match(contact, cmd, scored) == pytest.approx([0.75, 0.5])
 
 
 def test_swing_peak_ratios_count_complete_swings_only():
