@@ -28,11 +28,11 @@ gradient clipping and all-reduce, ``save`` / ``load``, ``construct_algorithm`` -
     makes the term value_loss_coef * L_V. Each critic's own L_g is recorded for logging by a forward hook
     on the critic during the update (the values of the very forward pass the loss is computed from) and the
     storage's current mini-batch (``MultiCriticRolloutStorage.current_batch``). With ``smoothness_coef``
-    lambda > 0 (**extension**, CAPS' temporal term, squared) the loss also gets lambda L_s, the policy mean's change
-    between consecutive steps of one episode in the rollout (``temporal_smoothness``), on a random share
+    lambda > 0 (**extension**, CAPS' temporal term, squared) the loss also gets lambda L_s, the policy mean's
+    change between consecutive steps of one episode in the rollout (``temporal_smoothness``), on a random share
     1 / (num_learning_epochs num_mini_batches) of those step pairs per mini-batch (each pair once per update,
-    in expectation: a share of 1 / num_mini_batches doubled the update's time); it enters through the same critic hook
-    (``AddToBackward``), so rsl-rl's backward pass, gradient clip and step see L + lambda L_s;
+    in expectation: a share of 1 / num_mini_batches doubled the update's time); it enters through the same
+    critic hook (``AddToBackward``), so rsl-rl's backward pass, gradient clip and step see L + lambda L_s;
   * ``construct_algorithm``: puts the env's reward group names into the config and calls
     ``PPO.construct_algorithm``; ``__init__`` replaces its single-value storage with the multi-critic one.
 ``tests/multicritic_ppo/test_upstream.py`` fails when one of the upstream methods these rely on changes.

@@ -34,9 +34,9 @@ class AlgorithmCfg:
     gamma: float = 0.99
     lam: float = 0.95
     max_grad_norm: float = 1.0
-    # rsl-rl clips the actor's gradient to max_grad_norm, and all critics' gradients together; true: each critic's
-    # alone
-    # (a critic whose loss grows, e.g. under a scaled reward group, then no longer shrinks the others' steps)
+    # rsl-rl clips the actor's gradient to max_grad_norm, and all critics' gradients together; true: each
+    # critic's alone (a critic whose loss grows, e.g. under a scaled reward group, then no longer shrinks the
+    # others' steps)
     clip_critics_separately: bool = False
     # initial std of the Gaussian policy: one value, or one per action in the env's action order (arm joints, then
     # legs); the exploration noise in joint space is this times the action scale of each joint

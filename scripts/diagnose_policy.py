@@ -15,8 +15,8 @@
    orientation error against the goal, the mean torso height, and the fraction of steps each arm joint
    spends within 0.02 rad of a limit, the fraction of steps each joint's action lies beyond the action clamp
    (|a| > c sigma_a, c the joint's clamp: it moves nothing there, so no reward pulls it back and its noise
-   grows); and the EE-goal distance of the steps 0.5 s or more into a hold (the share within 20 and 50 mm, the median; all, goals
-   behind the shoulder, goals 0.8 m or more from it). A
+   grows); and the EE-goal distance of the steps 0.5 s or more into a hold (the share within 20 and 50 mm, the
+   median; all, goals behind the shoulder, goals 0.8 m or more from it). A
    gap between 1 and 2 means the evaluation leaves the training distribution; a large 2 means the policy has
    not learned it.
 3. (a task with base-velocity commands) The gait under a fixed base command ``--gait-command`` on the same
@@ -162,7 +162,7 @@ def training_commands(policy, cfg, iteration: int, num_envs: int, seconds: float
         with torch.inference_mode():
             actions = policy(obs)
             obs = env.step(actions)[0]
-        beyond.append(actions.abs() > env.action.sigma * env.action.clamp)  # moves its joint no further than the clamp's edge
+        beyond.append(actions.abs() > env.action.sigma * env.action.clamp)  # moves its joint no further than the edge
         r, ee = env.robot, env.commands.ee
         wp_angle.append(lie.quat_angle(r.ee_quat_t, ee.waypoint_quat))
         wp_dist.append((r.ee_pos_t - ee.waypoint_pos).norm(dim=-1))

@@ -295,9 +295,9 @@ def summary(study_name: str, study: StudyCfg, records: dict[tuple[str, int], lis
                 mark = lambda seed: ", **short**" if (variant, seed) in short else ""  # noqa: E731
                 lines.append(f"- {variant}: " + ", ".join(f"{n} (seed {seed}{mark(seed)})" for seed, n in done))
         if short:
-            lines += ["", f"**short**: fewer than {SHORT_SHARE:.0%} of the median iterations of its variant's other runs in "
-                          "the same wall time (trained beside other work?): its scores are not comparable; retrain "
-                          "it alone (delete its folder and rerun the study)."]
+            lines += ["", f"**short**: fewer than {SHORT_SHARE:.0%} of the median iterations of its variant's "
+                          "other runs in the same wall time (trained beside other work?): its scores are not "
+                          "comparable; retrain it alone (delete its folder and rerun the study)."]
     return "\n".join(lines) + "\n"
 
 
